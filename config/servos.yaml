@@ -19,14 +19,14 @@ bus:
   protocol: 2.0               # Dynamixel protocol: 1.0 (AX, MX on 1.0) or 2.0 (X series, MX on 2.0, XL-320)
 
 # Lengths of the legs and arms for the skeleton's kinematics: a name from
-# biped/data/proportions.yaml ("op3", "human") or a mapping of the lengths in metres
+# biped/synthesis/proportions.yaml ("op3", "human") or a mapping of the lengths in metres
 # (thigh, shin, ankle_height, hip_width, heel_back, ball_front, toe, abdomen, chest, neck,
 # head, shoulder_width, upper_arm, forearm, hand).
 proportions: op3
 
 # The pose the robot rests in (soft start, end of a walk): skeleton dof -> degrees, clinical
 # signs (flexion, abduction, internal rotation, dorsiflexion, inversion positive; see
-# biped/skeleton.py).  Dofs not listed are 0.  A slight crouch with the soles flat
+# biped/synthesis/skeleton.py).  Dofs not listed are 0.  A slight crouch with the soles flat
 # (ankle dorsiflexion = knee flexion - hip flexion), arms a little away from the body.
 rest_pose:
   right_thigh.x: 15.0

@@ -1,5 +1,5 @@
 """A reference CRC-16 for the tests, written from the Protocol 2.0 description (polynomial
-0x8005, start 0, no reflection) bit by bit, independent of the SDK and of biped.dxl."""
+0x8005, start 0, no reflection) bit by bit, independent of the SDK and of biped.protocol."""
 
 
 def crc16(data: bytes) -> int:

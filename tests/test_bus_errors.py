@@ -13,7 +13,7 @@ from biped.bus.errors import (
     has_alert,
     status_error,
 )
-from biped.dxl.protocol import ERROR_BITS_1, ERROR_NUMBERS_2, HARDWARE_ERROR_BITS
+from biped.protocol.packets import ERROR_BITS_1, ERROR_NUMBERS_2, HARDWARE_ERROR_BITS
 from biped.errors import (
     BusError,
     CorruptPacketError,

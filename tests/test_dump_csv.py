@@ -10,9 +10,10 @@ import sys
 import numpy as np
 import pytest
 
-from biped import cli, skeleton
-from biped.csvdump import COLUMNS, write_csv, write_csv_file
-from biped.walk import build_walk
+from biped import cli
+from biped.synthesis import skeleton
+from biped.files.walk_csv import COLUMNS, write_csv, write_csv_file
+from biped.synthesis.walk import build_walk
 
 EXPECTED = (["time_s", "cycle", "phase"] + list(skeleton.DOFS)
             + ["pelvis.px", "pelvis.py", "pelvis.pz", "left_contact", "right_contact"]

@@ -6,8 +6,8 @@ import pytest
 from biped.cli import main
 from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap, servo_csv_header
-from biped.servo.tempo import robot_speed
-from biped.walk import build_walk
+from biped.gait.tempo import robot_speed
+from biped.synthesis.walk import build_walk
 
 AX12 = "config/examples/bioloid-ax12.yaml"
 

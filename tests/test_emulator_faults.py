@@ -8,7 +8,7 @@ import serial
 import termios
 
 from biped.bus.errors import status_error
-from biped.dxl import protocol as P
+from biped.protocol import packets as P
 from biped.emulator import EmulatedBus, EmulatedPortHandler, EmulatedServo, Faults
 from biped.errors import HardwareError
 from biped.servo.models import Item, model_by_name

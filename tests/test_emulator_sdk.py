@@ -5,7 +5,7 @@ from __future__ import annotations
 import dynamixel_sdk as sdk
 import pytest
 
-from biped.dxl import protocol as P
+from biped.protocol import packets as P
 from biped.emulator import EmulatedBus, EmulatedPortHandler, EmulatedServo
 from biped.servo.models import Item, model_by_name
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from biped.dxl import protocol as P
+from biped.protocol import packets as P
 from biped.emulator import EmulatedBus, EmulatedSerial, EmulatedServo
 from biped.servo.models import Item, model_by_name
 

@@ -4,7 +4,7 @@ import stat
 import pytest
 
 from biped.errors import UsageError
-from biped.fileio import atomic_open
+from biped.files.atomic import atomic_open
 
 
 def test_written_whole_on_success(tmp_path):

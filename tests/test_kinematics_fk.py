@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from biped import skeleton
-from biped.arm_ik import ReachWarning, arm_reach, solve_arm
+from biped.synthesis import skeleton
+from biped.synthesis.arm_ik import ReachWarning, arm_reach, solve_arm
 from biped.errors import ConfigError, ReachError
-from biped.kinematics import OBJECT_INDEX, foot_points, forward, hand_points, rest_offsets
-from biped.proportions import LENGTH_FIELDS, PROPORTION_NAMES, load_proportions
+from biped.synthesis.kinematics import OBJECT_INDEX, foot_points, forward, hand_points, rest_offsets
+from biped.synthesis.proportions import LENGTH_FIELDS, PROPORTION_NAMES, load_proportions
 
 IDX = skeleton.DOF_INDEX
 P = load_proportions("human")
@@ -60,7 +60,7 @@ def test_clinical_signs_are_the_same_on_both_sides(side, s):
 @pytest.mark.parametrize("side,s", [("left", 1), ("right", -1)])
 def test_the_other_clinical_signs_of_the_docs_table(side, s):
     """thigh.z, heel.y, heel.z, toe.x, upper_arm.y/.z and forearm.x turn the way the table
-    in biped.skeleton (and the README) says, on both sides alike; ``s`` is +1 for the
+    in biped.synthesis.skeleton (and the README) says, on both sides alike; ``s`` is +1 for the
     side at +y (left), so ``-s`` is towards the midline."""
     heel, toe = (0, 1) if side == "left" else (2, 3)
     base = foot_points(pose(), standing(), P)[0]

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from biped import cli, skeleton
+from biped import cli
+from biped.synthesis import skeleton
 from biped.errors import MoodError, RuleError
-from biped.keyframes import EXTREMA
-from biped.mood import list_moods, load_mood, mood_names
-from biped.walk import build_walk
+from biped.synthesis.keyframes import EXTREMA
+from biped.synthesis.mood import list_moods, load_mood, mood_names
+from biped.synthesis.walk import build_walk
 
 IDX = skeleton.DOF_INDEX
 

@@ -66,8 +66,8 @@ def _torque_off_everywhere(emu):
 
 
 def _expected_walk_positions(config, mood, n, rate=RATE):
-    from biped.mood import load_mood
-    from biped.walk import build_walk
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
 
     walk = build_walk(load_mood(mood), config.proportions)
     frames = walk.sample(np.arange(n) / rate)
@@ -93,8 +93,8 @@ def test_goals_received_equal_servo_space_dump_frame_for_frame(config, tmp_path)
 
 
 def test_speed_and_rate_change_the_sample_times(config, tmp_path):
-    from biped.mood import load_mood
-    from biped.walk import build_walk
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
 
     rate = 50.0
     clock = VirtualClock(0.0)

@@ -1,4 +1,4 @@
-"""Fuzz: random and mutated packets at the emulator's parser and at biped.dxl.protocol's
+"""Fuzz: random and mutated packets at the emulator's parser and at biped.protocol.packets's
 status parsing.  Nothing but biped.errors classes may come out, and the emulator keeps
 answering good packets afterwards."""
 
@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from biped.bus.errors import status_error
-from biped.dxl import protocol as P
+from biped.protocol import packets as P
 from biped.emulator import EmulatedBus, EmulatedServo
 from biped.errors import BipedError
 from biped.servo.models import Item, model_by_name

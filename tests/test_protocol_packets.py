@@ -1,4 +1,4 @@
-"""biped.dxl.protocol against the e-Manual's example packets and the SDK's own functions."""
+"""biped.protocol.packets against the e-Manual's example packets and the SDK's own functions."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dynamixel_sdk.protocol2_packet_handler import Protocol2PacketHandler
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from biped.dxl import protocol as P
+from biped.protocol import packets as P
 from biped.errors import CorruptPacketError
 
 

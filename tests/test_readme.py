@@ -40,7 +40,7 @@ def test_every_example_command_parses(command):
 
 
 def test_the_readme_mood_file_walks_for_the_human_and_the_robot(tmp_path):
-    from biped.walk import build_walk
+    from biped.synthesis.walk import build_walk
 
     text = re.search(r"```yaml\n(# my-mood\.yaml.*?)```", README, re.S).group(1)
     path = tmp_path / "my-mood.yaml"

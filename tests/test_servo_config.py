@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.cli import main
 from biped.errors import ConfigError
 from biped.servo.config import default_config_path, load_config, parse_config

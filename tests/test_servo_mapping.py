@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import InputError
 from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap, servo_csv_header

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped.mood import list_moods
+from biped.synthesis.mood import list_moods
 from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap
-from biped.walk import build_walk
+from biped.synthesis.walk import build_walk
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = [ROOT / "config" / "servos.yaml", ROOT / "config" / "examples" / "bioloid-ax12.yaml"]

@@ -5,8 +5,8 @@ import pytest
 
 from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap
-from biped.servo.tempo import fit_speed, robot_speed
-from biped.walk import build_walk
+from biped.gait.tempo import fit_speed, robot_speed
+from biped.synthesis.walk import build_walk
 
 AX12 = "config/examples/bioloid-ax12.yaml"
 
@@ -31,7 +31,7 @@ def test_at_the_fitted_speed_no_joint_lags_and_faster_it_does(path, mood):
 
 
 def test_robot_speed_is_the_slowest_mood_so_every_shipped_mood_fits():
-    from biped.mood import mood_names
+    from biped.synthesis.mood import mood_names
 
     config = load_config()
     speed = robot_speed(config)

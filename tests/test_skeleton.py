@@ -1,4 +1,4 @@
-from biped import skeleton
+from biped.synthesis import skeleton
 
 
 def test_21_objects_rooted_at_pelvis():

@@ -11,10 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import bvh_reader
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import UsageError
 from biped.viz.bvh import write_bvh
-from biped.walk import build_walk
+from biped.synthesis.walk import build_walk
 
 RATE = 60.0
 CYCLES = 2.0
@@ -129,7 +129,7 @@ def test_frames_and_frame_time_match_the_walk(parsed, frames):
 
 
 def test_offsets_are_the_rest_pose_in_y_up_metres(parsed, walk):
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     rest = np.asarray(kinematics.rest_offsets(walk.proportions), float)
     for i, obj in enumerate(skeleton.OBJECTS[1:], start=1):
@@ -155,7 +155,7 @@ def test_knees_and_elbows_turn_about_x_only(parsed):
 
 
 def test_parsed_pose_equals_the_walks_kinematics(parsed, world, walk, frames):
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     want, _ = kinematics.forward(frames["angles"], frames["pelvis_pos"], walk.proportions)
     pos, _ = world

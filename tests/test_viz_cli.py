@@ -78,9 +78,9 @@ def test_servo_plot_walks_at_the_tempo_biped_play_sends(tmp_path, monkeypatch, c
     """In servo space the plot shows what `biped play` sends by default (--speed auto), so
     no joint is slowed to its speed limit; --speed 1 shows the mood's own tempo."""
     from biped.servo.config import load_config
-    from biped.servo.tempo import robot_speed
+    from biped.gait.tempo import robot_speed
     from biped.viz import plot
-    from biped.walk import build_walk
+    from biped.synthesis.walk import build_walk
 
     drawn = []
     real = plot.servo_curves_figure

@@ -9,10 +9,10 @@ import zlib
 import numpy as np
 import pytest
 
-from biped import skeleton
-from biped.mood import list_moods
+from biped.synthesis import skeleton
+from biped.synthesis.mood import list_moods
 from biped.viz import plot
-from biped.walk import build_walk
+from biped.synthesis.walk import build_walk
 
 
 def other_mood() -> str:
@@ -112,7 +112,7 @@ def test_png_is_valid_and_sensibly_sized(walk, other, tmp_path):
 
 
 def test_keyframe_figure_draws_the_forward_kinematics(walk, other, tmp_path):
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     fig = plot.keyframes_figure(walk, other)
     lines = lines_by_gid(fig)

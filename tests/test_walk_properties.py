@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from biped import skeleton
-from biped.keyframes import EXTREMA
-from biped.mood import mood_names
-from biped.walk import build_walk
+from biped.synthesis import skeleton
+from biped.synthesis.keyframes import EXTREMA
+from biped.synthesis.mood import mood_names
+from biped.synthesis.walk import build_walk
 
 IDX = skeleton.DOF_INDEX
 CASES = [(m, p) for p in ("human", "op3") for m in mood_names()]
@@ -128,7 +128,7 @@ def test_contact_flags_follow_the_support_periods(walk):
 
 
 def test_hand_targets_reached_at_every_keyframe_within_1_mm(walk):
-    from biped.kinematics import OBJECT_INDEX, forward, hand_points
+    from biped.synthesis.kinematics import OBJECT_INDEX, forward, hand_points
 
     f = walk.keyframe_poses()
     pos, rot = forward(f.angles, f.pelvis_pos, walk.proportions)
@@ -157,7 +157,7 @@ def test_keyframe_poses_are_the_keyframes(walk):
 def test_both_feet_down_at_extended_and_the_toes_flat_where_the_rules_say(walk):
     """Section 4: at extended both feet are on the ground (front heel, rear toe) and the rear
     toe lies flat; at anticipation the support toe lies flat on the ground, heel raised."""
-    from biped.kinematics import OBJECT_INDEX, forward
+    from biped.synthesis.kinematics import OBJECT_INDEX, forward
 
     f = walk.sample(np.array([0.0, 3 / 8]) * walk.period_s)
     z = f.foot_points[:, :, 2]  # [left heel, left toe, right heel, right toe]
@@ -171,7 +171,7 @@ def test_both_feet_down_at_extended_and_the_toes_flat_where_the_rules_say(walk):
 def test_a_uniformly_scaled_body_walks_the_same_walk_scaled():
     from dataclasses import replace
 
-    from biped.proportions import LENGTH_FIELDS, load_proportions
+    from biped.synthesis.proportions import LENGTH_FIELDS, load_proportions
 
     human = load_proportions("human")
     half = replace(human, name="half-human", **{k: getattr(human, k) / 2 for k in LENGTH_FIELDS})

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from biped import skeleton
-from biped.kinematics import foot_points
-from biped.mood import mood_names
-from biped.walk import build_walk
+from biped.synthesis import skeleton
+from biped.synthesis.kinematics import foot_points
+from biped.synthesis.mood import mood_names
+from biped.synthesis.walk import build_walk
 
 IDX = skeleton.DOF_INDEX
 N = 4096

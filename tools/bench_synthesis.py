@@ -17,8 +17,8 @@ import tempfile
 import time
 import tracemalloc
 
-from biped.csvdump import write_csv_file
-from biped.walk import build_walk
+from biped.files.walk_csv import write_csv_file
+from biped.synthesis.walk import build_walk
 
 
 def sample_all(walk, rate: float, duration: float) -> tuple[int, float]:

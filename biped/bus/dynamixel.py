@@ -28,7 +28,7 @@ from dynamixel_sdk import GroupSyncRead, GroupSyncWrite, PacketHandler
 from dynamixel_sdk import robotis_def as rd
 
 from biped.bus.errors import comm_error, hardware_error, status_error
-from biped.dxl.protocol import HARDWARE_BITS_1
+from biped.protocol.packets import HARDWARE_BITS_1
 from biped.bus.group_io import GroupIOMixin
 from biped.bus.scanning import MAX_ID, PING_REPLY_BYTES, ScanMixin, ScanResult, parse_ping_replies
 from biped.bus.values import decode, encode

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dynamixel_sdk import robotis_def as rd
 
-from biped.dxl.protocol import (
+from biped.protocol.packets import (
     ALERT_BIT,
     ERROR_BITS_1,
     ERROR_NUMBERS_2,
@@ -69,7 +69,7 @@ def comm_error(result: int, servo_id: int | None, what: str = "") -> BusError:
     return ServoError(servo_id, reason)
 
 
-# The tables of what each error bit means are packet facts: biped.dxl.protocol has them.
+# The tables of what each error bit means are packet facts: biped.protocol.packets has them.
 
 
 def hardware_error(servo_id: int | None, status: int) -> HardwareError:

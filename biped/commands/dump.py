@@ -9,7 +9,7 @@ import warnings
 from typing import Any, Callable
 
 from biped.errors import UsageError
-from biped.fileio import atomic_open, check_writable
+from biped.files.atomic import atomic_open, check_writable
 from biped.validate import positive
 
 NAME = "dump"
@@ -58,7 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def resolve_proportions(args: Any):
     """--proportions NAME, else the proportions of the servo config (--config FILE, or the
     default config when the servo space is asked for), else "human"."""
-    from biped.proportions import load_proportions
+    from biped.synthesis.proportions import load_proportions
 
     if getattr(args, "proportions", None):
         return load_proportions(args.proportions)
@@ -77,7 +77,7 @@ def speed_factor(args: Any) -> float:
         speed = "auto" if getattr(args, "space", "joint") == "servo" else "1"
     if speed == "auto":
         from biped.servo.config import load_config
-        from biped.servo.tempo import robot_speed
+        from biped.gait.tempo import robot_speed
 
         return robot_speed(load_config(args.config), interp=args.interp).playback
     try:
@@ -92,7 +92,7 @@ def speed_factor(args: Any) -> float:
 
 def build(args: Any):
     """The walk and the sampling (rate_hz, cycles, duration_s) the options ask for."""
-    from biped.walk import build_walk
+    from biped.synthesis.walk import build_walk
 
     for key in ("cycles", "duration", "rate", "period"):
         if getattr(args, key, None) is not None:
@@ -116,7 +116,7 @@ def build(args: Any):
 
 
 def _write_csv(args: Any, walk, rate: float, cycles, duration) -> int:
-    from biped.csvdump import write_csv, write_csv_file
+    from biped.files.walk_csv import write_csv, write_csv_file
 
     chunks = walk.sample_rate(rate, cycles=cycles, duration_s=duration)
     if args.out in (None, "-"):
@@ -130,7 +130,7 @@ def _write_csv(args: Any, walk, rate: float, cycles, duration) -> int:
 def _write_servo_csv(args: Any, walk, rate: float, cycles, duration) -> int:
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
-    from biped.servo.servocsv import mapped_chunks, write_servo_csv
+    from biped.files.servo_csv import mapped_chunks, write_servo_csv
 
     servo_map = ServoMap(load_config(args.config))
     chunks = mapped_chunks(walk, servo_map, rate, cycles=cycles, duration_s=duration)

@@ -15,14 +15,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from biped.mood import list_moods
+    from biped.synthesis.mood import list_moods
 
     moods = list_moods()
     width = max(len(n) for n, _ in moods)
     for name, desc in moods:
         line = f"{name:<{width}}  {desc}"
         if args.details:
-            from biped.walk import build_walk
+            from biped.synthesis.walk import build_walk
 
             w = build_walk(name)
             line += (f"  [cycle {w.period_s:.2f} s, stride {w.stride_m:.2f} m, "

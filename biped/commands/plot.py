@@ -7,7 +7,7 @@ from pathlib import Path
 
 from biped.commands.dump import speed_factor
 from biped.errors import UsageError
-from biped.fileio import check_writable
+from biped.files.atomic import check_writable
 from biped.validate import positive
 
 NAME = "plot"
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if args.keyframes and args.space == "servo":
         raise UsageError("--keyframes draws poses; it cannot be combined with --space servo")
 
-    from biped.walk import build_walk
+    from biped.synthesis.walk import build_walk
 
     config = None
     if args.space == "servo" or args.config is not None:

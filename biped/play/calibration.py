@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Mapping, Sequence, TextIO
 
 from biped.errors import ConfigError, UsageError
-from biped.fileio import atomic_open
+from biped.files.atomic import atomic_open
 
 _OFFSET = re.compile(r"(\boffset\s*:\s*)([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")
 _SIGN = re.compile(r"(\bsign\s*:\s*[-+]?\d+)")

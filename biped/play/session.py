@@ -18,7 +18,7 @@ from biped.play.clock import Clock, RealClock, VirtualClock, realtime_priority
 from biped.play.runner import FrameHook, PlayOptions, Player, PlayResult, StopControl, stop_signals
 from biped.play.schedule import ScheduledWalk, parse_schedule, single_mood
 from biped.play.status import StatusLine
-from biped.servo.tempo import fit_speed, robot_speed
+from biped.gait.tempo import fit_speed, robot_speed
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ class PlayRequest:
     rate_hz: float = 125.0
     cycles: float | None = None
     duration_s: float | None = None
-    speed: float | str = 1.0  # a factor, or "auto": the robot's speed (biped.servo.tempo)
+    speed: float | str = 1.0  # a factor, or "auto": the robot's speed (biped.gait.tempo)
     interp: str = "linear"
     telemetry: str | Path | None = None
     hold: bool = False
@@ -48,8 +48,8 @@ def build_schedule(request: PlayRequest, proportions,
                    speed: float | None = None) -> tuple[ScheduledWalk, float | None]:
     """The scheduled walk and the number of cycles to walk (None: until stopped); ``speed``
     (default ``request.speed``) is the playback speed factor."""
-    from biped.mood import load_mood
-    from biped.walk import build_walk
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
 
     sched = parse_schedule(request.schedule) if request.schedule is not None else single_mood(
         request.mood or "normal")

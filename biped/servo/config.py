@@ -7,7 +7,7 @@ documented in the comments of ``config/servos.yaml``; in short:
 - ``name``: the robot's name (text, optional).
 - ``bus``: ``port`` (device path), ``baudrate`` (bit/s, one the SDK can open and every servo
   supports), ``protocol`` (1.0 or 2.0).
-- ``proportions``: a name known to :mod:`biped.proportions` ("op3", "human") or a mapping
+- ``proportions``: a name known to :mod:`biped.synthesis.proportions` ("op3", "human") or a mapping
   of its lengths in metres.
 - ``rest_pose``: skeleton dof -> degrees (clinical signs); dofs left out are 0.
 - ``not_driven``: skeleton dofs the robot lacks.  Every dof is either followed by a servo or
@@ -30,9 +30,9 @@ from typing import Any, Mapping
 
 import yaml
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError
-from biped.proportions import Proportions, load_proportions
+from biped.synthesis.proportions import Proportions, load_proportions
 from biped.servo.models import ModelSpec, model_by_name, model_names
 
 __all__ = ["BusConfig", "ServoSpec", "RobotConfig", "default_config_path", "load_config",
@@ -239,7 +239,7 @@ class _Ctx:
             near = difflib.get_close_matches(str(name), skeleton.DOFS, n=1)
             hint = f"did you mean {near[0]!r}? " if near else ""
             raise self.err(f"unknown degree of freedom {name!r}; {hint}valid: <object>.<axis> "
-                           "of biped.skeleton.DOFS, e.g. right_thigh.x, left_shin.x, head.z",
+                           "of biped.synthesis.skeleton.DOFS, e.g. right_thigh.x, left_shin.x, head.z",
                            line, key)
         return name
 

@@ -22,7 +22,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError
 from biped.servo.config import RobotConfig, ServoSpec
 
@@ -132,7 +132,7 @@ class ServoMap:
         a = np.asarray(dof_angles, dtype=np.float64)
         if a.ndim not in (1, 2) or a.shape[-1] != len(skeleton.DOFS):
             raise InputError(f"dof angles have shape {a.shape}; valid: (N, {len(skeleton.DOFS)}) "
-                             f"or ({len(skeleton.DOFS)},) in biped.skeleton.DOFS order",
+                             f"or ({len(skeleton.DOFS)},) in biped.synthesis.skeleton.DOFS order",
                              key="dof_angles")
         frames = a.reshape(-1, a.shape[-1])
         picked = frames[:, np.where(self.dof_index >= 0, self.dof_index, 0)]

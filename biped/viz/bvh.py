@@ -2,7 +2,7 @@
 
 The file holds the paper's 21-object hierarchy.  Every ``OFFSET`` is the object's joint
 position relative to its parent's joint in the rest pose (standing straight, arms hanging,
-feet flat), from :func:`biped.kinematics.rest_offsets`; BVH has no rest rotations, so every
+feet flat), from :func:`biped.synthesis.kinematics.rest_offsets`; BVH has no rest rotations, so every
 joint's frame in the rest pose is the file's axes.  The root (pelvis) has six channels
 ``Xposition Yposition Zposition Zrotation Xrotation Yrotation`` and an ``OFFSET`` of 0 0 0,
 so its position channels are the pelvis joint's world position whichever way a reader
@@ -31,8 +31,8 @@ from typing import IO, Any, Iterable, Sequence
 
 import numpy as np
 
-from biped import skeleton
-from biped.fileio import atomic_open
+from biped.synthesis import skeleton
+from biped.files.atomic import atomic_open
 from biped.validate import positive
 
 # Project world (x forward, y left, z up) -> BVH (X right, Y up, Z backward).
@@ -48,7 +48,7 @@ _DECIMALS = 6
 class BvhSkeleton:
     """The hierarchy part of a BVH file, in BVH axes (metres).
 
-    ``order`` lists object indices (into :data:`biped.skeleton.OBJECTS`) in the order the
+    ``order`` lists object indices (into :data:`biped.synthesis.skeleton.OBJECTS`) in the order the
     joints appear in the file, which is also the order of their channels in each frame.
     """
 
@@ -87,7 +87,7 @@ def _file_order() -> tuple[int, ...]:
 
 def rest_pose(proportions: Any) -> tuple[np.ndarray, np.ndarray]:
     """Rest-pose joint positions (21, 3) and orientations (21, 3, 3), project world axes."""
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     n = len(skeleton.DOFS)
     offsets = np.asarray(kinematics.rest_offsets(proportions), dtype=float)
@@ -108,8 +108,8 @@ def end_site_offsets(proportions: Any, rest_pos: np.ndarray) -> dict[str, np.nda
 
 
 def bvh_skeleton(proportions: Any) -> BvhSkeleton:
-    """The BVH hierarchy for ``proportions`` (a :class:`biped.proportions.Proportions`)."""
-    from biped import kinematics
+    """The BVH hierarchy for ``proportions`` (a :class:`biped.synthesis.proportions.Proportions`)."""
+    from biped.synthesis import kinematics
 
     offsets = np.asarray(kinematics.rest_offsets(proportions), dtype=float).copy()
     offsets[0] = 0.0  # root: position channels carry the whole pelvis position
@@ -134,7 +134,7 @@ def motion_values(positions: np.ndarray, rotations: np.ndarray, rest_rotations: 
     """The channel values of N frames, (N, 6 + 3*20), from forward kinematics.
 
     ``positions`` (N, 21, 3) and ``rotations`` (N, 21, 3, 3) are world joint positions and
-    orientations (project axes) as :func:`biped.kinematics.forward` returns them;
+    orientations (project axes) as :func:`biped.synthesis.kinematics.forward` returns them;
     ``rest_rotations`` (21, 3, 3) the orientations in the rest pose.  A joint's rotation
     relative to the rest pose, in world axes, is ``D = R @ R_rest.T``; BVH's local rotation
     is ``D_parent.T @ D``, written in BVH axes.
@@ -203,7 +203,7 @@ def write_bvh_to(walk: Any, out: IO[str], *, cycles: float | None = 1.0, rate_hz
     The motion is first collected in an anonymous temporary file (``Frames:`` comes
     before it), so memory stays flat however long the walk.
     """
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     rate_hz = _check_rate(rate_hz)
     span = _span(cycles, duration_s)
@@ -230,7 +230,7 @@ def write_bvh_to(walk: Any, out: IO[str], *, cycles: float | None = 1.0, rate_hz
 def write_bvh(walk: Any, path: str | os.PathLike[str], *, cycles: float | None = 1.0,
               rate_hz: float = 30.0, duration_s: float | None = None) -> int:
     """Write ``cycles`` walk cycles (or ``duration_s`` seconds, if given) of ``walk`` (a
-    :class:`biped.walk.Walk`) sampled at ``rate_hz`` to ``path`` as BVH; returns the
+    :class:`biped.synthesis.walk.Walk`) sampled at ``rate_hz`` to ``path`` as BVH; returns the
     number of frames (those of ``walk.sample_rate``: t = k / rate for t < duration).
 
     The file is written whole or not at all (temporary file in the same directory, then

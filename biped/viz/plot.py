@@ -23,9 +23,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import UsageError
-from biped.fileio import atomic_open
+from biped.files.atomic import atomic_open
 
 INSTALL_HINT = ("matplotlib is not installed; plots need the 'plot' extra: "
                 "pip install 'biped[plot]' (in a checkout: pip install -e '.[plot]')")
@@ -179,7 +179,7 @@ def end_points(walk: Any, positions: np.ndarray, rotations: np.ndarray) -> dict[
 def stick_chains(walk: Any, frames: Any) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Polylines (name -> (N, P, 3) world points) of the skeleton in ``frames`` and the joint
     positions (N, 21, 3)."""
-    from biped import kinematics
+    from biped.synthesis import kinematics
 
     pos, rot = kinematics.forward(frames.angles, frames.pelvis_pos, walk.proportions)
     pos, rot = np.asarray(pos), np.asarray(rot)

@@ -13,7 +13,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
-from biped.dxl.protocol import (
+from biped.protocol.packets import (
     BROADCAST_ID,
     STATUS,
     Damaged,

@@ -39,7 +39,7 @@ the support heel at recoil and passing (foot flat), the support toe (0, then fla
 anticipation), the airborne toe (flat at extended, then 0), and the airborne thigh at
 extended (both feet on the ground: the rear hip extends as far as the stride needs -- the
 paper's "only the stride length is free" at extended).  A value given there must agree
-with the rule.  The rules themselves are checked by :func:`biped.keyframes.solve_keyframes`
+with the rule.  The rules themselves are checked by :func:`biped.synthesis.keyframes.solve_keyframes`
 when a walk is built; this module checks names, numbers and joint limits.
 """
 
@@ -54,7 +54,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import MoodError
 
 __all__ = ["Mood", "load_mood", "list_moods", "blend", "MOOD_DIR", "KEYFRAMES", "LEG_DOFS",
@@ -276,7 +276,7 @@ def _resolve(path: Path, pset: str | None = None, stack: tuple[str, ...] = ()) -
     variants = data.get("for_proportions", {}) or {}
     if not isinstance(variants, dict):
         raise ctx.err("for_proportions", "must be a mapping proportion-set: overrides")
-    from biped.proportions import PROPORTION_NAMES
+    from biped.synthesis.proportions import PROPORTION_NAMES
 
     for set_name, sub in variants.items():
         if set_name not in PROPORTION_NAMES:
@@ -463,7 +463,7 @@ def load_mood(spec: "str | Mood") -> Mood:
 
     Raises :class:`~biped.errors.MoodError` (file, line, key) for an unknown mood, an
     unknown dof, a value beyond a joint limit or malformed YAML.  The rules of the
-    paper's section 4 are checked when the walk is built (:func:`biped.walk.build_walk`).
+    paper's section 4 are checked when the walk is built (:func:`biped.synthesis.walk.build_walk`).
     """
     if isinstance(spec, Mood):
         return spec

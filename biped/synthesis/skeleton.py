@@ -31,7 +31,7 @@ dof                positive direction
 World frame: x forward, y left, z up, ground at z = 0.  A dof's letter is the paper's
 anatomical axis: ``.x`` turns about the lateral axis (world y in the rest pose), ``.y``
 about the forward axis (world x), ``.z`` about the long/vertical axis (world z); see
-:mod:`biped.kinematics` for the order of the rotations inside a joint.
+:mod:`biped.synthesis.kinematics` for the order of the rotations inside a joint.
 """
 
 from __future__ import annotations

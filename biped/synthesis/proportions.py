@@ -1,6 +1,6 @@
 """Body proportions: the segment lengths the skeleton is built from (data, not code).
 
-The named sets live in ``biped/data/proportions.yaml`` ("human", "op3").  A servo config
+The named sets live in ``biped/synthesis/proportions.yaml`` ("human", "op3").  A servo config
 may name one of them or give a mapping of lengths, optionally ``base: <name>`` plus the
 lengths that differ.
 """
@@ -20,7 +20,7 @@ from biped.errors import ConfigError
 __all__ = ["Proportions", "load_proportions", "PROPORTION_NAMES", "LENGTH_FIELDS",
            "PROPORTIONS_FILE"]
 
-PROPORTIONS_FILE = Path(__file__).with_name("data") / "proportions.yaml"
+PROPORTIONS_FILE = Path(__file__).with_name("proportions.yaml")
 
 
 @dataclass(frozen=True)

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import ReachError
-from biped.proportions import Proportions
+from biped.synthesis.proportions import Proportions
 
 __all__ = ["ArmAngles", "solve_arm", "arm_reach", "ReachWarning"]
 

@@ -2,7 +2,7 @@
 
 The angle curves are periodic functions of the phase (t / period mod 1) through the 8
 keyframe poses: piecewise linear (``interp="linear"``, exactly the paper) or a periodic
-shape-preserving cubic (``interp="smooth"``, see :mod:`biped.interp`).  For every sample
+shape-preserving cubic (``interp="smooth"``, see :mod:`biped.synthesis.interp`).  For every sample
 the pelvis is placed from the forward kinematics of that very pose:
 
 - height: the lowest of the four foot points is exactly at z = 0;
@@ -25,13 +25,13 @@ from typing import Iterator
 
 import numpy as np
 
-from biped import skeleton
+from biped.synthesis import skeleton
 from biped.errors import RuleError, UsageError
-from biped.interp import hermite_slopes
-from biped.keyframes import KeyframeSet, solve_keyframes
-from biped.kinematics import foot_points
-from biped.mood import Mood, load_mood
-from biped.proportions import Proportions, load_proportions
+from biped.synthesis.interp import hermite_slopes
+from biped.synthesis.keyframes import KeyframeSet, solve_keyframes
+from biped.synthesis.kinematics import foot_points
+from biped.synthesis.mood import Mood, load_mood
+from biped.synthesis.proportions import Proportions, load_proportions
 from biped.validate import positive
 
 __all__ = ["Walk", "Frames", "build_walk", "INTERPOLATIONS", "HUMAN_CYCLE_S", "default_period",
@@ -245,7 +245,7 @@ class Walk:
 def proportion_set(p: Proportions) -> str:
     """The named proportion set whose mood variants suit ``p``: its own name if it is one,
     else the set nearest in shape (foot and ankle relative to the leg)."""
-    from biped.proportions import PROPORTION_NAMES
+    from biped.synthesis.proportions import PROPORTION_NAMES
 
     if p.name in PROPORTION_NAMES:
         return p.name

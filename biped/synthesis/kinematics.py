@@ -11,7 +11,7 @@ A degree of freedom's letter is the paper's anatomical axis, not the world axis:
 ``.x`` turns about the lateral axis (world y at rest: flexion/extension), ``.y`` about the
 forward axis (world x: ab-/adduction, obliquity), ``.z`` about the long/vertical axis
 (world z: rotation).  The signs are clinical and the same on both sides (see
-:mod:`biped.skeleton`), so some rotations change sign with the side.
+:mod:`biped.synthesis.skeleton`), so some rotations change sign with the side.
 
 Order of the elementary rotations inside one joint (R_local = first @ second @ third):
 pelvis and spine (abdomen, chest, neck, head): z, then y, then x dof;
@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from biped import skeleton
-from biped.proportions import Proportions
+from biped.synthesis import skeleton
+from biped.synthesis.proportions import Proportions
 
 __all__ = ["forward", "foot_points", "hand_points", "local_rotations", "rest_offsets",
            "foot_point_offsets", "FOOT_POINTS", "HAND_POINT_OBJECTS",

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from biped import skeleton
+from biped.synthesis import skeleton
 
 __all__ = ["hermite_slopes", "fritsch_carlson"]
 
@@ -47,7 +47,7 @@ def _bound(v: np.ndarray, k: int) -> float:
 
 def hermite_slopes(ks) -> np.ndarray:
     """Node slopes (8,55), degrees per unit phase, for the keyframes ``ks``
-    (a :class:`biped.keyframes.KeyframeSet`)."""
+    (a :class:`biped.synthesis.keyframes.KeyframeSet`)."""
     v = ks.values
     m = fritsch_carlson(v)
     for side, off in (("right", 0), ("left", 4)):

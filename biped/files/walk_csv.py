@@ -13,8 +13,8 @@ from typing import IO, Iterable
 
 import numpy as np
 
-from biped import skeleton
-from biped.fileio import atomic_open
+from biped.synthesis import skeleton
+from biped.files.atomic import atomic_open
 
 __all__ = ["COLUMNS", "write_csv", "write_csv_file", "format_rows"]
 
@@ -50,7 +50,7 @@ _X_COLS = [COLUMNS.index(c) for c in ("pelvis.px", "left_heel_point.x", "left_to
 
 
 def format_rows(frames) -> str:
-    """The CSV lines (with trailing newline) of a :class:`biped.walk.Frames` chunk.
+    """The CSV lines (with trailing newline) of a :class:`biped.synthesis.walk.Frames` chunk.
 
     When the chunk says which frames repeat the same pose (``frames.pattern``), the
     repeated part of each line is formatted once per pattern and only time, cycle and the
@@ -100,6 +100,6 @@ def write_csv(chunks: Iterable, out: IO[str]) -> int:
 
 
 def write_csv_file(chunks: Iterable, path: str | os.PathLike) -> int:
-    """Write the CSV to ``path`` whole or not at all (see :func:`biped.fileio.atomic_open`)."""
+    """Write the CSV to ``path`` whole or not at all (see :func:`biped.files.atomic.atomic_open`)."""
     with atomic_open(path) as fh:
         return write_csv(chunks, fh)

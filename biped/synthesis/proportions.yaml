@@ -1,4 +1,4 @@
-# Segment lengths in metres (see biped/proportions.py for what each one measures).
+# Segment lengths in metres (see biped/synthesis/proportions.py for what each one measures).
 # human: an adult of about 1.75 m (anthropometric tables, rounded).
 # op3: the ROBOTIS OP3.  Leg and foot from its link lengths (REFERENCE.md section 3):
 #   hip to knee 0.110, knee to ankle 0.110, ankle axes to sole 0.0305, hips 0.070 apart,

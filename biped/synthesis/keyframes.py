@@ -18,12 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped import skeleton
-from biped.arm_ik import solve_arm
+from biped.synthesis import skeleton
+from biped.synthesis.arm_ik import solve_arm
 from biped.errors import ReachError
-from biped.kinematics import foot_points
-from biped.mood import KEYFRAMES, LEG_DOFS, Mood
-from biped.proportions import Proportions
+from biped.synthesis.kinematics import foot_points
+from biped.synthesis.mood import KEYFRAMES, LEG_DOFS, Mood
+from biped.synthesis.proportions import Proportions
 
 __all__ = ["KeyframeSet", "solve_keyframes", "EXTREMA", "position_name", "leg_sequence"]
 

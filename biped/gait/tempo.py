@@ -72,8 +72,8 @@ def robot_speed(config, *, interp: str = "linear") -> SpeedFit:
     """The robot's playback speed: the slowest :func:`fit_speed` over the shipped moods, so
     that every shipped mood walks on this robot without a joint lagging behind, and the
     moods keep their tempo relative to each other (tired stays slower than normal)."""
-    from biped.mood import mood_names
-    from biped.walk import build_walk
+    from biped.synthesis.mood import mood_names
+    from biped.synthesis.walk import build_walk
 
     servo_map = ServoMap(config)
     fits = [fit_speed(build_walk(name, config.proportions, interp=interp), servo_map)

@@ -1,1 +1,0 @@
-"""Data files of biped (proportions)."""

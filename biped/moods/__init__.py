@@ -1,1 +1,0 @@
-"""The shipped mood files (one YAML file per mood); read by :mod:`biped.mood`."""
