@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from biped.bus import DynamixelBus, open_bus, position_limits, timed_emulated_port, velocity_value
-from biped.emulator import EmulatedBus, EmulatedServo, Faults
+from biped.backends import Backend, open_robot_bus
+from biped.bus import DynamixelBus, open_bus, position_limits, velocity_value
+from biped.emulator import EmulatedChain, EmulatedServo, Faults, TimedEmulatedPortHandler
 from biped.errors import (
     BusError,
     CorruptPacketError,
@@ -55,8 +56,8 @@ def make_bus(config=OP3, *, faults=None, clock=None, retries=2, hold=False):
     kw = {}
     if clock is not None:
         kw["clock"] = clock
-    emu = EmulatedBus.from_config(config, faults=faults, **kw)
-    bus = open_bus(config, emulated=emu, retries=retries, hold=hold)
+    emu = EmulatedChain.from_config(config, faults=faults, **kw)
+    bus = open_bus(config, TimedEmulatedPortHandler(emu), retries=retries, hold=hold)
     bus.port.trace = []
     return bus, emu
 
@@ -101,8 +102,8 @@ def test_check_reports_every_difference_at_once():
     xl = model_by_name("XL430-W250")
     servos = [EmulatedServo(s.id, xl if s.id == 7 else s.model) for s in OP3.servos if s.id != 5]
     servos.append(EmulatedServo(30, OP3.servos[0].model))
-    emu = EmulatedBus(servos, protocol=2.0, baudrate=OP3.bus.baudrate)
-    bus = open_bus(OP3, emulated=emu)
+    emu = EmulatedChain(servos, protocol=2.0, baudrate=OP3.bus.baudrate)
+    bus = open_bus(OP3, TimedEmulatedPortHandler(emu))
     with bus, pytest.raises(ServoMismatchError) as info:
         bus.check()
     diffs = info.value.differences
@@ -236,8 +237,8 @@ def test_fast_sync_read_used_and_fallback_when_unsupported():
         bus.read_positions()
         assert bus.stats.fast_sync_read is True
     servos = [EmulatedServo(s.id, s.model, fast_read=(s.id != 4)) for s in OP3.servos]
-    emu = EmulatedBus(servos, protocol=2.0, baudrate=OP3.bus.baudrate)
-    bus = open_bus(OP3, emulated=emu)
+    emu = EmulatedChain(servos, protocol=2.0, baudrate=OP3.bus.baudrate)
+    bus = open_bus(OP3, TimedEmulatedPortHandler(emu))
     with bus:
         for _ in range(2):  # one failure could be a lost reply; two mean no fast form
             got = bus.read_positions()
@@ -388,13 +389,13 @@ def test_close_with_hold_keeps_torque():
 
 
 def test_open_bus_dry_run_and_bare_constructor():
-    with open_bus(OP3, dry_run=True) as bus:
+    with open_robot_bus(OP3, Backend.EMULATED) as bus:
         assert set(bus.scan(expected=bus.ids)) == set(bus.ids)
-    emu = EmulatedBus.from_config(OP3)
-    with DynamixelBus(timed_emulated_port(emu), protocol=2.0, baudrate=2_000_000, servos=OP3.servos) as bus:
+    emu = EmulatedChain.from_config(OP3)
+    with DynamixelBus(TimedEmulatedPortHandler(emu), protocol=2.0, baudrate=2_000_000, servos=OP3.servos) as bus:
         assert len(bus.read_positions()) == 20
     with pytest.raises(BusError, match="valid: 1.0, 2.0"):
-        DynamixelBus(timed_emulated_port(emu), protocol=3.0, baudrate=2_000_000)
+        DynamixelBus(TimedEmulatedPortHandler(emu), protocol=3.0, baudrate=2_000_000)
 
 
 def test_status_error_of_a_write_is_typed(config):
@@ -415,8 +416,8 @@ def test_status_error_of_a_write_is_typed(config):
 
 
 def test_timeout_waits_for_bytes_still_on_the_wire():
-    emu = EmulatedBus.from_config(OP3)
-    port = timed_emulated_port(emu)
+    emu = EmulatedChain.from_config(OP3)
+    port = TimedEmulatedPortHandler(emu)
     port.setBaudRate(57600)
     port.margin_ms = 2.0
     port.writePort(bytes(1000))  # noise no servo answers, 174 ms on the wire at 57600
@@ -428,8 +429,8 @@ def test_timeout_waits_for_bytes_still_on_the_wire():
 
 
 def test_frames_with_wire_timing_need_no_retries():
-    emu = EmulatedBus.from_config(OP3, wire_timing=True)
-    bus = open_bus(OP3, emulated=emu)
+    emu = EmulatedChain.from_config(OP3, wire_timing=True)
+    bus = open_bus(OP3, TimedEmulatedPortHandler(emu))
     with bus:
         bus.prepare()
         rest = bus.read_positions()
@@ -443,8 +444,8 @@ def test_frames_with_wire_timing_need_no_retries():
 
 
 def test_scan_with_waiting_reads_finds_every_servo_with_wire_timing():
-    emu = EmulatedBus.from_config(OP3, wire_timing=True)
-    with open_bus(OP3, emulated=emu, hold=True) as bus:
+    emu = EmulatedChain.from_config(OP3, wire_timing=True)
+    with open_bus(OP3, TimedEmulatedPortHandler(emu), hold=True) as bus:
         assert bus.port.ser.timeout > 0
         assert set(bus.scan(expected=bus.ids)) == set(bus.ids)
         assert [r.id for r in bus.scan_details()] == sorted(bus.ids)

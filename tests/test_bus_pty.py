@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from biped.bus import SerialPortHandler, open_bus, position_limits
-from biped.emulator import EmulatedBus, serve_pty
+from biped.emulator import EmulatedChain, serve_pty
 from biped.errors import PortError
 from biped.servo.config import load_config
 
@@ -15,7 +15,7 @@ OP3 = load_config()
 
 @pytest.fixture
 def pty_bus():
-    emu = EmulatedBus.from_config(OP3)
+    emu = EmulatedChain.from_config(OP3)
     path, stop = serve_pty(emu)
     yield path, emu
     stop()
@@ -23,7 +23,7 @@ def pty_bus():
 
 def test_bus_over_a_pseudo_terminal(pty_bus):
     path, emu = pty_bus
-    with open_bus(OP3, port=path) as bus:
+    with open_bus(OP3, path) as bus:
         assert isinstance(bus.port, SerialPortHandler) and bus.port.latency_ms == 0.0
         bus.check()
         bus.prepare()
@@ -34,5 +34,5 @@ def test_bus_over_a_pseudo_terminal(pty_bus):
         assert got.shape == (len(OP3.servos),)
         assert all(emu.servo(s.id).history[-1][1] == g for s, g in zip(OP3.servos, goals))
         with pytest.raises(PortError, match="in use by another process"):
-            open_bus(OP3, port=path)
+            open_bus(OP3, path)
     assert not any(emu.servo(s.id).torque for s in OP3.servos)

@@ -9,7 +9,7 @@ import termios
 
 from biped.bus.errors import status_error
 from biped.protocol import packets as P
-from biped.emulator import EmulatedBus, EmulatedPortHandler, EmulatedServo, Faults
+from biped.emulator import EmulatedChain, EmulatedPortHandler, EmulatedServo, Faults
 from biped.errors import HardwareError
 from biped.servo.models import Item, model_by_name
 
@@ -27,7 +27,7 @@ class Clock:
 def make(faults: Faults, *, model="XM430-W350", ids=(1, 2, 3), protocol=2.0, clock=None):
     m = model_by_name(model)
     kw = {"clock": clock} if clock else {}
-    bus = EmulatedBus([EmulatedServo(i, m) for i in ids], protocol=protocol,
+    bus = EmulatedChain([EmulatedServo(i, m) for i in ids], protocol=protocol,
                       baudrate=1_000_000, faults=faults, **kw)
     port = EmulatedPortHandler(bus)
     assert port.openPort() and port.setBaudRate(1_000_000)

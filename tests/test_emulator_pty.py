@@ -14,7 +14,7 @@ import dynamixel_sdk as sdk
 import pytest
 import serial
 
-from biped.emulator import EmulatedBus, EmulatedServo, Faults, serve_pty
+from biped.emulator import EmulatedChain, EmulatedServo, Faults, serve_pty
 from biped.servo.models import model_by_name
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,7 +74,7 @@ def test_virtual_bus_with_a_bad_config_is_one_line_exit_2(tmp_path):
 
 def _bus(**kw):
     m = model_by_name("XM430-W350")
-    return EmulatedBus([EmulatedServo(i, m) for i in (1, 2)], protocol=2.0, baudrate=1_000_000,
+    return EmulatedChain([EmulatedServo(i, m) for i in (1, 2)], protocol=2.0, baudrate=1_000_000,
                        **kw)
 
 

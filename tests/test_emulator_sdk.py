@@ -6,7 +6,7 @@ import dynamixel_sdk as sdk
 import pytest
 
 from biped.protocol import packets as P
-from biped.emulator import EmulatedBus, EmulatedPortHandler, EmulatedServo
+from biped.emulator import EmulatedChain, EmulatedPortHandler, EmulatedServo
 from biped.servo.models import Item, model_by_name
 
 OK = sdk.COMM_SUCCESS
@@ -24,7 +24,7 @@ class Clock:
 
 def make(model="XM430-W350", ids=range(1, 21), protocol=2.0, baud=2_000_000, **kw):
     m = model_by_name(model)
-    bus = EmulatedBus([EmulatedServo(i, m) for i in ids], protocol=protocol, baudrate=baud, **kw)
+    bus = EmulatedChain([EmulatedServo(i, m) for i in ids], protocol=protocol, baudrate=baud, **kw)
     port = EmulatedPortHandler(bus)
     assert port.openPort() and port.setBaudRate(baud)
     return bus, port, sdk.PacketHandler(protocol)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from biped.protocol import packets as P
-from biped.emulator import EmulatedBus, EmulatedSerial, EmulatedServo
+from biped.emulator import EmulatedChain, EmulatedSerial, EmulatedServo
 from biped.servo.models import Item, model_by_name
 
 
@@ -21,7 +21,7 @@ def one(model="XM430-W350", **kw):
     clock = Clock()
     servo = EmulatedServo(1, model_by_name(model))
     proto = model_by_name(model).protocol
-    bus = EmulatedBus([servo], protocol=proto, baudrate=1_000_000, clock=clock, **kw)
+    bus = EmulatedChain([servo], protocol=proto, baudrate=1_000_000, clock=clock, **kw)
     return clock, servo, bus
 
 
@@ -152,7 +152,7 @@ def test_wire_timing_broadcast_ping_answers_one_after_another_with_return_delays
     m = model_by_name("XM430-W350")
     servos = [EmulatedServo(i, m) for i in (1, 2, 3)]
     servos[1].set(Item.RETURN_DELAY_TIME, 0)
-    bus = EmulatedBus(servos, protocol=2.0, baudrate=2_000_000, clock=clock, wire_timing=True)
+    bus = EmulatedChain(servos, protocol=2.0, baudrate=2_000_000, clock=clock, wire_timing=True)
     chunks = bus.transmit(P.build_instruction(2.0, 0xFE, P.Instruction.PING))
     byte = 10 / 2_000_000
     t_rx = clock.t + 10 * byte

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from biped.bus import open_bus
-from biped.emulator import EmulatedBus, EmulatedServo
+from biped.emulator import EmulatedChain, EmulatedServo, TimedEmulatedPortHandler
 from biped.errors import ConfigError, UsageError
 from biped.play.calibration import calibrate, rewrite_offsets
 from biped.servo.config import default_config_path, load_config
@@ -30,8 +30,8 @@ def config_copy(tmp_path):
 def _bus_at(config, degrees):
     servos = [EmulatedServo(s.id, s.model, position=int(s.model.position_of(d)))
               for s, d in zip(config.servos, degrees)]
-    return open_bus(config, emulated=EmulatedBus(servos, protocol=config.bus.protocol,
-                                                 baudrate=config.bus.baudrate))
+    chain = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate)
+    return open_bus(config, TimedEmulatedPortHandler(chain))
 
 
 def test_offsets_are_the_angles_read_in_the_zero_pose_and_nothing_else_changes(config_copy):

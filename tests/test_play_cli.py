@@ -178,13 +178,13 @@ def test_telemetry_in_a_missing_directory_is_refused_before_anything_moves():
 def test_pseudo_terminal_unplugged_mid_walk_exit_4_one_line_telemetry_whole(tmp_path):
     """The adapter lost under pyserial (the device closes under it: tcflush, read and write
     fail): one line naming the lost port, exit 4, the telemetry file complete."""
-    from biped.emulator import EmulatedBus, Faults
+    from biped.emulator import EmulatedChain, Faults
     from biped.emulator.pty import serve_pty
     from biped.servo.config import load_config
 
     config = load_config()
     # past the scan and prepare (a few hundred packets), then about a second of walking
-    emu = EmulatedBus.from_config(config, faults=Faults(port_vanish_after_packets=600))
+    emu = EmulatedChain.from_config(config, faults=Faults(port_vanish_after_packets=600))
     path, stop = serve_pty(emu)
     tel = tmp_path / "t.csv"
     try:

@@ -10,7 +10,7 @@ import signal
 import numpy as np
 import pytest
 
-from biped.emulator import EmulatedBus, EmulatedServo, Faults
+from biped.emulator import EmulatedChain, EmulatedServo, Faults
 from biped.errors import HardwareError, PortError, ServoMismatchError, ServoTimeoutError
 from biped.play.clock import VirtualClock
 from biped.play.session import PlayRequest, play
@@ -28,7 +28,7 @@ def config():
 def _emulated(config, clock, *, positions=None, faults=None):
     servos = [EmulatedServo(s.id, s.model, position=None if positions is None else int(positions[i]))
               for i, s in enumerate(config.servos)]
-    return EmulatedBus(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
+    return EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
                        clock=clock, faults=faults)
 
 

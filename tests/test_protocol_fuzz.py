@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from biped.bus.errors import status_error
 from biped.protocol import packets as P
-from biped.emulator import EmulatedBus, EmulatedServo
+from biped.emulator import EmulatedChain, EmulatedServo
 from biped.errors import BipedError
 from biped.servo.models import Item, model_by_name
 
@@ -87,7 +87,7 @@ def _only_biped_errors(fn, *args, **kw):
 def _bus(protocol: float, clock):
     model = model_by_name("XM430-W350" if protocol == 2.0 else "MX-28(1.0)")
     servos = [EmulatedServo(i, model) for i in (1, 2)]
-    return EmulatedBus(servos, protocol=protocol, baudrate=1_000_000, clock=clock)
+    return EmulatedChain(servos, protocol=protocol, baudrate=1_000_000, clock=clock)
 
 
 class Clock:

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from biped.bus import open_bus  # noqa: E402
-from biped.emulator import EmulatedBus  # noqa: E402
+from biped.emulator import EmulatedChain, TimedEmulatedPortHandler  # noqa: E402
 from biped.servo.config import load_config  # noqa: E402
 from biped.servo.models import model_by_name  # noqa: E402
 
@@ -59,8 +59,8 @@ class Row:
 
 def bench(case: str, config, *, frames: int, scans: int, fast: bool = True,
           read_wait_ms: float = 0.0) -> Row:
-    emulated = EmulatedBus.from_config(config, wire_timing=True)
-    bus = open_bus(config, emulated=emulated)
+    emulated = EmulatedChain.from_config(config, wire_timing=True)
+    bus = open_bus(config, TimedEmulatedPortHandler(emulated))
     port = bus.port
     # 0: reads poll as the SDK's own do, so the figures are the bus's transactions alone;
     # a waiting read adds the in-process emulator's sleep overshoot (tens of microseconds

@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from biped.emulator import EmulatedBus  # noqa: E402
+from biped.emulator import EmulatedChain  # noqa: E402
 from biped.play.clock import RealClock  # noqa: E402
 from biped.play.session import PlayRequest, play  # noqa: E402
 from biped.servo.config import load_config  # noqa: E402
@@ -51,8 +51,8 @@ class Run:
     read_errors: int
 
 
-def _instrument(emu: EmulatedBus) -> dict:
-    """Count the CPU time the emulator spends computing answers (EmulatedBus.transmit)."""
+def _instrument(emu: EmulatedChain) -> dict:
+    """Count the CPU time the emulator spends computing answers (EmulatedChain.transmit)."""
     acc = {"cpu": 0.0}
     inner = emu.transmit
 
@@ -74,7 +74,7 @@ def run_once(config, *, rate_hz: float, seconds: float, mood: str, read_every: i
              spin_s: float | None = None, device: str | None = None) -> Run:
     """One play of ``seconds``; on the in-process emulator, or on ``device`` (a virtual-bus)."""
     clock = RealClock() if spin_s is None else RealClock(spin_s)
-    emu = None if device else EmulatedBus.from_config(config, wire_timing=True)
+    emu = None if device else EmulatedChain.from_config(config, wire_timing=True)
     acc = _instrument(emu) if emu is not None else {"cpu": 0.0}
     marks: dict = {}
     late: list[float] = []

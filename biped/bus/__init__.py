@@ -2,8 +2,8 @@
 
 - :class:`DynamixelBus`: scan, check against the config, prepare, torque, one sync write of
   goals and one read of positions per frame, status reads, reboot; typed errors; ``stats``.
-- :func:`open_bus`: a bus for a :class:`~biped.servo.config.RobotConfig`, on the real port or
-  (``dry_run``) on the emulated robot.
+- :func:`open_bus`: a bus for a :class:`~biped.servo.config.RobotConfig` on a given port
+  (:mod:`biped.backends` chooses which: a serial device or the emulated robot).
 - :mod:`biped.bus.port`: exclusive serial port with timeouts from the baud rate, USB
   ``latency_timer`` check.  :mod:`biped.bus.errors`: SDK results -> exceptions.
 """
@@ -13,10 +13,11 @@ from __future__ import annotations
 import os
 
 from biped.bus.dynamixel import BusStats, DynamixelBus, ScanResult, position_limits, velocity_value
-from biped.bus.port import SerialPortHandler, TimedPortMixin, read_latency_timer, timed_emulated_port
+from biped.bus.port import Port, SerialPortHandler, TimedPortMixin, read_latency_timer
 
 __all__ = [
     "BusStats",
+    "Port",
     "DynamixelBus",
     "ScanResult",
     "SerialPortHandler",
@@ -25,7 +26,6 @@ __all__ = [
     "port_name",
     "position_limits",
     "read_latency_timer",
-    "timed_emulated_port",
     "velocity_value",
 ]
 
@@ -40,23 +40,13 @@ def port_name(port: str | None, config) -> str:
     return port or os.environ.get(PORT_ENV) or config.bus.port
 
 
-def open_bus(config, *, port: str | None = None, dry_run: bool = False, wire_timing: bool = False,
-             emulated=None, hold: bool = False, retries: int = 2) -> DynamixelBus:
-    """A :class:`DynamixelBus` for ``config`` (a RobotConfig), port opened at its baud rate.
-
-    ``dry_run``: the emulated robot of the config (every servo at its rest pose), or
-    ``emulated`` when given (an :class:`biped.emulator.EmulatedBus`); ``wire_timing`` makes
-    the emulated bytes take their real time on the wire.  Otherwise the device of
-    :func:`port_name` is opened exclusively; a busy or missing port raises PortError.
-    """
-    bus_cfg = config.bus
-    if emulated is not None or dry_run:
-        if emulated is None:
-            from biped.emulator import EmulatedBus
-
-            emulated = EmulatedBus.from_config(config, wire_timing=wire_timing)
-        handler = timed_emulated_port(emulated, port_name=port or "emulated")
-    else:
-        handler = SerialPortHandler(port_name(port, config))
-    return DynamixelBus(handler, protocol=bus_cfg.protocol, baudrate=bus_cfg.baudrate,
+def open_bus(config, port: "Port | str | None" = None, *, hold: bool = False,
+             retries: int = 2) -> DynamixelBus:
+    """A :class:`DynamixelBus` for ``config`` (a RobotConfig) on ``port``: a :class:`Port`
+    (which backend is the caller's choice, see :mod:`biped.backends`), or a device name,
+    or None for :func:`port_name`'s rule; a device is opened exclusively at the config's baud
+    rate, and a busy or missing one raises PortError."""
+    if port is None or isinstance(port, str):
+        port = SerialPortHandler(port_name(port, config))
+    return DynamixelBus(port, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
                         servos=config.servos, hold=hold, retries=retries)

@@ -20,6 +20,7 @@ import os
 import re
 import time
 from pathlib import Path
+from typing import Protocol
 
 import serial
 from dynamixel_sdk import PortHandler
@@ -73,6 +74,28 @@ def packet_timeout_ms(
         + latency_ms
         + margin_ms
     )
+
+
+class Port(Protocol):
+    """What the bus needs of a port: the SDK's ``PortHandler`` calls it makes, and the timing
+    that :class:`TimedPortMixin` adds.  Every backend's port is one of these (a serial device,
+    the emulated servos); the bus never asks which."""
+
+    is_open: bool
+    is_using: bool
+    latency_ms: float
+    margin_ms: float
+    reply_delay_ms: float
+    replies: int
+    port_error: PortError | None
+
+    def openPort(self) -> bool: ...  # noqa: N802, E704 (the SDK's names)
+    def closePort(self) -> None: ...  # noqa: N802, E704
+    def setBaudRate(self, baudrate: int) -> bool: ...  # noqa: N802, E704
+    def getPortName(self) -> str: ...  # noqa: N802, E704
+    def getBytesAvailable(self) -> int: ...  # noqa: N802, E704
+    def readPort(self, length: int) -> bytes: ...  # noqa: N802, E704
+    def set_read_wait(self, seconds: float) -> None: ...  # noqa: E704
 
 
 # --- USB adapter latency timer (Linux) ---------------------------------------------------
@@ -334,16 +357,3 @@ def _open_failure(err: BaseException) -> str:
     if isinstance(code, int):
         return _OPEN_HINTS.get(code, os.strerror(code))
     return str(err)
-
-
-def timed_emulated_port(emulated_bus, port_name: str = "emulated"):
-    """An :class:`biped.emulator.EmulatedPortHandler` with the timing of :class:`TimedPortMixin`.
-
-    No USB latency in-process; the margin stays, so a silent servo costs about 2 ms.
-    """
-    from biped.emulator import EmulatedPortHandler
-
-    cls = type("TimedEmulatedPortHandler", (TimedPortMixin, EmulatedPortHandler), {})
-    port = cls(emulated_bus, port_name=port_name)
-    port.latency_ms = 0.0
-    return port

@@ -20,16 +20,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      "the offsets it would give; the config is not written")
 
 def run(args: argparse.Namespace) -> int:
-    from biped.bus import open_bus
+    from biped.backends import Backend, open_robot_bus
     from biped.play.calibration import calibrate
     from biped.servo.config import default_config_path, load_config
 
     path = args.config if args.config is not None else default_config_path()
     config = load_config(path)
-    if args.dry_run:
-        bus = open_bus(config, dry_run=True)
-    else:
-        bus = open_bus(config, port=args.port)  # else $BIPED_PORT, else the config's
+    backend = Backend.EMULATED if args.dry_run else Backend.SERIAL
+    bus = open_robot_bus(config, backend, device=args.port)  # else $BIPED_PORT, the config's
     with bus:
         # the emulated robot stands at its rest pose, not the zero pose: its "offsets"
         # would overwrite the config's real ones

@@ -77,10 +77,11 @@ def format_table(rows, config_servos) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from biped.bus import open_bus
+    from biped.backends import Backend, open_robot_bus
 
     config = _config(args)
-    bus = open_bus(config, port=args.port, dry_run=args.dry_run, hold=True)
+    backend = Backend.EMULATED if args.dry_run else Backend.SERIAL
+    bus = open_robot_bus(config, backend, device=args.port, hold=True)
     where = "emulated robot" if args.dry_run else bus.port.getPortName()
     try:
         rows = bus.scan_details()

@@ -25,12 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from biped.emulator import EmulatedBus
+    from biped.emulator import EmulatedChain
     from biped.emulator.pty import serve_pty
     from biped.servo.config import load_config
 
     config = load_config(args.config)
-    bus = EmulatedBus.from_config(config, wire_timing=args.wire_timing, pose=args.pose)
+    bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose)
     path, stop = serve_pty(bus, thread=False)
     server = stop.server  # type: ignore[attr-defined]
 

@@ -1,16 +1,16 @@
 """Emulated Dynamixel servos at the byte level, for tests and rehearsals without a robot.
 
 - :class:`EmulatedServo`: a register file from :mod:`biped.servo.models` plus a motion model.
-- :class:`EmulatedBus`: the chain of servos answering Protocol 1.0 or 2.0 packets.
+- :class:`EmulatedChain`: the chain of servos answering Protocol 1.0 or 2.0 packets.
 - :class:`EmulatedSerial`: an in-process ``serial.Serial`` stand-in (no threads).
 - :class:`EmulatedPortHandler`: a ``dynamixel_sdk.PortHandler`` on an EmulatedSerial.
 - :class:`Faults`: seeded fault injection.
 - :func:`serve_pty`: the same bus on a real pseudo-terminal (``biped virtual-bus``).
 """
 
-from biped.emulator.engine.bus import Chunk, EmulatedBus
+from biped.emulator.engine.chain import Chunk, EmulatedChain
 from biped.emulator.faults import Faults
-from biped.emulator.sdk_port import EmulatedPortHandler
+from biped.emulator.sdk_port import EmulatedPortHandler, TimedEmulatedPortHandler
 from biped.emulator.serial import EmulatedSerial
 from biped.emulator.servo import HARDWARE_KINDS, EmulatedServo
 
@@ -25,11 +25,12 @@ def serve_pty(bus, **kw):
 
 __all__ = [
     "Chunk",
-    "EmulatedBus",
+    "EmulatedChain",
     "EmulatedPortHandler",
     "EmulatedSerial",
     "EmulatedServo",
     "Faults",
     "HARDWARE_KINDS",
+    "TimedEmulatedPortHandler",
     "serve_pty",
 ]

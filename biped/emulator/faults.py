@@ -1,6 +1,6 @@
 """Fault injection for the emulated bus, each switchable per test, seeded.
 
-Times (``at_s``) are seconds after the bus was created (:attr:`EmulatedBus.start`).
+Times (``at_s``) are seconds after the bus was created (:attr:`EmulatedChain.start`).
 """
 
 from __future__ import annotations

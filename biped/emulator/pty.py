@@ -1,4 +1,4 @@
-"""Serve an :class:`EmulatedBus` on a real pseudo-terminal.
+"""Serve an :class:`EmulatedChain` on a real pseudo-terminal.
 
 Any program that opens the printed device (``/dev/pts/N``) with pyserial - the plain
 Dynamixel SDK, ``biped play --port ...`` - talks to the emulated servos as to a U2D2.
@@ -21,7 +21,7 @@ import tty
 from collections import deque
 from typing import Callable
 
-from biped.emulator.engine.bus import EmulatedBus
+from biped.emulator.engine.chain import EmulatedChain
 
 __all__ = ["PtyServer", "serve_pty"]
 
@@ -32,7 +32,7 @@ _SPEEDS = {getattr(termios, name): int(name[1:]) for name in dir(termios)
 class PtyServer:
     """The serving loop; :meth:`serve` runs until :meth:`stop` (any thread) is called."""
 
-    def __init__(self, bus: EmulatedBus) -> None:
+    def __init__(self, bus: EmulatedChain) -> None:
         self.bus = bus
         self.master, self.slave = os.openpty()
         tty.setraw(self.slave)  # no echo, no line discipline until the client sets its own
@@ -112,7 +112,7 @@ class PtyServer:
                 pass
 
 
-def serve_pty(bus: EmulatedBus, *, thread: bool = True
+def serve_pty(bus: EmulatedChain, *, thread: bool = True
               ) -> tuple[str, Callable[[], None]]:
     """Start serving ``bus`` on a new pseudo-terminal; return ``(device_path, stop)``.
 

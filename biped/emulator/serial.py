@@ -1,4 +1,4 @@
-"""An in-process stand-in for ``serial.Serial`` wired to an :class:`EmulatedBus`.
+"""An in-process stand-in for ``serial.Serial`` wired to an :class:`EmulatedChain`.
 
 No threads: the answers to a write are computed during the write; with wire timing they are
 held back and ``in_waiting`` / ``read`` give only the bytes that would have arrived by now.
@@ -11,7 +11,7 @@ from collections import deque
 
 import serial
 
-from biped.emulator.engine.bus import Chunk, EmulatedBus
+from biped.emulator.engine.chain import Chunk, EmulatedChain
 
 try:
     from termios import error as _FlushError  # what pyserial's tcflush raises on a lost device
@@ -33,7 +33,7 @@ class EmulatedSerial:
     t > 0 = wait at most t seconds (only meaningful with wire timing; without it everything
     the servos will ever send for the last write is already there)."""
 
-    def __init__(self, bus: EmulatedBus, *, port: str = "emulated", baudrate: int | None = None,
+    def __init__(self, bus: EmulatedChain, *, port: str = "emulated", baudrate: int | None = None,
                  timeout: float | None = 0, write_timeout: float | None = None,
                  **_ignored) -> None:
         self.bus = bus

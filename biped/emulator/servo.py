@@ -1,7 +1,8 @@
 """One emulated Dynamixel servo: a register file built from the model table, and a motion
-model computed lazily from the clock (no threads).
+(:mod:`biped.emulator.motion`: an ideal joint, or a simulated robot's) asked lazily at the
+times the packets come (no threads).
 
-The servo knows nothing about packets; :mod:`biped.emulator.engine.bus` turns packets into
+The servo knows nothing about packets; :mod:`biped.emulator.engine.chain` turns packets into
 calls of :meth:`EmulatedServo.read` / :meth:`EmulatedServo.write` and builds the status
 packets.  Both return an *error* value in the protocol's own encoding (2.0: an error number
 0..7, 1.0: a bit mask) so the engine can put it in the status packet as it is.
@@ -12,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from biped.emulator.motion import Motion, ProfileMotion
 from biped.servo.models import BAUD_CODES, Item, ModelSpec, Register
 
 __all__ = ["EmulatedServo", "HARDWARE_KINDS"]
@@ -34,8 +36,6 @@ HARDWARE_KINDS: dict[str, tuple[int, int]] = {
 AMBIENT_C = 30.0
 HEAT_TAU_S = 600.0  # temperature follows load with this time constant ("rises slowly")
 HEAT_RISE_C = 30.0  # equilibrium rise at full load
-LOAD_HOLD = 0.10  # fraction of full load while holding with torque on
-LOAD_MOVE = 0.35  # ... while moving
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,8 @@ class EmulatedServo:
     """
 
     def __init__(self, id: int, model: ModelSpec, *, position: int | None = None,
-                 fast_read: bool | None = None, ambient_c: float = AMBIENT_C) -> None:
+                 fast_read: bool | None = None, ambient_c: float = AMBIENT_C,
+                 motion: Motion | None = None) -> None:
         self.model = model
         self.protocol = float(model.protocol)
         self.mem = bytearray(model.control_table_size)
@@ -111,11 +112,14 @@ class EmulatedServo:
         self._factory_reset(keep_id=False, keep_baud=False)
         self.set(Item.ID, id)
         start = model.zero_position if position is None else int(position)
-        self._pos = float(start)
+        self.motion: Motion = ProfileMotion(start) if motion is None else motion
+        self.motion.place(float(start))
+        self._pos = float(start)  # the shaft, steps: what the motion said last
         self._temp = ambient_c
         self._vel = 0.0  # steps/s, signed
         self._load = 0.0
         self._time_profile: float | None = None  # steps/s of a time-based profile move
+        self._load_sign = 1.0
         self.set(Item.GOAL_POSITION, start)
         self._goal = float(start)
         self._publish()
@@ -216,6 +220,7 @@ class EmulatedServo:
             self._shutdown = True
             self.set(Item.TORQUE_ENABLE, 0)
             self._goal = self._pos
+            self._command()
         self._publish()
 
     def status_error_bits(self) -> int:  # noqa: D401
@@ -250,29 +255,26 @@ class EmulatedServo:
             self._advance(now)
             self._publish()
 
+    def _command(self, now: float | None = None) -> None:
+        """Tell the motion what the registers now ask for (goal, speed, torque)."""
+        t = self._t if now is None else now
+        if t is None:
+            return
+        speed = self._time_profile or self.speed_steps_s()
+        self.motion.command(t, self._goal, speed, self.torque)
+
     def _advance(self, now: float) -> None:
         if self._t is None:
             self._t = now
+            self._command(now)
             return
         dt = now - self._t
         if dt <= 0:
             return
         self._t = now
-        moving = False
-        if self.torque:
-            speed = self._time_profile or self.speed_steps_s()
-            d = self._goal - self._pos
-            if abs(d) <= speed * dt:
-                self._pos = self._goal
-                self._vel = 0.0
-            else:
-                self._vel = math.copysign(speed, d)
-                self._pos += self._vel * dt
-                moving = True
-            self._load = LOAD_MOVE if moving else LOAD_HOLD
-        else:
-            self._vel = 0.0
-            self._load = 0.0
+        state = self.motion.state(now)
+        self._pos, self._vel, self._load = state.position, state.velocity, abs(state.load)
+        self._load_sign = -1.0 if state.load < 0 else 1.0
         if self.hardware_error & (0x04 if self.protocol == 2.0 else B1_OVERHEAT):
             return  # stays above the limit until reboot
         target = self.ambient_c + HEAT_RISE_C * self._load
@@ -286,7 +288,7 @@ class EmulatedServo:
         self._wr(self._r_moving, 1 if self._vel else 0)
         rpm = self._vel / self._steps_per_rev * 60.0
         self._wr(self._r_present_velocity, self._encode(rpm / self.model.velocity_unit_rpm))
-        load = self._load * (1.0 if self._vel >= 0 else -1.0)
+        load = self._load * self._load_sign
         scale = 1000.0 if self.protocol == 2.0 else 1023.0  # 0.1 % units / 1023 = 100 %
         self._wr(self._r_present_load, self._encode(load * scale))
         self._wr(self._r_present_temperature, int(round(self._temp)))
@@ -404,6 +406,7 @@ class EmulatedServo:
                 self._time_profile = max(span / (profile_ms / 1000.0), 1e-9)
         if touched(self._r_hardware_error_status):
             self._wr(self._r_hardware_error_status, self.hardware_error)
+        self._command(now)
         if touched(self._r_homing_offset) or touched(self._r_present_position) \
                 or touched(self._r_present_temperature):
             self._publish()  # the present values are computed, not stored
@@ -449,6 +452,7 @@ class EmulatedServo:
         self._vel = 0.0
         self._goal = self._pos
         self.set(Item.GOAL_POSITION, int(round(self._pos)) + self._homing())
+        self._command(now)
         self._publish()
 
     power_cycle = reboot
@@ -461,6 +465,7 @@ class EmulatedServo:
         self._factory_reset(keep_id=keep_id, keep_baud=keep_baud)
         self.set(Item.GOAL_POSITION, int(round(self._pos)))
         self._goal = self._pos
+        self._command(now)
         self._publish()
 
     def _factory_reset(self, *, keep_id: bool, keep_baud: bool) -> None:

@@ -75,11 +75,6 @@ def resolve_speed(speed: float | str, config, interp: str, out: TextIO) -> float
     return fit.playback
 
 
-def resolve_port(request: PlayRequest, config) -> str:
-    """Command line > $BIPED_PORT > the config's ``bus.port`` (:func:`biped.bus.port_name`)."""
-    from biped.bus import port_name
-
-    return port_name(request.port, config)
 
 
 def check_servos(bus, servos, *, ignore_missing: bool, warn) -> list[int]:
@@ -117,7 +112,8 @@ def play(
 ) -> PlayResult:
     """Run one play; BipedErrors of the setup (config, moods, servo check) are raised, those of
     the walk come back in ``PlayResult.error`` after the summary was printed to ``out``."""
-    from biped.bus import DynamixelBus, open_bus
+    from biped.backends import Backend, open_robot_bus
+    from biped.bus import DynamixelBus
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
 
@@ -145,14 +141,11 @@ def play(
                  f"--speed {fit.playback:.2f} or less keeps it within")
     if clock is None:
         clock = VirtualClock(time.monotonic()) if request.fast else RealClock()
-    if request.dry_run and emulated is None:
-        from biped.emulator import EmulatedBus
-
-        emulated = EmulatedBus.from_config(config, wire_timing=request.wire_timing, clock=clock)
-    if emulated is not None:
-        bus = open_bus(config, emulated=emulated, hold=request.hold)
+    if request.dry_run or emulated is not None:
+        bus = open_robot_bus(config, Backend.EMULATED, chain=emulated, clock=clock,
+                             wire_timing=request.wire_timing, hold=request.hold)
     else:
-        bus = open_bus(config, port=resolve_port(request, config), hold=request.hold)
+        bus = open_robot_bus(config, Backend.SERIAL, device=request.port, hold=request.hold)
     try:
         servos = list(config.servos)
         active = check_servos(bus, servos, ignore_missing=request.ignore_missing, warn=warn)
@@ -183,4 +176,4 @@ def play(
     return result
 
 
-__all__ = ["PlayRequest", "play", "build_schedule", "check_servos", "resolve_port"]
+__all__ = ["PlayRequest", "play", "build_schedule", "check_servos"]

@@ -1,5 +1,5 @@
 """The emulated bus's packet engine."""
 
-from biped.emulator.engine.bus import Chunk, EmulatedBus
+from biped.emulator.engine.chain import Chunk, EmulatedChain
 
-__all__ = ["Chunk", "EmulatedBus"]
+__all__ = ["Chunk", "EmulatedChain"]

@@ -1,6 +1,6 @@
 """The packet engine of the emulated bus: bytes in, status packets out, with their times.
 
-:meth:`EmulatedBus.transmit` takes the bytes the host writes and returns the answers as
+:meth:`EmulatedChain.transmit` takes the bytes the host writes and returns the answers as
 :class:`Chunk` s: the bytes and when each arrives.  Without wire timing every answer is there
 at once; with it each byte takes 10 bits at the baud rate, the host's bytes occupy the wire
 too, and a servo starts answering its return delay time after the packet's last byte (and
@@ -34,7 +34,7 @@ from biped.emulator.servo import (
     EmulatedServo,
 )
 
-__all__ = ["EmulatedBus", "Chunk", "RX_TIMEOUT_S"]
+__all__ = ["EmulatedChain", "Chunk", "RX_TIMEOUT_S"]
 
 #: A servo forgets an incomplete packet when no byte came for this long.
 RX_TIMEOUT_S = 0.010
@@ -63,7 +63,7 @@ class Chunk:
         return self.t0 + len(self.data) * self.byte_time
 
 
-class EmulatedBus:
+class EmulatedChain:
     """A chain of emulated servos on one half-duplex line.
 
     ``servos``: :class:`EmulatedServo` s (ids unique); ``protocol`` 1.0 or 2.0; ``baudrate``
@@ -107,7 +107,7 @@ class EmulatedBus:
     # --- construction --------------------------------------------------------------------
 
     @classmethod
-    def from_config(cls, config, *, pose: str = "rest", **kw) -> "EmulatedBus":
+    def from_config(cls, config, *, pose: str = "rest", **kw) -> "EmulatedChain":
         """All servos of a :class:`biped.servo.config.RobotConfig` on the config's protocol
         and baud rate (keywords override, e.g. ``wire_timing``), standing at their rest
         position (``pose="rest"``) or at the model's zero position (``pose="zero"``)."""
@@ -121,7 +121,7 @@ class EmulatedBus:
         return cls(servos, **kw)
 
     def __repr__(self) -> str:
-        return (f"EmulatedBus({len(self.servos)} servos, ids {self.ids}, protocol {self.protocol},"
+        return (f"EmulatedChain({len(self.servos)} servos, ids {self.ids}, protocol {self.protocol},"
                 f" {self.baudrate} baud{', wire timing' if self.wire_timing else ''})")
 
     @property
