@@ -228,3 +228,30 @@ def test_sole_corners_within_1_mm_of_reference_at_random_poses(model, reference)
             ours -= own.xpos[1]
             theirs -= ref.xpos[1]
             assert np.abs(ours - theirs).max() < 0.001, pose
+
+
+@needs_reference
+def test_folds_with_torque_off_like_the_reference_model():
+    """Same start, torque off: the torso's height and tilt follow the reference's fall (the
+    masses and frames are the same; the collision shapes differ once the robot lands)."""
+    from biped.sim.world import SimWorld
+
+    pose = CROUCH | ARMS_DOWN
+    own = SimWorld(pose, settle=0.0)
+    own.set_torque_enabled(np.ones(len(own.joint_names), dtype=bool), False)
+    scene = mujoco.MjSpec.from_file(str(REFERENCE_DIR / "scene.xml")).compile()
+    ref = mujoco.MjData(scene)
+    ref.qpos[:] = own.data.qpos                 # both files: free joint first, then hinges
+    ref.qpos[7:] = 0
+    for name, angle in pose.items():
+        ref.qpos[scene.jnt_qposadr[scene.joint(name).id]] = angle
+    scene.actuator_gainprm[:, 0] = 0.0
+    scene.actuator_biasprm[:, :3] = 0.0
+    for k in range(1, 9):                       # 1.6 s in 0.2 s steps
+        own.step_to(0.2 * k)
+        mujoco.mj_step(scene, ref, nstep=round(0.2 * k / scene.opt.timestep) - round(
+            ref.time / scene.opt.timestep))
+        tilt = math.acos(min(1.0, 1 - 2 * (ref.qpos[4] ** 2 + ref.qpos[5] ** 2)))
+        assert own.torso_position()[2] == pytest.approx(ref.qpos[2], abs=0.005)
+        assert own.torso_tilt() == pytest.approx(tilt, abs=D(4))
+    assert own.fallen()

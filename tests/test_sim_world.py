@@ -94,6 +94,17 @@ def test_stands_5_s_in_a_crouch_with_torque_on(world):
 
 
 @needs_mujoco
+def test_stands_at_home_pose_on_its_soles():
+    from biped.sim.world import SimWorld
+    w = SimWorld()                      # every joint 0: legs straight, arms out sideways
+    assert w.standing_height == pytest.approx(0.279, abs=0.001)
+    trace = hold(w, 2.0)
+    assert trace[:, 0].min() > 0.99 * w.standing_height
+    assert np.degrees(trace[:, 1]).max() < 3.0
+    assert w.floor_contacts() == {"l_sole", "l_sole_wide", "r_sole", "r_sole_wide"}
+
+
+@needs_mujoco
 def test_folds_within_2_s_with_torque_off(world):
     world.set_torque_enabled(np.ones(len(world.joint_names), dtype=bool), False)
     trace = hold(world, 2.0)
