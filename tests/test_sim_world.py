@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import subprocess
 import sys
@@ -13,7 +12,11 @@ import pytest
 
 from biped.errors import UsageError
 
-HAVE_MUJOCO = importlib.util.find_spec("mujoco") is not None
+try:
+    import mujoco  # noqa: F401
+    HAVE_MUJOCO = True
+except ImportError:
+    HAVE_MUJOCO = False
 needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO,
                                   reason="MuJoCo is not installed (pip install 'biped[sim]')")
 REPO = Path(__file__).resolve().parents[1]
