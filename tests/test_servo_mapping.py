@@ -86,13 +86,13 @@ def test_clamps_are_counted_with_the_largest_excess():
     assert r.clamped[:, i].tolist() == [False, True, True, True, False, False]
     assert r.deg[:, i].max() == 90.0
     rep = m.report["r_hip_pitch"]
-    assert rep.count == 3 and rep.largest_excess_deg == pytest.approx(30.0)
-    assert m.report["l_ank_roll"].count == 1
+    assert rep.clamped_frames == 3 and rep.largest_excess_deg == pytest.approx(30.0)
+    assert m.report["l_ank_roll"].clamped_frames == 1
     assert m.report["l_ank_roll"].largest_excess_deg == pytest.approx(20.0)
-    assert m.report["r_knee"].count == 0
+    assert m.report["r_knee"].clamped_frames == 0
     # the report accumulates over calls
     m.map(frame(right_thigh__x=124), rate_hz=NO_SLEW)
-    assert m.report["r_hip_pitch"].count == 4
+    assert m.report["r_hip_pitch"].clamped_frames == 4
     assert m.report["r_hip_pitch"].largest_excess_deg == pytest.approx(34.0)
     lines = m.report_lines()
     assert any(line.startswith("r_hip_pitch: clamped in 4 frame(s)") for line in lines)
@@ -113,7 +113,7 @@ def test_slew_limit_and_report():
     assert r.slewed[:, i].tolist() == [False] + [True] * 8 + [False]
     assert r.any_slewed and not r.any_clamped
     rep = m.report["r_hip_pitch"]
-    assert rep.slewed == 8 and rep.largest_lag_deg == pytest.approx(20 - step)
+    assert rep.slewed_frames == 8 and rep.largest_lag_deg == pytest.approx(20 - step)
     assert "slowed to its speed limit (240 deg/s) in 8 frame(s), up to 17.60 deg behind" in str(rep)
 
 
@@ -238,3 +238,33 @@ def test_round_trip_within_one_step(cfg, data):
     back = m.positions_to_degrees(pos)
     steps = np.array([s.model.deg_per_step for s in cfg.servos])
     assert np.all(np.abs(back - deg) <= steps / 2 + 1e-9)
+
+
+def test_each_mapped_frame_carries_its_own_clamps_and_a_tally_adds_only_the_frames_given():
+    """A caller that maps ahead (biped play) counts only the frames it sends."""
+    from biped.servo.mapping import LimitTally
+
+    m = ServoMap(OP3)
+    rate = 100.0
+    traj = np.zeros((8, NDOF))
+    traj[:, D["right_thigh.x"]] = [0, 20, 20, 95, 120, 0, 0, 0]  # slowed, then clamped at 90
+    r = m.map(traj, rate_hz=rate)
+    i = col(m, "r_hip_pitch")
+    assert r.excess_deg[:, i].tolist() == pytest.approx([0, 0, 0, 5, 30, 0, 0, 0])
+    assert np.all((r.lag_deg > 0) == r.slewed) and np.all((r.excess_deg > 0) == r.clamped)
+    tally = LimitTally(m.joints, m.speed_limit_dps)
+    sent = [0, 1, 4]
+    for k in sent:
+        one = r.frame(k)
+        assert one.deg.shape == (20,) and one.clamped[i] == r.clamped[k, i]
+        tally.add(one)
+    rep = tally.report["r_hip_pitch"]
+    assert rep.clamped_frames == int(r.clamped[sent, i].sum()) == 1
+    assert rep.largest_excess_deg == pytest.approx(30.0)
+    assert rep.slewed_frames == int(r.slewed[sent, i].sum())
+    assert rep.largest_lag_deg == pytest.approx(r.lag_deg[sent, i].max())
+    assert tally.clamped_total == int(r.clamped[sent].sum())
+    # the map's own tally holds every frame it mapped, sent or not
+    assert m.report["r_hip_pitch"].clamped_frames == int(r.clamped[:, i].sum()) == 2
+    tally.reset()
+    assert tally.lines() == [] and tally.clamped_total == 0

@@ -34,6 +34,6 @@ def test_every_mood_maps_within_limits_or_reports_its_clamps(path):
         assert np.all(np.abs(np.diff(seq, axis=0)) <= steps + 1e-9), name
         report = smap.report
         for i, joint in enumerate(smap.joints):
-            assert report[joint].count == int(mapped.clamped[:, i].sum()), (name, joint)
-            assert report[joint].slewed == int(mapped.slewed[:, i].sum()), (name, joint)
+            assert report[joint].clamped_frames == int(mapped.clamped[:, i].sum()), (name, joint)
+            assert report[joint].slewed_frames == int(mapped.slewed[:, i].sum()), (name, joint)
         assert bool(smap.report_lines()) == (mapped.any_clamped or mapped.any_slewed), name

@@ -97,5 +97,5 @@ def test_servo_plot_walks_at_the_tempo_biped_play_sends(tmp_path, monkeypatch, c
         assert main(["plot", "--mood", "tired", "--space", "servo", *extra, "--out", str(out)]) == 0
         walk, servo_map = drawn.pop()
         assert walk.period_s == pytest.approx(period, rel=1e-12)
-        slowed = [r for r in servo_map.report.values() if r.slewed]
+        slowed = [r for r in servo_map.report.values() if r.slewed_frames]
         assert bool(slowed) == (extra != [])  # at the robot's speed nothing lags

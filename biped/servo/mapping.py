@@ -12,7 +12,9 @@ Per servo ``s`` following skeleton dof ``d``::
 skeleton's range of the dof (mapped through sign and offset).  The same code runs on a whole
 trajectory ``(N, 55)`` and on one frame ``(55,)``; ``previous_deg`` carries the slew limiter
 across calls, so mapping frame by frame, chunk by chunk or all at once gives identical
-results.  Clamps and slews are counted per joint in :attr:`ServoMap.report`.
+results.  Each :class:`Mapped` frame carries its own clamps and slow-downs; a
+:class:`LimitTally` adds up those of the frames a caller actually uses (``biped play`` maps
+ahead and tallies only the frames it sends).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError
 from biped.servo.config import RobotConfig, ServoSpec
 
-__all__ = ["ServoMap", "Mapped", "ClampReport", "servo_csv_header"]
+__all__ = ["ServoMap", "Mapped", "LimitReport", "LimitTally", "servo_csv_header"]
 
 
 @dataclass(frozen=True)
@@ -35,12 +37,15 @@ class Mapped:
 
     ``deg``: joint angles after clamping and slew limiting (degrees, before rounding);
     ``position``: the whole steps sent to the servos; ``clamped``: the joint's wanted angle
-    was outside its limits; ``slewed``: the change was cut to the speed limit."""
+    was outside its limits, by ``excess_deg``; ``slewed``: the change was cut to the speed
+    limit, leaving the joint ``lag_deg`` behind the wanted angle (both 0 elsewhere)."""
 
     deg: np.ndarray
     position: np.ndarray
     clamped: np.ndarray
     slewed: np.ndarray
+    excess_deg: np.ndarray
+    lag_deg: np.ndarray
 
     @property
     def last_deg(self) -> np.ndarray:
@@ -55,29 +60,82 @@ class Mapped:
     def any_slewed(self) -> bool:
         return bool(self.slewed.any())
 
+    def frame(self, i: int) -> "Mapped":
+        """Frame ``i`` of a trajectory, as a one-frame :class:`Mapped` (arrays ``(S,)``)."""
+        return Mapped(self.deg[i], self.position[i], self.clamped[i], self.slewed[i],
+                      self.excess_deg[i], self.lag_deg[i])
+
 
 @dataclass(frozen=True)
-class ClampReport:
-    """Per joint, over every frame mapped so far: frames clamped to a limit and the largest
-    excess beyond it (deg); frames slowed to the speed limit and the largest lag behind the
-    wanted angle that this left (deg)."""
+class LimitReport:
+    """How one joint met its limits over the frames tallied: ``clamped_frames`` held at a
+    position limit, the largest excess beyond it (deg); ``slewed_frames`` slowed to the
+    speed limit, the largest lag behind the wanted angle that this left (deg)."""
 
     joint: str
-    count: int
+    clamped_frames: int
     largest_excess_deg: float
-    slewed: int = 0
+    slewed_frames: int = 0
     largest_lag_deg: float = 0.0
     speed_limit_dps: float = 0.0
 
     def __str__(self) -> str:
         parts = []
-        if self.count:
-            parts.append(f"clamped in {self.count} frame(s), up to {self.largest_excess_deg:.2f}"
-                         " deg beyond its limit")
-        if self.slewed:
+        if self.clamped_frames:
+            parts.append(f"clamped in {self.clamped_frames} frame(s), up to "
+                         f"{self.largest_excess_deg:.2f} deg beyond its limit")
+        if self.slewed_frames:
             parts.append(f"slowed to its speed limit ({self.speed_limit_dps:g} deg/s) in "
-                         f"{self.slewed} frame(s), up to {self.largest_lag_deg:.2f} deg behind")
+                         f"{self.slewed_frames} frame(s), up to {self.largest_lag_deg:.2f} deg behind")
         return f"{self.joint}: " + ("; ".join(parts) if parts else "within its limits")
+
+
+class LimitTally:
+    """Adds up the clamps and slow-downs of the :class:`Mapped` frames it is given, per joint."""
+
+    def __init__(self, joints: Sequence[str], speed_limit_dps: Sequence[float]) -> None:
+        self.joints = tuple(joints)
+        self.speed_limit_dps = np.asarray(speed_limit_dps, dtype=np.float64)
+        n = len(self.joints)
+        self.clamped_frames = np.zeros(n, dtype=np.int64)
+        self.largest_excess_deg = np.zeros(n)
+        self.slewed_frames = np.zeros(n, dtype=np.int64)
+        self.largest_lag_deg = np.zeros(n)
+
+    def add(self, mapped: Mapped) -> None:
+        """Count one frame (arrays ``(S,)``) or every frame of a trajectory (``(N, S)``)."""
+        clamped = np.asarray(mapped.clamped, bool).reshape(-1, len(self.joints))
+        if not len(clamped):
+            return
+        slewed = np.asarray(mapped.slewed, bool).reshape(clamped.shape)
+        self.clamped_frames += clamped.sum(axis=0)
+        self.slewed_frames += slewed.sum(axis=0)
+        excess = np.asarray(mapped.excess_deg, float).reshape(clamped.shape)
+        lag = np.asarray(mapped.lag_deg, float).reshape(clamped.shape)
+        np.maximum(self.largest_excess_deg, excess.max(axis=0), out=self.largest_excess_deg)
+        np.maximum(self.largest_lag_deg, lag.max(axis=0), out=self.largest_lag_deg)
+
+    @property
+    def report(self) -> dict[str, LimitReport]:
+        """Per joint (config order), everything tallied since construction or reset."""
+        return {j: LimitReport(j, int(self.clamped_frames[i]), float(self.largest_excess_deg[i]),
+                               int(self.slewed_frames[i]), float(self.largest_lag_deg[i]),
+                               float(self.speed_limit_dps[i]))
+                for i, j in enumerate(self.joints)}
+
+    def lines(self) -> list[str]:
+        """One line per joint that was clamped or slowed; empty when none was."""
+        return [str(r) for r in self.report.values() if r.clamped_frames or r.slewed_frames]
+
+    @property
+    def clamped_total(self) -> int:
+        """Clamped joint-frames, all joints together."""
+        return int(self.clamped_frames.sum())
+
+    def reset(self) -> None:
+        for a in (self.clamped_frames, self.largest_excess_deg, self.slewed_frames,
+                  self.largest_lag_deg):
+            a[...] = 0
 
 
 class ServoMap:
@@ -117,11 +175,8 @@ class ServoMap:
         self._groups = [(s[cols[0]].model, np.array(cols, dtype=np.intp))
                         for cols in groups.values()]
         self._driven = np.flatnonzero(self.dof_index >= 0)
-        n = len(s)
-        self._clamp_count = np.zeros(n, dtype=np.int64)
-        self._clamp_max = np.zeros(n)
-        self._slew_count = np.zeros(n, dtype=np.int64)
-        self._slew_max = np.zeros(n)
+        #: every frame this map has mapped (``biped dump`` writes all it maps)
+        self.mapped_tally = LimitTally(self.joints, self.speed_limit_dps)
 
     # --- conversions ---------------------------------------------------------------------
 
@@ -232,32 +287,25 @@ class ServoMap:
                     p = out[i]
 
         position = self.degrees_to_positions(out)
-        self._clamp_count += clamped.sum(axis=0)
-        self._slew_count += slewed.sum(axis=0)
-        if n_frames:
-            self._clamp_max = np.maximum(self._clamp_max, np.where(clamped, excess, 0).max(axis=0))
-            self._slew_max = np.maximum(self._slew_max, cut.max(axis=0))
-        if single:
-            return Mapped(out[0], position[0], clamped[0], slewed[0])
-        return Mapped(out, position, clamped, slewed)
+        result = Mapped(out, position, clamped, slewed, np.where(clamped, excess, 0.0), cut)
+        self.mapped_tally.add(result)
+        return result.frame(0) if single else result
 
-    # --- the report --------------------------------------------------------------------
+    # --- the report of every frame mapped ----------------------------------------------
 
     @property
-    def report(self) -> dict[str, ClampReport]:
-        """Per joint (config order), everything mapped since construction or reset."""
-        return {j: ClampReport(j, int(self._clamp_count[i]), float(self._clamp_max[i]),
-                               int(self._slew_count[i]), float(self._slew_max[i]),
-                               float(self.speed_limit_dps[i]))
-                for i, j in enumerate(self.joints)}
+    def report(self) -> dict[str, LimitReport]:
+        """Per joint (config order), every frame this map has mapped since construction or
+        :meth:`reset_report`: right for a caller that uses every frame it maps (``biped
+        dump``); one that maps ahead tallies the frames it uses with a :class:`LimitTally`."""
+        return self.mapped_tally.report
 
     def report_lines(self) -> list[str]:
         """One line per joint that was clamped or slowed; empty when none was."""
-        return [str(r) for r in self.report.values() if r.count or r.slewed]
+        return self.mapped_tally.lines()
 
     def reset_report(self) -> None:
-        for a in (self._clamp_count, self._clamp_max, self._slew_count, self._slew_max):
-            a[...] = 0
+        self.mapped_tally.reset()
 
 
 def servo_csv_header(servos: Sequence[ServoSpec],
