@@ -136,6 +136,13 @@ class HardwareError(ServoError):
         super().__init__(servo_id, reason)
 
 
+class NothingAnswersError(BusError):
+    """No servo answers at the bus's protocol and baud rate; the message says what to check
+    and, where servos answer at another protocol or baud rate, which one."""
+
+    exit_code = 4
+
+
 class ServoMismatchError(BusError):
     """The servos on the bus differ from the config; lists every difference."""
 
@@ -147,3 +154,16 @@ class ServoMismatchError(BusError):
 
     def __str__(self) -> str:
         return "servos differ from the config: " + "; ".join(self.differences)
+
+
+# --- the robot's own state -> exit 5 ------------------------------------------------------
+
+
+class StartPoseError(BipedError, ValueError):
+    """A joint stands too far outside its limits to start: switching torque on would snap it
+    to its limit.  The robot was posed by hand, fell, or the config's offset for it is
+    wrong; nothing was sent and torque stays off.  A ``ValueError``: a present angle outside
+    its allowed range.  Exit 5, as it is neither bad input on the command line (2) nor a
+    failure of the servos (3) or of the bus (4): the bus works, the pose is the problem."""
+
+    exit_code = 5

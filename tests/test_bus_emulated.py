@@ -212,8 +212,9 @@ def test_write_goals_clips_to_limits(config):
         assert bus.stats.clipped == len(config.servos)
         for s, lo in zip(config.servos, lows):
             assert emu.servo(s.id).history[-1][1] == lo
-        with pytest.raises(BusError):
+        with pytest.raises(ValueError, match="positions for") as info:
             bus.write_goals(lows[:-1])
+        assert not isinstance(info.value, BusError)  # a caller's mistake, not a bus failure
 
 
 def test_read_positions_match_the_servos(config):
@@ -394,7 +395,7 @@ def test_open_bus_dry_run_and_bare_constructor():
     emu = EmulatedChain.from_config(OP3)
     with DynamixelBus(TimedEmulatedPortHandler(emu), protocol=2.0, baudrate=2_000_000, servos=OP3.servos) as bus:
         assert len(bus.read_positions()) == 20
-    with pytest.raises(BusError, match="valid: 1.0, 2.0"):
+    with pytest.raises(ValueError, match="valid: 1.0, 2.0"):
         DynamixelBus(TimedEmulatedPortHandler(emu), protocol=3.0, baudrate=2_000_000)
 
 

@@ -4,8 +4,10 @@
   goals and one read of positions per frame, status reads, reboot; typed errors; ``stats``.
 - :func:`open_bus`: a bus for a :class:`~biped.servo.config.RobotConfig` on a given port
   (:mod:`biped.backends` chooses which: a serial device or the emulated robot).
-- :mod:`biped.bus.port`: exclusive serial port with timeouts from the baud rate, USB
-  ``latency_timer`` check.  :mod:`biped.bus.errors`: SDK results -> exceptions.
+- :mod:`biped.bus.port`: the :class:`Port` the bus drives; the exclusive serial port with
+  timeouts from the baud rate, USB ``latency_timer`` check.  :mod:`biped.bus.errors`: SDK
+  results -> exceptions.  :mod:`biped.bus.probe`: when nothing answers, which protocol and
+  baud rate do.
 """
 
 from __future__ import annotations

@@ -1,11 +1,13 @@
 """The servo bus: the official Dynamixel SDK driven with typed errors and honest timeouts.
 
-One :class:`DynamixelBus` owns one port.  Every SDK result is checked; a failure becomes a
-:mod:`biped.errors` exception naming the servo.  Reads that fail transiently (timeout,
-corrupt reply) are retried ``retries`` times and counted in :attr:`DynamixelBus.stats`;
-hardware errors and a lost port are never retried.
+One :class:`DynamixelBus` owns one port (a :class:`biped.bus.port.Port`: which backend it is,
+serial or emulated, is :mod:`biped.backends`' choice).  Every SDK result is checked; a
+failure becomes a :mod:`biped.errors` exception naming the servo.  Reads that fail
+transiently (timeout, corrupt reply) are retried ``retries`` times and counted in
+:attr:`DynamixelBus.stats`; hardware errors and a lost port are never retried.
 
-Where the SDK falls short this module works around it (see ``shared/REFERENCE.md`` s. 4):
+Where the SDK (``dynamixel-sdk`` 4.x for Python, as read in its source) falls short this
+module works around it:
 
 - ``broadcastPing`` always waits its full fixed time; :meth:`DynamixelBus.scan` sends the
   broadcast ping itself and stops as soon as the expected servos have answered.
@@ -22,7 +24,7 @@ Scanning is in :mod:`biped.bus.scanning`, the per-frame traffic in :mod:`biped.b
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Iterable, Mapping, Sequence, TypeVar
+from typing import Callable, Iterable, Sequence, TypeVar
 
 from dynamixel_sdk import GroupSyncRead, GroupSyncWrite, PacketHandler
 from dynamixel_sdk import robotis_def as rd
@@ -30,6 +32,7 @@ from dynamixel_sdk import robotis_def as rd
 from biped.bus.errors import comm_error, hardware_error, status_error
 from biped.protocol.packets import HARDWARE_BITS_1
 from biped.bus.group_io import GroupIOMixin
+from biped.bus.port import Port
 from biped.bus.scanning import MAX_ID, PING_REPLY_BYTES, ScanMixin, ScanResult, parse_ping_replies
 from biped.bus.values import decode, encode
 from biped.errors import BusError, CorruptPacketError, HardwareError, PortError, ServoTimeoutError
@@ -46,19 +49,18 @@ XL320_JOINT_MODE = 2  # CONTROL_MODE of XL-320
 
 @dataclass
 class BusStats:
-    """Counters of what the bus did; ``retries`` counts transient failures that were retried."""
+    """What went wrong on the bus and what it found out: ``retries`` counts transient
+    failures that were retried, ``timeouts`` and ``corrupt`` the failed transactions by kind,
+    ``failures`` those that failed after every retry, ``clipped`` goal positions clipped to
+    the limits; ``fast_sync_read`` whether the servos answer Fast Sync Read (None: not tried),
+    ``last_scan_s`` how long the last scan took."""
 
-    transactions: int = 0
     retries: int = 0
     timeouts: int = 0
     corrupt: int = 0
     failures: int = 0
-    register_writes: int = 0
-    eeprom_writes: int = 0
-    sync_writes: int = 0
-    position_reads: int = 0
     clipped: int = 0
-    fast_sync_read: bool | None = None  # None: not tried yet
+    fast_sync_read: bool | None = None
     last_scan_s: float = 0.0
 
 
@@ -75,35 +77,35 @@ def velocity_value(spec) -> int:
     """PROFILE_VELOCITY / MOVING_SPEED for the servo's speed limit; 0 (no limit) when the
     limit is absent or not below the model's top speed."""
     m: ModelSpec = spec.model
-    dps = float(getattr(spec, "speed_limit_dps", 0.0) or 0.0)
+    dps = float(spec.speed_limit_dps)
     if dps <= 0 or dps >= m.max_velocity_rpm * 6.0:
         return 0
     return max(1, int(round(dps / 6.0 / m.velocity_unit_rpm)))
 
 
 class DynamixelBus(ScanMixin, GroupIOMixin):
-    """A Dynamixel bus on an SDK ``PortHandler`` (a context manager).
+    """A Dynamixel bus on a :class:`~biped.bus.port.Port` (a context manager).
 
     ``servos`` (config order) are the servos :meth:`write_goals` and :meth:`read_positions`
-    address.  ``close()`` turns torque off on them unless ``hold`` is set.
+    address.  ``close()`` turns torque off on them unless ``hold`` is set (or a
+    :meth:`torque_off` has just been confirmed by every one of them).
     """
 
     def __init__(
         self,
-        port_handler,
+        port: Port,
         *,
         protocol: float,
         baudrate: int,
         servos: Sequence = (),
         retries: int = 2,
         hold: bool = False,
-        limits: Mapping[int, tuple[int, int]] | None = None,
     ) -> None:
         if float(protocol) not in (1.0, 2.0):
-            raise BusError(f"protocol {protocol} is not a Dynamixel protocol; valid: 1.0, 2.0")
+            raise ValueError(f"protocol {protocol} is not a Dynamixel protocol; valid: 1.0, 2.0")
         self.protocol = float(protocol)
         self.baudrate = int(baudrate)
-        self.port = port_handler
+        self.port = port
         self.ph = PacketHandler(self.protocol)
         self.retries = int(retries)
         self.hold = hold
@@ -113,16 +115,20 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         self.servos = tuple(servos)
         self.ids = [s.id for s in self.servos]
         self.limits: dict[int, tuple[int, int]] = {s.id: position_limits(s) for s in self.servos}
-        if limits:
-            self.limits.update(limits)
         self._fast: bool | None = None if self.protocol == 2.0 else False
         self._goal_writers: list[tuple[GroupSyncWrite, list[int]]] | None = None
         self._read_groups: dict[tuple, GroupSyncRead] = {}
         self._fast_failures = 0
-        if not getattr(self.port, "is_open", False):
+        self._torque_confirmed_off = False  # every servo acknowledged the last torque off
+        if not self.port.is_open:
             self._open()
 
     # --- port -----------------------------------------------------------------------
+
+    @property
+    def port_name(self) -> str:
+        """The device the bus talks on (``/dev/ttyUSB0``, ``emulated``)."""
+        return self.port.getPortName()
 
     def _open(self) -> None:
         try:
@@ -130,9 +136,21 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         except PortError:
             raise
         except (OSError, ValueError) as err:
-            raise PortError(f"cannot open port {self.port.getPortName()}: {err}") from None
+            raise PortError(f"cannot open port {self.port_name}: {err}") from None
         if not ok:
-            raise PortError(f"port {self.port.getPortName()}: baud rate {self.baudrate} is not supported")
+            raise PortError(f"port {self.port_name}: baud rate {self.baudrate} is not supported")
+
+    def subset(self, ids: Iterable[int]) -> DynamixelBus:
+        """A bus for only the servos ``ids`` (kept in config order) on the same open port,
+        protocol, baud rate, retries and ``hold``.  The two share the port: go on with the
+        new one and close only it."""
+        wanted = {int(i) for i in ids}
+        unknown = wanted - set(self.ids)
+        if unknown:
+            raise ValueError(f"subset: servos {sorted(unknown)} are not on this bus")
+        return DynamixelBus(self.port, protocol=self.protocol, baudrate=self.baudrate,
+                            servos=[s for s in self.servos if s.id in wanted],
+                            retries=self.retries, hold=self.hold)
 
     def __enter__(self) -> DynamixelBus:
         return self
@@ -145,9 +163,10 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         if self._closed:
             return
         try:
-            if not self.hold and self.ids and getattr(self.port, "port_error", None) is None:
+            if (not self.hold and self.ids and self.port.port_error is None
+                    and not self._torque_confirmed_off):
                 try:
-                    self.set_torque(False, acknowledged=False)
+                    self.torque_off()
                 except BusError:
                     pass  # best effort: a servo that is gone cannot hold torque either
         finally:
@@ -164,14 +183,13 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
     # --- transactions ---------------------------------------------------------------
 
     def _lost(self) -> None:
-        err = getattr(self.port, "port_error", None)
+        err = self.port.port_error
         if err is not None:
             raise err
         if self._closed:
-            raise PortError(f"port {self.port.getPortName()} is closed")
+            raise PortError(f"port {self.port_name} is closed")
 
     def _check(self, result: int, error: int, sid: int | None, what: str, *, strict: bool = True) -> None:
-        self.stats.transactions += 1
         self._lost()
         if result != rd.COMM_SUCCESS:
             exc = comm_error(result, sid, what)
@@ -232,7 +250,7 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
     def _reg(self, sid: int, item: Item, model: ModelSpec | None = None) -> Register:
         model = model or self._model(sid)
         if model is None:
-            raise BusError(f"servo {sid} is not configured; its control table is unknown")
+            raise LookupError(f"servo {sid} is not configured on this bus; its control table is unknown")
         return model.reg(item)
 
     def _read(self, sid: int, item: Item, *, strict: bool = True, retries: int | None = None,
@@ -263,9 +281,6 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
             self._check(result, error, sid, what, strict=strict)
 
         self._retry(once, retries)
-        self.stats.register_writes += 1
-        if reg.eeprom:
-            self.stats.eeprom_writes += 1
 
     # --- setup ------------------------------------------------------------------------
 
@@ -313,41 +328,50 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
             self.port.reply_delay_ms = 0.0
         return writes
 
-    def set_torque(self, enable: bool, ids: Iterable[int] | None = None, *,
-                   acknowledged: bool = True) -> None:
-        """Torque on or off, servo by servo with acknowledgement.
+    def set_torque(self, enable: bool, ids: Iterable[int] | None = None) -> None:
+        """:meth:`torque_on` or :meth:`torque_off`."""
+        if enable:
+            self.torque_on(ids)
+        else:
+            self.torque_off(ids)
 
-        Turning torque off first sends one broadcast write (every servo drops torque within a
-        packet time, even if one of them is silent), then the acknowledged writes; a hardware
-        alert is ignored there.  Turning it on raises :class:`HardwareError` for a faulted
-        servo.  With ``acknowledged=False`` a failing servo does not stop the others; the
-        first error is raised at the end.
-        """
+    def torque_on(self, ids: Iterable[int] | None = None) -> None:
+        """Torque on, servo by servo, each acknowledged (with the bus's retries); raises the
+        first failure: :class:`HardwareError` for a faulted servo."""
+        self._torque_confirmed_off = False
+        for sid in self.ids if ids is None else [int(i) for i in ids]:
+            self._write(sid, Item.TORQUE_ENABLE, 1)
+
+    def torque_off(self, ids: Iterable[int] | None = None) -> None:
+        """Torque off: for all of the bus's servos one broadcast write first (every servo
+        drops torque within a packet time, even with one of them silent), then each servo's
+        acknowledged write (with the bus's retries; a hardware alert does not stop it).  A
+        servo that does not confirm stops no other; at the end a :class:`BusError` names
+        every one that did not.  A lost port raises :class:`PortError` at once."""
         sids = self.ids if ids is None else [int(i) for i in ids]
-        if not enable and sids:
+        if not sids:
+            return
+        whole = set(sids) >= set(self.ids)
+        if whole:  # a broadcast reaches every servo on the wire: only when all are meant
             self._broadcast_torque_off(sids)
-        first: BusError | None = None
+        failed: list[BusError] = []
         for sid in sids:
             try:
-                self._write(sid, Item.TORQUE_ENABLE, 1 if enable else 0, strict=bool(enable),
-                            retries=None if acknowledged else 1)
+                self._write(sid, Item.TORQUE_ENABLE, 0, strict=False)
             except PortError:
                 raise
             except BusError as err:
-                if acknowledged:
-                    raise
-                first = first or err
-        if first is not None:
-            raise first
+                failed.append(err)
+        if failed:
+            if len(failed) == 1:
+                raise failed[0]
+            raise BusError("torque off not confirmed: " + "; ".join(str(e) for e in failed))
+        if whole:
+            self._torque_confirmed_off = True
 
     def _broadcast_torque_off(self, sids: list[int]) -> None:
-        addresses = set()
-        for sid in sids:
-            model = self._model(sid)
-            if model is None:
-                return
-            addresses.add(model.reg(Item.TORQUE_ENABLE).address)
-        for address in sorted(addresses):
+        addresses = sorted({self._reg(sid, Item.TORQUE_ENABLE).address for sid in sids})
+        for address in addresses:
             self.port.replies = 0
             result = self.ph.write1ByteTxOnly(self.port, rd.BROADCAST_ID, address, 0)
             self._check(result, 0, None, "broadcast torque off")

@@ -18,7 +18,7 @@ from dynamixel_sdk import robotis_def as rd
 
 from biped.bus.errors import has_alert, status_error
 from biped.bus.values import decode
-from biped.errors import BusError, CorruptPacketError, HardwareError, ServoTimeoutError
+from biped.errors import CorruptPacketError, HardwareError, ServoTimeoutError
 from biped.servo.models import Item, Register
 
 
@@ -50,7 +50,7 @@ class GroupIOMixin:
         """
         pos = np.asarray(positions, dtype=np.int64).reshape(-1)
         if pos.shape[0] != len(self.servos):
-            raise BusError(f"write_goals: {pos.shape[0]} positions for {len(self.servos)} servos")
+            raise ValueError(f"write_goals: {pos.shape[0]} positions for {len(self.servos)} servos")
         lo = np.array([self.limits[s.id][0] for s in self.servos], dtype=np.int64)
         hi = np.array([self.limits[s.id][1] for s in self.servos], dtype=np.int64)
         clipped = np.clip(pos, lo, hi)
@@ -62,11 +62,9 @@ class GroupIOMixin:
             self.port.replies = 0
             result = writer.txPacket()
             self._check(result, 0, None, "sync write goal position")
-            self.stats.sync_writes += 1
 
     def read_positions(self) -> np.ndarray:
         """Present position of every configured servo (config order), int64 steps."""
-        self.stats.position_reads += 1
         values = self.read_item(Item.PRESENT_POSITION)
         return np.array([values[s.id] for s in self.servos], dtype=np.int64)
 
@@ -150,7 +148,6 @@ class GroupIOMixin:
         for sid in sids:
             data, result, error = self.ph.readRx(self.port, sid, reg.size)
             self._tx_failed(result, what, sid)
-            self.stats.transactions += 1
             if len(data) != reg.size:
                 self.stats.corrupt += 1
                 raise CorruptPacketError(sid, f"{what}: {len(data)} data bytes, expected {reg.size}")

@@ -83,6 +83,7 @@ class Port(Protocol):
 
     is_open: bool
     is_using: bool
+    baudrate: int
     latency_ms: float
     margin_ms: float
     reply_delay_ms: float
@@ -96,6 +97,7 @@ class Port(Protocol):
     def getBytesAvailable(self) -> int: ...  # noqa: N802, E704
     def readPort(self, length: int) -> bytes: ...  # noqa: N802, E704
     def set_read_wait(self, seconds: float) -> None: ...  # noqa: E704
+    def setPacketTimeout(self, packet_length: int) -> None: ...  # noqa: N802, E704
 
 
 # --- USB adapter latency timer (Linux) ---------------------------------------------------
@@ -181,6 +183,7 @@ class TimedPortMixin:
     port_error: PortError | None = None
     trace: list[bytes] | None = None  # set to a list to record every packet written
     read_wait_s: float = DEFAULT_READ_WAIT_S
+    ser = None  # the serial device (the SDK's PortHandler opens it in setupPort)
 
     def set_read_wait(self, seconds: float) -> None:
         """Let each read wait up to ``seconds`` for the bytes asked for (0: the SDK's polling).
@@ -192,9 +195,8 @@ class TimedPortMixin:
         reads as before, so a missing reply is noticed at most ``seconds`` later.
         """
         self.read_wait_s = max(0.0, float(seconds))
-        ser = getattr(self, "ser", None)
-        if ser is not None:
-            ser.timeout = self.read_wait_s
+        if self.ser is not None:
+            self.ser.timeout = self.read_wait_s
 
     def setupPort(self, cflag_baud):  # noqa: N802 (SDK name)
         ok = super().setupPort(cflag_baud)  # type: ignore[misc]
@@ -279,7 +281,7 @@ class TimedPortMixin:
 
     def closePort(self) -> None:  # noqa: N802
         try:
-            if getattr(self, "ser", None) is not None:
+            if self.ser is not None:
                 super().closePort()  # type: ignore[misc]
         except PORT_FAILURES:
             pass

@@ -11,7 +11,7 @@ from dynamixel_sdk import PacketHandler
 from dynamixel_sdk import robotis_def as rd
 
 from biped.bus.port import packet_timeout_ms
-from biped.errors import CorruptPacketError, ServoMismatchError, ServoTimeoutError
+from biped.errors import CorruptPacketError, NothingAnswersError, ServoMismatchError, ServoTimeoutError
 from biped.servo.models import model_by_number
 
 MAX_ID = 252
@@ -119,13 +119,12 @@ class ScanMixin:
         tx = [0] * 10
         tx[4], tx[5], tx[6], tx[7] = rd.BROADCAST_ID, 3, 0, rd.INST_PING
         self._tx_failed(self.ph.txPacket(self.port, tx), "broadcast ping")
-        self.stats.transactions += 1
         port = self.port
         timeout_ms = packet_timeout_ms(
             self.baudrate, 10 + (MAX_ID + 1) * PING_REPLY_BYTES,
-            latency_ms=getattr(port, "latency_ms", 16.0), margin_ms=getattr(port, "margin_ms", 2.0),
+            latency_ms=port.latency_ms, margin_ms=port.margin_ms,
             # servos answer one after the other, each after its return delay
-            reply_delay_ms=getattr(port, "reply_delay_ms", 0.5), replies=MAX_ID + 1,
+            reply_delay_ms=port.reply_delay_ms, replies=MAX_ID + 1,
         )
         deadline = time.monotonic() + timeout_ms / 1000.0
         buf = bytearray()
@@ -179,12 +178,25 @@ class ScanMixin:
             self.stats.failures -= 1
             return None
 
+    def nothing_answers(self, ids: Iterable[int] | None = None) -> NothingAnswersError:
+        """The error to raise when nothing answered: the other protocol and the common baud
+        rates are probed (:func:`biped.bus.probe.probe`, expecting ``ids`` where known) and
+        the message says which answers, or what to check."""
+        from biped.bus.probe import nothing_answers_error, probe
+
+        heard = probe(self.port, protocol=self.protocol, baudrate=self.baudrate, ids=ids)
+        return nothing_answers_error(self.port_name, protocol=self.protocol,
+                                     baudrate=self.baudrate, heard=heard)
+
     def check(self, servos: Sequence | None = None) -> None:
         """Compare the servos present with ``servos`` (default: the configured ones); raise
-        :class:`ServoMismatchError` listing every missing servo, wrong model and unknown id."""
+        :class:`ServoMismatchError` listing every missing servo, wrong model and unknown id,
+        or :class:`NothingAnswersError` (see :meth:`nothing_answers`) when none answers."""
         servos = self.servos if servos is None else tuple(servos)
         ids = [s.id for s in servos]
         found = self.scan(ids=None if self.protocol == 2.0 else ids, expected=ids)
+        if ids and not found:
+            raise self.nothing_answers(ids)
         diffs: list[str] = []
         for s in servos:
             if s.id not in found:

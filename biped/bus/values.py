@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from biped.errors import BusError
 from biped.servo.models import Register
 
 
 def encode(value: int, reg: Register) -> list[int]:
     value = int(value)
     if value < 0 and not reg.signed:
-        raise BusError(f"negative value {value} for an unsigned {reg.size}-byte item")
+        raise ValueError(f"negative value {value} for an unsigned {reg.size}-byte item")
     return list(value.to_bytes(reg.size, "little", signed=value < 0))
 
 
