@@ -15,12 +15,18 @@ from typing import Callable
 
 from biped.bus import DynamixelBus, Port, SerialPortHandler, port_name
 
-__all__ = ["Backend", "open_port", "open_robot_bus"]
+__all__ = ["Backend", "backend_for", "open_port", "open_robot_bus"]
 
 
 class Backend(enum.Enum):
     SERIAL = "serial"
     EMULATED = "emulated"
+
+
+def backend_for(*, dry_run: bool) -> Backend:
+    """The backend the robot options ask for (``--port DEVICE`` or ``--dry-run``): the one
+    rule every command and the play session follow."""
+    return Backend.EMULATED if dry_run else Backend.SERIAL
 
 
 def open_port(config, backend: Backend, *, device: str | None = None, chain=None,
