@@ -109,10 +109,10 @@ def test_pseudo_terminal_end_to_end(virtual_bus, tmp_path):
     assert "Traceback" not in proc.stderr
     rows = list(csv.DictReader(tel.open()))
     walk = [r for r in rows if r["stage"] == "walk"]
-    assert float(walk[-1]["phase"]) > 1.9
+    assert float(walk[-1]["cycles"]) > 1.9
     # the servos answered every frame and followed the goals
     assert sum(int(r["read_errors"]) for r in rows) == 0
-    assert all(r["r_knee.present"] != "" for r in rows)
+    assert all(r["r_knee.present.steps"] != "" for r in rows)
 
 
 def test_port_from_environment_and_command_line_wins(virtual_bus, tmp_path):

@@ -80,7 +80,7 @@ def test_single_mood_is_sampled_at_exactly_speed_times_t():
 
 @settings(max_examples=50, deadline=None)
 @given(st.floats(0.4, 2.0), st.floats(0.4, 2.0), st.floats(-30, 30), st.floats(1, 3))
-def test_crossfade_never_jumps_and_phase_rate_blends_periods(ta, tb, off, n):
+def test_crossfade_never_jumps_and_its_cycle_rate_blends_periods(ta, tb, off, n):
     rate = 200.0
     w = ScheduledWalk([_SineWalk(ta, 0.0), _SineWalk(tb, off)], [n, None])
     frames = []
@@ -90,18 +90,18 @@ def test_crossfade_never_jumps_and_phase_rate_blends_periods(ta, tb, off, n):
         f = w.at(k / rate)
         frames.append(f)
         k += 1
-    phases = np.array([f.phase for f in frames])
+    cycles = np.array([f.cycles for f in frames])
     angles = np.array([f.angles[0] for f in frames])
-    dphi = np.diff(phases) * rate
+    dphi = np.diff(cycles) * rate
     lo, hi = 1 / max(ta, tb), 1 / min(ta, tb)
     assert np.all(dphi > lo * 0.999) and np.all(dphi < hi * 1.001)
     # the largest per-frame change is bounded by the largest speed of either walk plus the fade
     max_speed = 20 * 2 * np.pi * hi + abs(off) * 1.5 / min(ta, tb) + 20 * 3
     assert np.max(np.abs(np.diff(angles))) * rate < max_speed * 1.05
-    # settled in the second mood after the fade: equal to that mood at its phase
+    # settled in the second mood after the fade: equal to that mood at its cycle count
     last = frames[-1]
     assert last.entry == 1 and last.weight == 1.0
-    assert last.angles[0] == pytest.approx(off + 20 * np.sin(2 * np.pi * last.phase), abs=1e-6)
+    assert last.angles[0] == pytest.approx(off + 20 * np.sin(2 * np.pi * last.cycles), abs=1e-6)
 
 
 # --- clock ------------------------------------------------------------------------------
@@ -154,7 +154,7 @@ def test_telemetry_is_published_whole_only_at_close(tmp_path):
     path = tmp_path / "t.csv"
     tel = Telemetry(path, ["a", "b"], flush_every=2)
     for k in range(5):
-        tel.row(stage="walk", time_s=k / 100, lateness_s=0.0001, mood="normal", phase=k / 60,
+        tel.row(stage="walk", time_s=k / 100, lateness_s=0.0001, mood="normal", cycles=k / 60,
                 commanded=np.array([2048 + k, 2000]), present=None if k % 2 else np.array([2047, 2001]),
                 read_errors=0, error="")
     assert not path.exists() and tel.partial.exists()
@@ -162,7 +162,8 @@ def test_telemetry_is_published_whole_only_at_close(tmp_path):
     tel.close()
     rows = list(csv.DictReader(path.open()))
     assert len(rows) == 5 and not tel.partial.exists()
-    assert rows[0]["a.cmd"] == "2048" and rows[0]["b.present"] == "2001" and rows[1]["a.present"] == ""
+    assert rows[0]["a.cmd.steps"] == "2048" and rows[0]["b.present.steps"] == "2001"
+    assert rows[1]["a.present.steps"] == ""
 
 
 # --- status -----------------------------------------------------------------------------
@@ -181,9 +182,12 @@ def test_status_line_silent_off_a_terminal_and_summary_has_the_figures(capsys):
         st_.add_lateness(k * 1e-4)
     st_.add_tracking(np.array([1.0, 2.0]), np.array([1.5, 2.0]))
     st_.walk_frames, st_.first_walk_due, st_.last_walk_due = 126, 0.0, 1.0
-    text = summary_text(st_, {"a": (3, 2.5), "b": (0, 0.0)})
+    from biped.servo.mapping import LimitReport
+
+    text = summary_text(st_, {"a": LimitReport("a", 3, 2.5), "b": LimitReport("b", 0, 0.0)},
+                        torque="torque: off")
     assert "125.00 Hz" in text and "a 3 (largest 2.5°)" in text and "a 0.50/0.50" in text
-    assert "max 0.900 ms" in text
+    assert "max 0.900 ms" in text and text.endswith("torque: off")
 
 
 def test_lateness_summary_is_exact_to_a_bin_and_its_memory_is_flat():

@@ -37,7 +37,10 @@ def _play(config, tmp_path, *, emu=None, clock=None, on_frame=None, **kw):
     emu = emu or _emulated(config, clock)
     kw.setdefault("mood", "normal")
     kw.setdefault("cycles", 2)
-    req = PlayRequest(dry_run=True, fast=True, rate_hz=RATE, telemetry=tmp_path / "t.csv",
+    kw.setdefault("speed", 1.0)  # the mood's own tempo: the expected goals are sampled at it
+    # the test's own virtual clock: nothing waits, and a walk may go on until a hook or a
+    # fault ends it (`fast`, the command line's no-waiting, insists on an end)
+    req = PlayRequest(dry_run=True, rate_hz=RATE, telemetry=tmp_path / "t.csv",
                       config=config.path, **kw)
     out, err = io.StringIO(), io.StringIO()
     result = play(req, out=out, err=err, emulated=emu, clock=clock, on_frame=on_frame)
@@ -57,7 +60,7 @@ def _assert_telemetry_whole(tmp_path, result, config):
     assert [int(r["frame"]) for r in rows] == list(range(len(rows)))
     for r in rows:
         for s in config.servos:
-            int(r[f"{s.joint}.cmd"])  # every commanded position is there
+            int(r[f"{s.joint}.cmd.steps"])  # every commanded position is there
     return rows
 
 
@@ -152,8 +155,8 @@ def test_normal_ending_torque_off_and_telemetry_whole(config, tmp_path):
     stages = [r["stage"] for r in rows]
     assert stages[0] == "ramp_in" and stages[-1] == "ramp_out" and "walk" in stages
     walk_rows = [r for r in rows if r["stage"] == "walk"]
-    dphi = float(walk_rows[1]["phase"]) - float(walk_rows[0]["phase"])
-    assert 1.0 - dphi < float(walk_rows[-1]["phase"]) <= 1.0 + 1e-9  # the last frame of the cycle
+    dphi = float(walk_rows[1]["cycles"]) - float(walk_rows[0]["cycles"])
+    assert 1.0 - dphi < float(walk_rows[-1]["cycles"]) <= 1.0 + 1e-9  # the last frame of the cycle
     assert all(r["lateness_ms"] == "0.0000" for r in rows)  # virtual time is never late
 
 
@@ -170,10 +173,10 @@ def test_signal_walks_on_to_the_end_of_the_step_then_rests(config, tmp_path, sig
     assert result.exit_code == code and result.error is None
     rows = _assert_telemetry_whole(tmp_path, result, config)
     walk = [r for r in rows if r["stage"] == "walk"]
-    phase_at_signal = float(walk[at["k"] - 1]["phase"])
-    step_end = np.ceil(phase_at_signal * 2) / 2
-    last = float(walk[-1]["phase"])
-    dphi = float(walk[1]["phase"]) - float(walk[0]["phase"])
+    cycles_at_signal = float(walk[at["k"] - 1]["cycles"])
+    step_end = np.ceil(cycles_at_signal * 2) / 2
+    last = float(walk[-1]["cycles"])
+    dphi = float(walk[1]["cycles"]) - float(walk[0]["cycles"])
     assert last <= step_end + 1e-9 and step_end - last < dphi + 1e-9  # the last frame of the step
     assert result.stats.ramp_out_frames > 0 and rows[-1]["stage"] == "ramp_out"
     assert _torque_off_everywhere(emu)
@@ -196,8 +199,8 @@ def test_duration_ends_at_a_step_boundary(config, tmp_path):
     assert result.exit_code == 0
     walk = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
     assert float(walk[-1]["time_s"]) - float(walk[0]["time_s"]) >= 0.7 - 1 / RATE
-    last = float(walk[-1]["phase"])
-    dphi = float(walk[1]["phase"]) - float(walk[0]["phase"])
+    last = float(walk[-1]["cycles"])
+    dphi = float(walk[1]["cycles"]) - float(walk[0]["cycles"])
     assert np.ceil(last * 2 - 1e-9) / 2 - last < dphi + 1e-9  # the last frame of a step
 
 
@@ -224,7 +227,7 @@ def test_occasional_read_failures_are_counted_and_the_walk_goes_on(config, tmp_p
     assert result.stats.read_errors > 0 and result.stats.retried > 0
     rows = _assert_telemetry_whole(tmp_path, result, config)
     assert sum(int(r["read_errors"]) for r in rows) == result.stats.read_errors
-    assert float([r for r in rows if r["stage"] == "walk"][-1]["phase"]) > 0.97  # walked it all
+    assert float([r for r in rows if r["stage"] == "walk"][-1]["cycles"]) > 0.97  # walked it all
     assert _torque_off_everywhere(emu)
 
 
@@ -309,10 +312,10 @@ def test_schedule_crossfades_without_a_jump(config, tmp_path):
     rows = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
     moods = [r["mood"] for r in rows]
     assert moods[0] == "normal" and moods[-1] == "tired" and any("->" in m for m in moods)
-    assert 2.97 < float(rows[-1]["phase"]) <= 3.0 + 1e-9
+    assert 2.97 < float(rows[-1]["cycles"]) <= 3.0 + 1e-9
     limit_steps = np.array([s.speed_limit_dps / s.model.range_deg * s.model.resolution / RATE
                             for s in config.servos])
-    cmd = np.array([[int(r[f"{s.joint}.cmd"]) for s in config.servos] for r in rows])
+    cmd = np.array([[int(r[f"{s.joint}.cmd.steps"]) for s in config.servos] for r in rows])
     assert np.all(np.abs(np.diff(cmd, axis=0)) <= limit_steps + 1)
 
 
@@ -441,7 +444,8 @@ def test_a_joint_standing_outside_its_limits_gets_no_goal_outside_them(config, t
 
 def test_a_joint_far_outside_its_limits_refuses_the_start_without_torque(config, tmp_path):
     from biped.bus import position_limits
-    from biped.play.runner import START_LIMIT_SLACK_DEG
+    from biped.errors import StartPoseError
+    from biped.play.start import START_LIMIT_SLACK_DEG
 
     sm = ServoMap(config)
     i = 13
@@ -453,7 +457,8 @@ def test_a_joint_far_outside_its_limits_refuses_the_start_without_torque(config,
     clock = VirtualClock(0.0)
     emu = _emulated(config, clock, positions=start)
     result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=0.5)
-    assert result.exit_code == 4
+    assert isinstance(result.error, StartPoseError) and isinstance(result.error, ValueError)
+    assert result.exit_code == 5
     assert spec.joint in str(result.error) and "outside its limits" in str(result.error)
     assert result.stats.frames == 0
     assert not any(s.history for s in emu.servos)  # not a single goal sent

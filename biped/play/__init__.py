@@ -1,17 +1,26 @@
 """``biped play``: stream a mood's walk to the servos at frame rate.
 
-Parts: :mod:`.schedule` (moods in turn, crossfades), :mod:`.clock` (deadline scheduler,
-virtual clock for ``--fast``, real-time priority), :mod:`.ramp` (soft start and stop),
-:mod:`.telemetry` (per-frame CSV), :mod:`.status` (status line, summary), :mod:`.runner`
-(the streaming sequence on an open bus), :mod:`.session` (one play from its request:
-config, walks, bus, checks), :mod:`.calibration` (``biped calibrate``).
+The parts, in the order a play uses them:
+
+- :mod:`.session`: one play from its request (checks, config, walks, bus, servos, player);
+- :mod:`.schedule`: moods in turn and the crossfades; :mod:`.clock`: the deadline scheduler,
+  the virtual clock of ``--fast``, real-time priority;
+- :mod:`.runner`: the :class:`Player`, the sequence on an open bus and its faults, built from
+  :mod:`.servos` (the servos driven), :mod:`.start` (the start guard), :mod:`.torque`
+  (torque on and off), :mod:`.ramp` (soft start and stop), :mod:`.frames` (the walk mapped
+  ahead), :mod:`.loop` (one frame: send, read, record, housekeeping), :mod:`.reads` (the
+  read-failure policy), :mod:`.recorder` (statistics, clamp tally, telemetry of the frames
+  sent), :mod:`.stop` (signals and where the walk ends);
+- :mod:`.telemetry` (the per-frame CSV), :mod:`.status` (status line, summary);
+- :mod:`.calibration`: ``biped calibrate``.
 """
 
 from biped.play.clock import FrameScheduler, RealClock, VirtualClock, realtime_priority
-from biped.play.ramp import ramp_frames
-from biped.play.runner import EXIT_INTERRUPTED, Player, PlayOptions, PlayResult, StopControl
+from biped.play.ramp import ramp_frames, smoothstep
+from biped.play.runner import Player, PlayOptions, PlayResult
 from biped.play.schedule import Schedule, ScheduleEntry, ScheduledWalk, parse_schedule, single_mood
 from biped.play.session import PlayRequest, play
+from biped.play.stop import EXIT_INTERRUPTED, StopControl
 from biped.play.telemetry import Telemetry
 
 __all__ = [
@@ -33,4 +42,5 @@ __all__ = [
     "ramp_frames",
     "realtime_priority",
     "single_mood",
+    "smoothstep",
 ]

@@ -16,7 +16,9 @@ import numpy as np
 PEAK_OVER_MEAN = 1.5
 
 
-def smoothstep(s: np.ndarray) -> np.ndarray:
+def smoothstep(s):
+    """``3 s^2 - 2 s^3`` of ``s`` clipped to [0, 1]: from 0 to 1 with zero slope at both
+    ends (the ramps' speed profile, the schedule's crossfade weight); a number or an array."""
     s = np.clip(s, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s)
 

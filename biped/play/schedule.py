@@ -4,14 +4,17 @@ A schedule is a list of entries ``MOOD[=CYCLES]``; ``MOOD`` is anything ``load_m
 takes (a name, a blend ``tired:0.5``, a path).  Every entry but the last needs its number
 of cycles; the last one without a count walks on until the play ends.
 
+Time is counted in *cycles walked* (continuous: 1.5 is half-way through the second cycle),
+one count for the whole schedule; each walk is sampled at its fraction ``cycles mod 1``.
+
 Crossfade: at each change the walk blends, in joint space, from the old mood to the new
 one over the first cycle of the new entry (or the whole entry if it is shorter).  Both
-walks are sampled at one common phase; a phase accumulator advances that phase at a rate
+walks are sampled at the same cycle count; an accumulator advances that count at a rate
 that blends the two periods with the same weight, so the cycle stretches smoothly from one
-period to the other.  The weight is a smoothstep of the phase (zero slope at both ends),
+period to the other.  The weight is a smoothstep of the count (zero slope at both ends),
 so neither the angles nor their speed jump.
 
-Outside a crossfade the phase is not accumulated but computed from an anchor, so a single
+Outside a crossfade the count is not accumulated but computed from an anchor, so a single
 mood is sampled at exactly ``speed * t``: the same times ``biped dump`` uses.
 """
 
@@ -24,6 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from biped.errors import UsageError
+from biped.play.ramp import smoothstep
 
 
 @dataclass(frozen=True)
@@ -93,24 +97,20 @@ def single_mood(spec: str) -> Schedule:
     return Schedule((ScheduleEntry(spec, None),))
 
 
-def smoothstep(s: float) -> float:
-    s = min(1.0, max(0.0, s))
-    return s * s * (3.0 - 2.0 * s)
-
-
 @dataclass(frozen=True)
 class ScheduledFrame:
     """The pose of the scheduled walk at one instant."""
 
     time_s: float  # wall (walking) time since the walk began
-    phase: float  # cycles walked so far (common phase, continuous)
+    cycles: float  # cycles walked so far (the schedule's common count, continuous)
     entry: int  # index of the schedule entry in force
     weight: float  # crossfade weight of that entry against the previous one (1 = settled)
     angles: np.ndarray  # (55,) degrees in skeleton.DOFS order
 
     @property
     def cycle(self) -> int:
-        return int(math.floor(self.phase + 1e-9))
+        """The cycle in progress, counted from 0."""
+        return int(math.floor(self.cycles + 1e-9))
 
 
 class ScheduledWalk:
@@ -131,7 +131,7 @@ class ScheduledWalk:
         self.periods = [float(w.period_s) for w in walks]
         self.speed = float(speed)
         self.labels = list(labels) if labels is not None else [str(i) for i in range(len(walks))]
-        # phase where each entry begins; the last one never ends
+        # cycles walked where each entry begins; the last one never ends
         starts = [0.0]
         for c in cycles[:-1]:
             if c is None:
@@ -140,26 +140,26 @@ class ScheduledWalk:
         self.starts = starts
         self.fade = [0.0] + [min(1.0, float(c)) if c is not None else 1.0 for c in cycles[1:]]
         self._t = 0.0
-        self._phase = 0.0
-        self._anchor: tuple[float, float] | None = (0.0, 0.0)  # (t, phase) of a settled stretch
+        self._cycles = 0.0
+        self._anchor: tuple[float, float] | None = (0.0, 0.0)  # (t, cycles) of a settled stretch
         self._anchor_entry = 0
 
-    def entry_at(self, phase: float) -> int:
+    def entry_at(self, cycles: float) -> int:
         i = 0
         for j, s in enumerate(self.starts):
-            if phase + 1e-12 >= s:
+            if cycles + 1e-12 >= s:
                 i = j
         return i
 
-    def weight_at(self, phase: float) -> tuple[int, float]:
-        i = self.entry_at(phase)
+    def weight_at(self, cycles: float) -> tuple[int, float]:
+        i = self.entry_at(cycles)
         if i == 0:
             return 0, 1.0
-        return i, smoothstep((phase - self.starts[i]) / self.fade[i])
+        return i, float(smoothstep((cycles - self.starts[i]) / self.fade[i]))
 
-    def _rate(self, phase: float) -> float:
-        """d(phase)/dt at a phase: the blend of the two periods' frequencies."""
-        i, w = self.weight_at(phase)
+    def _rate(self, cycles: float) -> float:
+        """d(cycles)/dt at a cycle count: the blend of the two periods' frequencies."""
+        i, w = self.weight_at(cycles)
         if i == 0 or w >= 1.0:
             return self.speed / self.periods[i]
         return self.speed * ((1.0 - w) / self.periods[i - 1] + w / self.periods[i])
@@ -168,17 +168,17 @@ class ScheduledWalk:
         dt = t - self._t
         if dt < 0:
             raise ValueError("times must not decrease")
-        phase = self._phase
-        i, w = self.weight_at(phase)
-        if w >= 1.0:  # settled: exact phase from the anchor
+        cycles = self._cycles
+        i, w = self.weight_at(cycles)
+        if w >= 1.0:  # settled: the exact count from the anchor
             if self._anchor is None or self._anchor_entry != i:
-                self._anchor, self._anchor_entry = (self._t, phase), i
-            t0, p0 = self._anchor
-            return p0 + self.speed * (t - t0) / self.periods[i]
+                self._anchor, self._anchor_entry = (self._t, cycles), i
+            t0, c0 = self._anchor
+            return c0 + self.speed * (t - t0) / self.periods[i]
         self._anchor = None
         # inside a crossfade: midpoint step of the accumulator
-        mid = phase + 0.5 * dt * self._rate(phase)
-        return phase + dt * self._rate(mid)
+        mid = cycles + 0.5 * dt * self._rate(cycles)
+        return cycles + dt * self._rate(mid)
 
     def at(self, t: float) -> ScheduledFrame:
         """The pose at walking time ``t`` (seconds since the walk began)."""
@@ -186,19 +186,20 @@ class ScheduledWalk:
 
     def at_many(self, times) -> list[ScheduledFrame]:
         """The poses at increasing walking times, each walk sampled once for all of them."""
-        plans = []  # (t, phase, entry, weight, [(walk, tau, weight), ...])
+        plans = []  # (t, cycles, entry, weight, [(walk, tau, weight), ...])
         for t in times:
             t = float(t)
-            phase = self._advance(t)
-            self._t, self._phase = t, phase
-            i, w = self.weight_at(phase)
+            cycles = self._advance(t)
+            self._t, self._cycles = t, cycles
+            i, w = self.weight_at(cycles)
             if w >= 1.0 and self._anchor is not None and self._anchor_entry == i:
-                t0, p0 = self._anchor
-                tau = p0 * self.periods[i] + self.speed * (t - t0)  # == speed * t for the first mood
+                t0, c0 = self._anchor
+                tau = c0 * self.periods[i] + self.speed * (t - t0)  # == speed * t for the first mood
                 parts = [(i, tau, 1.0)]
             else:
-                parts = [(i - 1, phase * self.periods[i - 1], 1.0 - w), (i, phase * self.periods[i], w)]
-            plans.append((t, phase, i, w, parts))
+                parts = [(i - 1, cycles * self.periods[i - 1], 1.0 - w),
+                         (i, cycles * self.periods[i], w)]
+            plans.append((t, cycles, i, w, parts))
         wanted: dict[int, list[float]] = {}
         for *_, parts in plans:
             for walk, tau, _ in parts:
@@ -207,7 +208,7 @@ class ScheduledWalk:
                    for walk, taus in wanted.items()}
         used = {walk: 0 for walk in wanted}
         out = []
-        for t, phase, i, w, parts in plans:
+        for t, cycles, i, w, parts in plans:
             angles = None
             for walk, _, weight in parts:
                 row = sampled[walk][used[walk]]
@@ -216,7 +217,7 @@ class ScheduledWalk:
                     angles = row.copy()
                 else:
                     angles = weight * row if angles is None else angles + weight * row
-            out.append(ScheduledFrame(time_s=t, phase=phase, entry=i, weight=w, angles=angles))
+            out.append(ScheduledFrame(time_s=t, cycles=cycles, entry=i, weight=w, angles=angles))
         return out
 
     def mood_label(self, entry: int, weight: float) -> str:

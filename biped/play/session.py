@@ -1,7 +1,8 @@
 """One ``biped play`` from its request to its result: config, walks, bus, checks, player.
 
 :func:`play` is what the command calls and what the tests call in-process (with their own
-emulated bus, virtual clock and per-frame hook).
+emulated servos, virtual clock and per-frame hook).  It reads as its steps: check the
+request, build the walks, open the bus, find the servos to drive, play, report.
 """
 
 from __future__ import annotations
@@ -11,29 +12,34 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
+from typing import Callable, TextIO
 
+from biped import defaults, validate
 from biped.errors import ServoMismatchError, UsageError
 from biped.play.clock import Clock, RealClock, VirtualClock, realtime_priority
-from biped.play.runner import FrameHook, PlayOptions, Player, PlayResult, StopControl, stop_signals
-from biped.play.schedule import ScheduledWalk, parse_schedule, single_mood
+from biped.play.runner import FrameHook, PlayOptions, Player, PlayResult
+from biped.play.schedule import Schedule, ScheduledWalk, parse_schedule, single_mood
 from biped.play.status import StatusLine
-from biped.gait.tempo import fit_speed, robot_speed
+from biped.play.stop import StopControl, stop_signals
+
+__all__ = ["PlayRequest", "play", "build_schedule", "check_servos"]
+
+Warn = Callable[[str], None]
 
 
 @dataclass(frozen=True)
 class PlayRequest:
-    """The options of ``biped play`` (see its ``--help``)."""
+    """The options of ``biped play`` (see its ``--help``), with the same defaults."""
 
     mood: str | None = None
     schedule: str | None = None
     config: str | Path | None = None
     port: str | None = None
     dry_run: bool = False
-    rate_hz: float = 125.0
+    rate_hz: float = defaults.RATE_HZ
     cycles: float | None = None
     duration_s: float | None = None
-    speed: float | str = 1.0  # a factor, or "auto": the robot's speed (biped.gait.tempo)
+    speed: defaults.Speed = defaults.SPEED  # a factor, or "auto": the robot's speed
     interp: str = "linear"
     telemetry: str | Path | None = None
     hold: bool = False
@@ -42,61 +48,6 @@ class PlayRequest:
     ignore_missing: bool = False
     wire_timing: bool = False  # dry run: bytes take their time on the wire
     realtime: bool = True  # SCHED_FIFO for the loop where permitted (not with --fast)
-
-
-def build_schedule(request: PlayRequest, proportions,
-                   speed: float | None = None) -> tuple[ScheduledWalk, float | None]:
-    """The scheduled walk and the number of cycles to walk (None: until stopped); ``speed``
-    (default ``request.speed``) is the playback speed factor."""
-    from biped.synthesis.mood import load_mood
-    from biped.synthesis.walk import build_walk
-
-    sched = parse_schedule(request.schedule) if request.schedule is not None else single_mood(
-        request.mood or "normal")
-    walks = [build_walk(load_mood(e.spec), proportions, interp=request.interp) for e in sched.entries]
-    swalk = ScheduledWalk(walks, [e.cycles for e in sched.entries],
-                          speed=request.speed if speed is None else speed,
-                          labels=[e.spec for e in sched.entries])
-    cycles = request.cycles
-    if cycles is None and request.duration_s is None:
-        cycles = sched.total_cycles
-    return swalk, cycles
-
-
-def resolve_speed(speed: float | str, config, interp: str, out: TextIO) -> float:
-    """A speed factor as given, or for "auto" the robot's speed (:func:`robot_speed`)."""
-    if speed != "auto":
-        return float(speed)
-    fit = robot_speed(config, interp=interp)
-    if fit.playback < 1:
-        print(f"speed {fit.playback:.2f} (auto): the walks are slowed to what the servos can "
-              f"do; at speed 1 {fit.joint} would need {fit.peak_dps:.0f} deg/s, its limit is "
-              f"{fit.limit_dps:.0f} deg/s", file=out)
-    return fit.playback
-
-
-
-
-def check_servos(bus, servos, *, ignore_missing: bool, warn) -> list[int]:
-    """Indexes (into ``servos``) of the servos to drive; refuses on any difference, or, with
-    ``ignore_missing``, only on servos of the wrong model."""
-    try:
-        bus.check(servos)
-        return list(range(len(servos)))
-    except ServoMismatchError:
-        if not ignore_missing:
-            raise
-    found = bus.scan(expected=[s.id for s in servos])
-    wrong = [s for s in servos if s.id in found and found[s.id] != s.model.number]
-    if wrong:
-        raise ServoMismatchError([f"servo {s.id} ({s.joint}) is model {found[s.id]}, the config says "
-                                  f"{s.model.name} (model {s.model.number})" for s in wrong])
-    missing = [s for s in servos if s.id not in found]
-    if len(missing) == len(servos):
-        raise ServoMismatchError(["no servo of the config answers"])
-    for s in missing:
-        warn(f"servo {s.id} ({s.joint}) does not answer; walking without it (--ignore-missing)")
-    return [i for i, s in enumerate(servos) if s.id in found]
 
 
 def play(
@@ -110,10 +61,9 @@ def play(
     stop: StopControl | None = None,
     status: StatusLine | None = None,
 ) -> PlayResult:
-    """Run one play; BipedErrors of the setup (config, moods, servo check) are raised, those of
-    the walk come back in ``PlayResult.error`` after the summary was printed to ``out``."""
-    from biped.backends import Backend, open_robot_bus
-    from biped.bus import DynamixelBus
+    """Run one play; BipedErrors of the setup (request, config, moods, servo check) are
+    raised, those of the walk come back in ``PlayResult.error`` after the summary was
+    printed to ``out``.  ``emulated``: an :class:`biped.emulator.EmulatedChain` to play on."""
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
 
@@ -123,50 +73,27 @@ def play(
     def warn(text: str) -> None:
         print(f"biped play: warning: {text}", file=err)
 
-    if request.telemetry is not None:
-        parent = Path(request.telemetry).resolve().parent
-        if not parent.is_dir() or not os.access(parent, os.W_OK):
-            raise UsageError(f"cannot write {request.telemetry}: {parent} is not a writable directory",
-                             key="--telemetry")
-    config = load_config(request.config if request.config is not None else None)
+    check_options(request, emulated=emulated is not None)
+    schedule, cycles = request_schedule(request)
+    check_has_end(request, cycles)
+    config = load_config(request.config)
     servomap = ServoMap(config)
     speed = resolve_speed(request.speed, config, request.interp, out)
-    swalk, cycles = build_schedule(request, config.proportions, speed)
-    for walk, label in zip(swalk.walks, swalk.labels):
-        fit = fit_speed(walk, servomap)
-        if fit.factor < speed:
-            warn(f"{label} at speed {speed:.2f}: {fit.joint} would need "
-                 f"{fit.peak_dps * speed:.0f} deg/s, above its limit of "
-                 f"{fit.limit_dps:.0f} deg/s, and will lag (slowed to its limit); "
-                 f"--speed {fit.playback:.2f} or less keeps it within")
-    if clock is None:
-        clock = VirtualClock(time.monotonic()) if request.fast else RealClock()
-    if request.dry_run or emulated is not None:
-        bus = open_robot_bus(config, Backend.EMULATED, chain=emulated, clock=clock,
-                             wire_timing=request.wire_timing, hold=request.hold)
-    else:
-        bus = open_robot_bus(config, Backend.SERIAL, device=request.port, hold=request.hold)
+    swalk = build_walks(request, schedule, config.proportions, speed)
+    check_fast_walk(request, swalk, cycles)
+    warn_lagging_joints(swalk, servomap, speed, warn)
+    clock = clock if clock is not None else (
+        VirtualClock(time.monotonic()) if request.fast else RealClock())
+    bus = open_play_bus(request, config, clock, emulated)
     try:
-        servos = list(config.servos)
-        active = check_servos(bus, servos, ignore_missing=request.ignore_missing, warn=warn)
-        if len(active) != len(servos):
-            # a bus addressing only the servos present, on the same open port
-            bus = DynamixelBus(bus.port, protocol=bus.protocol, baudrate=bus.baudrate,
-                               servos=[servos[i] for i in active], hold=request.hold,
-                               retries=bus.retries)
+        bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
+                                   warn=warn)
         bus.prepare()
-        options = PlayOptions(
-            rate_hz=request.rate_hz,
-            cycles=cycles,
-            duration_s=request.duration_s,
-            hold=request.hold,
-            read_every=request.read_every,
-            telemetry=None if request.telemetry is None else Path(request.telemetry),
-        )
-        stop = stop or StopControl()
-        player = Player(config, bus, servomap, swalk, options, clock, stop=stop,
-                        status=status or StatusLine(err), on_frame=on_frame, active=active, log=err)
-        with stop_signals(stop), realtime_priority(request.realtime and isinstance(clock, RealClock)):
+        player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
+                        stop=stop or StopControl(), status=status or StatusLine(err),
+                        on_frame=on_frame, active=active, log=err)
+        with stop_signals(player.stop), realtime_priority(request.realtime
+                                                          and isinstance(clock, RealClock)):
             result = player.run()
     finally:
         bus.close()
@@ -176,4 +103,165 @@ def play(
     return result
 
 
-__all__ = ["PlayRequest", "play", "build_schedule", "check_servos"]
+# --- the steps ----------------------------------------------------------------------------
+
+
+def request_schedule(request: PlayRequest) -> tuple[Schedule, float | None]:
+    """The schedule (``--schedule``, else the one ``--mood``) and the cycles to walk: the
+    request's, else the schedule's total when it has one and no duration is given (None:
+    until stopped)."""
+    sched = (parse_schedule(request.schedule) if request.schedule is not None
+             else single_mood(request.mood or "normal"))
+    cycles = request.cycles
+    if cycles is None and request.duration_s is None:
+        cycles = sched.total_cycles
+    return sched, cycles
+
+
+def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
+    """The request's numbers (:mod:`biped.validate`), the telemetry file, ``fast`` only on
+    the emulated robot: refused before anything is built or opened."""
+    validate.positive(request.rate_hz, "--rate", at_most=defaults.MAX_RATE_HZ)
+    if request.cycles is not None:
+        validate.positive(request.cycles, "--cycles")
+    if request.duration_s is not None:
+        validate.positive(request.duration_s, "--duration")
+    validate.speed(request.speed)
+    validate.whole(request.read_every, "--read-every")
+    if request.fast and not (request.dry_run or emulated):
+        raise UsageError("drops the waiting between frames and is only allowed on the emulated "
+                         "robot; valid: --fast with --dry-run", key="--fast")
+    if request.telemetry is not None:
+        from biped.files.atomic import check_writable
+
+        target = check_writable(request.telemetry, key="--telemetry")
+        parent = target.resolve().parent
+        if not os.access(parent, os.W_OK):
+            raise UsageError(f"cannot write {request.telemetry}: {parent} is not a writable "
+                             "directory", key="--telemetry")
+
+
+def check_has_end(request: PlayRequest, cycles: float | None) -> None:
+    """With ``fast``, a walk must end by itself."""
+    if request.fast and cycles is None and request.duration_s is None:
+        raise UsageError("with --fast the walk needs an end (nothing waits, so it would run "
+                         "at full speed until killed): give --cycles N or --duration S, or a "
+                         "count to the schedule's last entry", key="--fast")
+
+
+def build_walks(request: PlayRequest, schedule: Schedule, proportions,
+                speed: float) -> ScheduledWalk:
+    """The schedule's walks for ``proportions``, played at ``speed``."""
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
+
+    walks = [build_walk(load_mood(e.spec), proportions, interp=request.interp)
+             for e in schedule.entries]
+    return ScheduledWalk(walks, [e.cycles for e in schedule.entries], speed=speed,
+                         labels=[e.spec for e in schedule.entries])
+
+
+def build_schedule(request: PlayRequest, proportions,
+                   speed: float | None = None) -> tuple[ScheduledWalk, float | None]:
+    """The scheduled walk and the number of cycles to walk (None: until stopped); ``speed``
+    (default ``request.speed``, a factor) is the playback speed factor."""
+    schedule, cycles = request_schedule(request)
+    return build_walks(request, schedule, proportions,
+                       float(request.speed if speed is None else speed)), cycles
+
+
+def check_fast_walk(request: PlayRequest, swalk: ScheduledWalk, cycles: float | None) -> None:
+    """With ``fast``, at most :data:`biped.defaults.FAST_MAX_WALK_S` of walking time."""
+    if not request.fast:
+        return
+    limit = defaults.FAST_MAX_WALK_S
+    longest_cycle_s = max(swalk.periods) / swalk.speed
+    if request.duration_s is not None:
+        key, walking_s = "--duration", float(request.duration_s)
+        if cycles is not None:
+            walking_s = min(walking_s, cycles * longest_cycle_s)
+    else:
+        assert cycles is not None  # check_has_end refused a walk without an end
+        key = "--cycles" if request.cycles is not None else "--schedule"
+        walking_s = cycles * longest_cycle_s
+    if walking_s > limit:
+        raise UsageError(f"{walking_s:.3g} s of walking; with --fast a walk is at most "
+                         f"{limit:g} s ({limit / 3600:g} h, {limit * request.rate_hz:,.0f} frames "
+                         f"at {request.rate_hz:g} Hz): ask for less, or play it in real time "
+                         "without --fast", key=key)
+
+
+def resolve_speed(speed: defaults.Speed, config, interp: str, out: TextIO) -> float:
+    """A speed factor as given, or for "auto" the robot's speed (:func:`robot_speed`)."""
+    from biped.gait.tempo import robot_speed
+
+    if speed != defaults.AUTO:
+        return float(speed)
+    fit = robot_speed(config, interp=interp)
+    if fit.playback < 1:
+        print(f"speed {fit.playback:.2f} (auto): the walks are slowed to what the servos can "
+              f"do; at speed 1 {fit.joint} would need {fit.peak_dps:.0f} deg/s, its limit is "
+              f"{fit.limit_dps:.0f} deg/s", file=out)
+    return fit.playback
+
+
+def warn_lagging_joints(swalk: ScheduledWalk, servomap, speed: float, warn: Warn) -> None:
+    """A warning for each walk in which a joint would lag behind at ``speed``."""
+    from biped.gait.tempo import fit_speed
+
+    for walk, label in zip(swalk.walks, swalk.labels):
+        fit = fit_speed(walk, servomap)
+        if fit.factor < speed:
+            warn(f"{label} at speed {speed:.2f}: {fit.joint} would need "
+                 f"{fit.peak_dps * speed:.0f} deg/s, above its limit of "
+                 f"{fit.limit_dps:.0f} deg/s, and will lag (slowed to its limit); "
+                 f"--speed {fit.playback:.2f} or less keeps it within")
+
+
+def open_play_bus(request: PlayRequest, config, clock: Clock, emulated=None):
+    """The bus the request asks for: the emulated robot (``--dry-run``, or ``emulated``
+    given) on ``clock``, else the serial device (``--port``, ``$BIPED_PORT``, the config's)."""
+    from biped.backends import Backend, backend_for, open_robot_bus
+
+    backend = Backend.EMULATED if emulated is not None else backend_for(dry_run=request.dry_run)
+    if backend is Backend.EMULATED:
+        return open_robot_bus(config, backend, chain=emulated, clock=clock,
+                              wire_timing=request.wire_timing, hold=request.hold)
+    return open_robot_bus(config, backend, device=request.port, hold=request.hold)
+
+
+def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn):
+    """The bus to drive and the indexes (into ``servos``) of the servos it drives; refuses
+    on any difference, or, with ``ignore_missing``, only on servos of the wrong model (then
+    the bus returned addresses only the servos that answer)."""
+    try:
+        bus.check(servos)
+        return bus, list(range(len(servos)))
+    except ServoMismatchError:
+        if not ignore_missing:
+            raise
+    found = bus.scan(expected=[s.id for s in servos])
+    wrong = [s for s in servos if s.id in found and found[s.id] != s.model.number]
+    if wrong:
+        raise ServoMismatchError([f"servo {s.id} ({s.joint}) is model {found[s.id]}, the config says "
+                                  f"{s.model.name} (model {s.model.number})" for s in wrong])
+    missing = [s for s in servos if s.id not in found]
+    if len(missing) == len(servos):
+        raise ServoMismatchError(["no servo of the config answers"])
+    for s in missing:
+        warn(f"servo {s.id} ({s.joint}) does not answer; walking without it (--ignore-missing)")
+    active = [i for i, s in enumerate(servos) if s.id in found]
+    if len(active) == len(servos):
+        return bus, active
+    return bus.subset(servos[i].id for i in active), active
+
+
+def play_options(request: PlayRequest, cycles: float | None) -> PlayOptions:
+    return PlayOptions(
+        rate_hz=request.rate_hz,
+        cycles=cycles,
+        duration_s=request.duration_s,
+        hold=request.hold,
+        read_every=request.read_every,
+        telemetry=None if request.telemetry is None else Path(request.telemetry),
+    )

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence, TextIO
 
 import numpy as np
+
+from biped.servo.mapping import LimitReport
 
 
 _LATE_BIN_S = 1e-6
@@ -29,8 +32,7 @@ class PlayStats:
     retried: int = 0  # transactions the bus retried after a transient failure
     first_walk_due: float | None = None
     last_walk_due: float | None = None
-    cycle: int = 0
-    phase: float = 0.0  # cycles walked (continuous)
+    cycles: float = 0.0  # cycles walked (continuous; 1.5: half-way through the second)
     mood: str = ""
     hottest: tuple[int, str, float] | None = None  # (id, joint, degC)
     # Lateness as a histogram of 1 us bins (the last bin takes everything from 50 ms up)
@@ -90,6 +92,11 @@ class PlayStats:
     def worst_lateness_ms(self) -> float:
         return self.max_lateness * 1e3
 
+    @property
+    def cycle(self) -> int:
+        """The cycle in progress, counted from 0."""
+        return int(math.floor(self.cycles + 1e-9))
+
 
 def status_text(stats: PlayStats, clamps: int) -> str:
     rate = stats.achieved_rate()
@@ -132,34 +139,37 @@ class StatusLine:
             self._shown = False
 
 
-def summary_text(stats: PlayStats, clamps: Mapping[str, tuple[int, float]], *,
-                 ending: str = "", slowed: Mapping[str, int] | None = None) -> str:
-    """The end summary, several lines."""
+def summary_text(stats: PlayStats, limits: Mapping[str, LimitReport], *,
+                 ending: str = "", torque: str = "") -> str:
+    """The end summary, several lines: ``limits`` holds the clamps and slow-downs of the
+    frames sent (:attr:`LimitTally.report`), ``torque`` the line on how torque was left."""
     p50, p99, mx = stats.lateness_ms()
     rate = stats.achieved_rate()
     lines = [
         f"ending: {ending}" if ending else None,
         f"frames: {stats.frames} sent ({stats.ramp_in_frames} ramp in, {stats.walk_frames} walking,"
-        f" {stats.ramp_out_frames} ramp out); cycles walked: {stats.phase:.2f}",
+        f" {stats.ramp_out_frames} ramp out); cycles walked: {stats.cycles:.2f}",
         f"rate: {'-' if rate != rate else f'{rate:.2f}'} Hz achieved of {stats.rate_hz:g} Hz",
         f"lateness: p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {mx:.3f} ms; overruns: {stats.overruns}",
         f"read errors: {stats.read_errors} of {stats.reads} reads failed after retries; "
         f"{stats.retried} transactions retried",
     ]
-    hit = {j: c for j, c in clamps.items() if c[0] > 0}
+    hit = [r for r in limits.values() if r.clamped_frames > 0]
     if hit:
         lines.append("clamps per joint: " + ", ".join(
-            f"{j} {n} (largest {x:.1f}°)" for j, (n, x) in hit.items()))
+            f"{r.joint} {r.clamped_frames} (largest {r.largest_excess_deg:.1f}°)" for r in hit))
     else:
         lines.append("clamps per joint: none")
-    slow = {j: n for j, n in (slowed or {}).items() if n > 0}
+    slow = [r for r in limits.values() if r.slewed_frames > 0]
     if slow:
         lines.append("frames slowed to the speed limit, per joint: "
-                     + ", ".join(f"{j} {n}" for j, n in slow.items()))
+                     + ", ".join(f"{r.joint} {r.slewed_frames}" for r in slow))
     track = stats.tracking()
     if track:
         lines.append("tracking error per joint (RMS / max, degrees):")
         items = [f"{j} {r:.2f}/{m:.2f}" for j, (r, m) in track.items()]
         for i in range(0, len(items), 5):
             lines.append("  " + ", ".join(items[i:i + 5]))
+    if torque:
+        lines.append(torque)
     return "\n".join(x for x in lines if x is not None)

@@ -5,12 +5,22 @@ with ``tail -f``); at any ending, faults included, the file is closed and rename
 ``FILE.csv`` in one step, so ``FILE.csv`` is always whole.  A process killed outright
 (SIGKILL, power loss) leaves the ``.partial`` file, whole up to its last flushed row.
 
-Columns: ``frame`` (running number of the row), ``stage`` (ramp_in, walk, ramp_out),
-``time_s`` (walking time of the frame's deadline since the first frame), ``lateness_ms``,
-``mood``, ``phase`` (cycles walked), then per servo in config order ``<joint>.cmd`` (the goal
-position sent) and ``<joint>.present`` (the position read, empty on frames without a read
-or when the read failed), then ``read_errors`` (failed reads in this frame) and ``error``
-(what went wrong, empty if nothing).
+Columns (a name's last part is its unit where it has one):
+
+- ``frame``: running number of the row;
+- ``stage``: ramp_in, walk, ramp_out, or fault_ramp_out (the others to rest after a fault);
+- ``time_s``: the frame's deadline, seconds since the first frame's;
+- ``lateness_ms``: how late the frame was sent after its deadline;
+- ``mood``: the mood walked (``a->b 40%`` in a crossfade; empty on ramps);
+- ``cycles``: cycles walked at this frame, continuous (1.5: half-way through the second
+  cycle; empty on ramps);
+- per driven servo in config order, ``<joint>.cmd.steps`` (the goal position sent) and
+  ``<joint>.present.steps`` (the position read; empty on a frame without a read, or when
+  the read failed);
+- ``clamped_joints``, ``slowed_joints``: the joints whose goal in this frame was clamped to a
+  position limit, or slowed to the speed limit (space separated; empty: none);
+- ``read_errors``: failed reads in this frame (0 or 1); ``error``: what went wrong (empty:
+  nothing).
 """
 
 from __future__ import annotations
@@ -39,10 +49,10 @@ class Telemetry:
 
     @staticmethod
     def header(joints: Sequence[str]) -> list[str]:
-        cols = ["frame", "stage", "time_s", "lateness_ms", "mood", "phase"]
+        cols = ["frame", "stage", "time_s", "lateness_ms", "mood", "cycles"]
         for j in joints:
-            cols += [f"{j}.cmd", f"{j}.present"]
-        return cols + ["read_errors", "error"]
+            cols += [f"{j}.cmd.steps", f"{j}.present.steps"]
+        return cols + ["clamped_joints", "slowed_joints", "read_errors", "error"]
 
     def row(
         self,
@@ -51,9 +61,11 @@ class Telemetry:
         time_s: float,
         lateness_s: float,
         mood: str,
-        phase: float | None,
+        cycles: float | None,
         commanded: np.ndarray,
         present: np.ndarray | None,
+        clamped: str = "",
+        slewed: str = "",
         read_errors: int = 0,
         error: str = "",
     ) -> None:
@@ -63,14 +75,14 @@ class Telemetry:
             f"{time_s:.6f}",
             f"{lateness_s * 1e3:.4f}",
             mood,
-            "" if phase is None else f"{phase:.6f}",
+            "" if cycles is None else f"{cycles:.6f}",
         ]
         cmd = np.asarray(commanded).tolist()
         pres = [""] * len(cmd) if present is None else np.asarray(present).tolist()
         for c, p in zip(cmd, pres):
             cells.append(int(c))
             cells.append("" if p == "" else int(p))
-        cells += [int(read_errors), error]
+        cells += [clamped, slewed, int(read_errors), error]
         self._writer.writerow(cells)
         self._rows += 1
         if self._rows % self.flush_every == 0:

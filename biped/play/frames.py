@@ -1,0 +1,47 @@
+"""The walk's frames, sampled and mapped onto the servos a chunk at a time (numpy per chunk,
+not per frame), each handed out with its own clamps and slow-downs so that only the frames
+sent are counted."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from biped.play.schedule import ScheduledFrame, ScheduledWalk
+from biped.servo.mapping import Mapped
+
+__all__ = ["LOOKAHEAD_S", "WalkFrames"]
+
+#: walking time sampled and mapped ahead in one go
+LOOKAHEAD_S = 0.1
+
+
+class WalkFrames:
+    """Frame ``k`` is the walk at ``k / rate``.
+
+    A chunk is mapped with the last sent frame as ``previous_deg``, so consecutive chunks
+    are the same as one whole-trajectory map.  After skipped frames the buffered rows are
+    still valid: their slew limit per frame is a limit per ``1 / rate`` of walking time, and
+    the skipped time passed too.
+    """
+
+    def __init__(self, walk: ScheduledWalk, servomap, rate_hz: float, *,
+                 lookahead_s: float = LOOKAHEAD_S) -> None:
+        self.walk = walk
+        self.map = servomap
+        self.rate_hz = float(rate_hz)
+        self.chunk = max(1, round(self.rate_hz * lookahead_s))
+        self._start = 0
+        self._frames: list[ScheduledFrame] = []
+        self._mapped: Mapped | None = None
+
+    def get(self, k: int, previous_deg: np.ndarray | None) -> tuple[ScheduledFrame, Mapped]:
+        """Frame ``k`` and its mapping (one frame: arrays ``(S,)`` over every config servo);
+        ``previous_deg`` (the last frame sent) is used when a new chunk is mapped."""
+        i = k - self._start
+        if self._mapped is None or not 0 <= i < len(self._frames):
+            times = (k + np.arange(self.chunk)) / self.rate_hz
+            self._frames = self.walk.at_many(times)
+            self._mapped = self.map.map(np.stack([f.angles for f in self._frames]),
+                                        rate_hz=self.rate_hz, previous_deg=previous_deg)
+            self._start, i = k, 0
+        return self._frames[i], self._mapped.frame(i)
