@@ -26,9 +26,9 @@ SPEED: Final[Speed] = AUTO
 MAX_SPEED: Final = 4.0
 
 #: with ``--fast`` (no waiting) a walk is bounded to this much walking time, so that a
-#: mistyped count cannot keep a core busy for hours: one hour of walking at 125 Hz is
-#: 450,000 frames, a few minutes of CPU
-FAST_MAX_WALK_S: Final = 3600.0
+#: mistyped count cannot keep a core busy for hours: 10 minutes of walking is 75,000
+#: frames at 125 Hz, about 1.5 minutes of one core (60 s of walking took 9.6 s here)
+FAST_MAX_WALK_S: Final = 600.0
 
 #: ramps (soft start and stop) move no joint faster than this fraction of its speed limit
 RAMP_FRACTION: Final = 0.5

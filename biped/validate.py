@@ -19,10 +19,8 @@ def positive(value: object, key: str, *, at_most: float | None = None) -> float:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise UsageError(f"{value!r} is not a number; valid: {valid}", key=key) from None
-    if not (math.isfinite(x) and x > 0):
-        raise UsageError(f"{value!r} must be {valid}", key=key)
-    if at_most is not None and x > at_most:
-        raise UsageError(f"{value!r} is too large; valid: {valid}", key=key)
+    if not (math.isfinite(x) and x > 0) or at_most is not None and x > at_most:
+        raise UsageError(f"{value!r} is out of range; valid: {valid}", key=key)
     return x
 
 

@@ -450,3 +450,66 @@ def test_scan_with_waiting_reads_finds_every_servo_with_wire_timing():
         assert bus.port.ser.timeout > 0
         assert set(bus.scan(expected=bus.ids)) == set(bus.ids)
         assert [r.id for r in bus.scan_details()] == sorted(bus.ids)
+
+
+# --- subset, torque off once, nothing answers --------------------------------------------
+
+
+def test_subset_addresses_only_its_servos_on_the_same_port():
+    bus, emu = make_bus()
+    ids = [OP3.servos[i].id for i in (3, 1, 10)]
+    sub = bus.subset(ids)
+    assert sub.port is bus.port and sub.ids == sorted(ids, key=[s.id for s in OP3.servos].index)
+    assert (sub.protocol, sub.baudrate, sub.retries, sub.hold) == (bus.protocol, bus.baudrate,
+                                                                   bus.retries, bus.hold)
+    goals = np.array([int(np.mean(position_limits(s))) for s in sub.servos])
+    sub.write_goals(goals)
+    assert sub.read_positions().shape == (3,)
+    assert [emu.servo(sid).history[-1][1] for sid in sub.ids] == goals.tolist()
+    assert not emu.servo(OP3.servos[0].id).history
+    with pytest.raises(ValueError):
+        bus.subset([99])
+    sub.close()
+    assert bus.port_name == "emulated" and not bus.port.is_open
+
+
+def test_torque_off_is_one_broadcast_then_each_servo_and_close_does_not_repeat_it(config):
+    bus, emu = make_bus(config)
+    bus.torque_on()
+    bus.port.trace.clear()
+    bus.torque_off()
+    inst = instructions(bus.port.trace, config.bus.protocol)
+    assert len(inst) == 1 + len(config.servos) and inst.count(0x03) == len(inst)  # writes
+    assert not any(s.torque for s in emu.servos)
+    bus.port.trace.clear()
+    bus.close()
+    assert bus.port.trace == []  # every servo confirmed it: nothing sent again
+
+
+def test_torque_off_names_every_servo_that_did_not_confirm_and_stops_no_other(config):
+    silent = [config.servos[2].id, config.servos[9].id]
+    bus, emu = make_bus(config)
+    with bus:
+        bus.torque_on()
+        emu.faults = Faults(absent=set(silent))
+        with pytest.raises(BusError) as err:
+            bus.torque_off()
+        assert all(f"servo {sid}" in str(err.value) for sid in silent)
+        assert not any(s.torque for s in emu.servos if s.id not in silent)
+
+
+def test_nothing_answering_at_all_says_what_to_check():
+    from biped.bus.probe import COMMON_BAUDRATES
+    from biped.errors import NothingAnswersError
+
+    one = dataclasses.replace(OP3, servos=OP3.servos[:1])
+    bus, _ = make_bus(one, faults=Faults(absent={one.servos[0].id}))
+    with bus, pytest.raises(NothingAnswersError) as err:
+        bus.check()
+    text = str(err.value)
+    assert err.value.exit_code == 4 and "\n" not in text
+    assert text.startswith("nothing answers on emulated at Protocol 2.0, 2000000 baud")
+    assert ", ".join(map(str, COMMON_BAUDRATES)) in text
+    for what in ("power", "cable", "config"):
+        assert what in text
+    assert bus.port.baudrate == 2_000_000  # set back after the probe

@@ -16,7 +16,8 @@ def ping_reply(sid: int, model: int, firmware: int, error: int = 0) -> bytes:
 
 
 def test_reference_reply_from_the_emanual():
-    # REFERENCE.md: an XM430-W210 (model 1030, firmware 38) answers ping to id 1 with this
+    # the ROBOTIS e-Manual's Protocol 2.0 ping example (emanual.robotis.com/docs/en/dxl/
+    # protocol2/, Ping): an XM430-W210 (model 1030, firmware 38) as id 1 answers with this
     packet = bytes.fromhex("FFFFFD0001070055000604266 55D".replace(" ", ""))
     assert ping_reply(1, 1030, 0x26) == packet
     found: dict = {}

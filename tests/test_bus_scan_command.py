@@ -43,9 +43,13 @@ def test_scan_dry_run_protocol1_example(capsys):
 
 
 def test_scan_bad_input_is_one_line(capsys, tmp_path):
-    assert main(["scan", "--dry-run", "--baud", "-5"]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--baud" in err
+    from biped.servo.config import SDK_BAUDRATES
+
+    for baud in ("-5", "12345", "fast"):
+        assert main(["scan", "--dry-run", "--baud", baud]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--baud" in err
+        assert "valid: " + ", ".join(map(str, SDK_BAUDRATES)) in err
     assert main(["scan", "--port", str(tmp_path / "ttyUSB9")]) == 4
     err = capsys.readouterr().err
     assert err.startswith("biped scan: error:") and "cannot open port" in err
@@ -62,3 +66,21 @@ def test_scan_and_calibrate_take_the_port_from_biped_port_below_the_command_line
         assert main(argv + ["--port", cli_port]) == 4
         err = capsys.readouterr().err
         assert cli_port in err and env_port not in err, argv
+
+
+def test_scan_at_the_wrong_protocol_says_which_one_answers_exit_4(capsys):
+    """The emulated robot is the config's as written; --protocol 1.0 scans it at 1.0."""
+    assert main(["scan", "--dry-run", "--protocol", "1.0"]) == 4
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("biped scan: error: nothing answers")
+    assert "at Protocol 1.0, 2000000 baud" in err
+    assert "20 servos (id 1-20) answer at Protocol 2.0, 2000000 baud" in err
+    assert "--protocol 2.0 --baud 2000000" in err
+
+
+def test_scan_at_the_wrong_baud_rate_says_which_one_answers(capsys):
+    path = ROOT / "config" / "examples" / "bioloid-ax12.yaml"
+    assert main(["scan", "--dry-run", "--config", str(path), "--baud", "2000000"]) == 4
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "18 servos (id 1-18) answer at Protocol 1.0, 1000000 baud" in err

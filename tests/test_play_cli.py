@@ -199,3 +199,51 @@ def test_pseudo_terminal_unplugged_mid_walk_exit_4_one_line_telemetry_whole(tmp_
     assert tel.exists() and not (tmp_path / "t.csv.partial").exists()
     rows = list(csv.DictReader(tel.open()))
     assert rows and [int(r["frame"]) for r in rows] == list(range(len(rows)))
+
+
+# --- refused up front, one line, exit 2 ------------------------------------------------------
+
+
+@pytest.mark.parametrize("args, key, words", [
+    (["--schedule", "normal=2,tired:0.5=3,bored", "--dry-run", "--fast"], "--fast", "needs an end"),
+    (["--mood", "normal", "--dry-run", "--fast"], "--fast", "needs an end"),
+    (["--mood", "normal", "--dry-run", "--fast", "--cycles", "1e12"], "--cycles", "at most 600 s"),
+    (["--mood", "normal", "--dry-run", "--fast", "--duration", "1e5"], "--duration", "at most 600 s"),
+    (["--schedule", "normal=2,tired=1e9", "--dry-run", "--fast"], "--schedule", "at most 600 s"),
+    (["--mood", "normal", "--dry-run", "--speed", "fast"], "--speed", "valid: auto, or a factor > 0 and <= 4"),
+    (["--mood", "normal", "--dry-run", "--speed", "100"], "--speed", "valid: auto, or a factor > 0 and <= 4"),
+    (["--mood", "normal", "--dry-run", "--rate", "5000"], "--rate", "<= 1000"),
+])
+def test_refused_before_anything_moves_in_one_line(capsys, monkeypatch, args, key, words):
+    from biped.cli import main
+
+    monkeypatch.delenv("BIPED_CONFIG", raising=False)
+    assert main(["play", *args]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"biped play: error: {key}: ") and words in lines[0]
+    assert "frames:" not in captured.out
+
+
+def test_the_same_speed_rule_in_play_dump_and_plot(capsys):
+    from biped.cli import main
+
+    said = set()
+    for command in (["play", "--mood", "normal", "--dry-run"], ["dump", "--mood", "normal"],
+                    ["plot", "--mood", "normal", "--out", "x.png"]):
+        for bad in ("fast", "100", "0"):
+            assert main([*command, "--speed", bad]) == 2
+            err = capsys.readouterr().err
+            said.add(err.split("is not a speed; ", 1)[1].strip())
+    assert len(said) == 1
+
+
+def test_telemetry_pointing_at_a_directory_is_refused_up_front(tmp_path, capsys):
+    from biped.cli import main
+
+    assert main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",
+                 "--telemetry", str(tmp_path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.count("\n") == 1 and "--telemetry" in captured.err
+    assert "directory" in captured.err and "frames:" not in captured.out
+    assert list(tmp_path.iterdir()) == []  # no .partial left behind

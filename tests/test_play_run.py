@@ -464,3 +464,120 @@ def test_a_joint_far_outside_its_limits_refuses_the_start_without_torque(config,
     assert not any(s.history for s in emu.servos)  # not a single goal sent
     assert _torque_off_everywhere(emu)
     _assert_telemetry_whole(tmp_path, result, config)
+
+
+# --- the summary counts what was sent ------------------------------------------------------
+
+
+def _summary_counts(out, label):
+    """Per joint, the counts of the summary line that starts with ``label``."""
+    line = next((x for x in out.splitlines() if x.startswith(label)), "")
+    counts = {}
+    for item in line[len(label):].split(","):
+        words = item.split()
+        if len(words) >= 2 and words[1].isdigit():
+            counts[words[0]] = int(words[1])
+    return counts
+
+
+def _telemetry_counts(rows, column):
+    counts = {}
+    for r in rows:
+        for joint in r[column].split():
+            counts[joint] = counts.get(joint, 0) + 1
+    return counts
+
+
+def test_summary_counts_only_the_frames_sent_as_the_telemetry_of_the_same_run(config, tmp_path):
+    """normal at speed 1 for 1.3 cycles: the player maps 12 frames ahead, the summary must
+    count the 93 frames sent, not every frame mapped (it said 274 slowed; the 93 hold 265)."""
+    result, _, out, _ = _play(config, tmp_path, mood="normal", cycles=1.3, speed=1.0)
+    assert result.exit_code == 0
+    rows = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
+    n = result.stats.walk_frames
+    assert len(rows) == n
+    slowed = _summary_counts(out, "frames slowed to the speed limit, per joint:")
+    clamped = _summary_counts(out, "clamps per joint:")
+    assert slowed and slowed == _telemetry_counts(rows, "slowed_joints")
+    assert clamped == _telemetry_counts(rows, "clamped_joints")
+    # and both are the counts of exactly the frames sent, mapped on their own
+    from biped.synthesis.walk import build_walk
+
+    walk = build_walk("normal", config.proportions)
+    sent = ServoMap(config).map(walk.sample(np.arange(n) / RATE).angles, rate_hz=RATE)
+    joints = [s.joint for s in config.servos]
+    assert slowed == {j: int(c) for j, c in zip(joints, sent.slewed.sum(axis=0)) if c}
+    assert clamped == {j: int(c) for j, c in zip(joints, sent.clamped.sum(axis=0)) if c}
+
+
+def test_cycles_walked_is_the_count_asked_for_at_any_speed(config, tmp_path):
+    for speed in (1.0, 2.0):
+        result, _, out, _ = _play(config, tmp_path, cycles=1, speed=speed)
+        assert "ending: the cycles are done" in out
+        assert "cycles walked: 1.00" in out, out
+        assert result.stats.cycles == pytest.approx(1.0)
+
+
+def test_the_summary_says_whether_torque_was_left_on(config, tmp_path):
+    result, emu, out, _ = _play(config, tmp_path, cycles=0.3, hold=True)
+    assert result.torque_on and all(s.torque for s in emu.servos)
+    assert out.splitlines()[-2] == "torque: left on (--hold): the servos hold the rest pose"
+    result, emu, out, _ = _play(config, tmp_path, cycles=0.3)
+    assert not result.torque_on and not any(s.torque for s in emu.servos)
+    assert out.splitlines()[-2] == "torque: off"
+
+
+def test_torque_off_is_asked_of_the_bus_once_per_play(config, tmp_path, monkeypatch):
+    from biped.bus import DynamixelBus
+
+    calls = []
+    real = DynamixelBus.torque_off
+
+    def counted(self, *args, **kwargs):
+        calls.append(args)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(DynamixelBus, "torque_off", counted)
+    result, emu, _, _ = _play(config, tmp_path, cycles=0.3)
+    assert result.exit_code == 0 and len(calls) == 1  # the player's; close() does not repeat it
+    assert _torque_off_everywhere(emu)
+    calls.clear()
+    clock = VirtualClock(0.0)
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
+    assert result.exit_code == 3 and len(calls) == 1
+    assert _torque_off_everywhere(emu)
+
+
+def test_the_ramp_after_a_fault_reads_nothing(config, tmp_path):
+    clock = VirtualClock(0.0)
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
+    assert result.exit_code == 3
+    rows = _rows(tmp_path)
+    fault = [r for r in rows if r["stage"] == "fault_ramp_out"]
+    assert fault and all(r[f"{s.joint}.present.steps"] == "" for r in fault for s in config.servos)
+    walk = [r for r in rows if r["stage"] == "walk"]
+    assert all(r["r_knee.present.steps"] != "" for r in walk[:-1])  # the walk read each frame
+    assert "hardware" in walk[-1]["error"]  # up to the one that saw the fault
+    assert result.stats.reads == len(rows) - len(fault)
+
+
+# --- nothing answers ----------------------------------------------------------------------
+
+
+def test_the_op3_config_on_a_protocol_1_robot_says_which_protocol_and_baud_answer(config, tmp_path):
+    from biped.errors import NothingAnswersError
+    from biped.servo.config import default_config_path
+
+    ax = load_config(default_config_path().parent / "examples" / "bioloid-ax12.yaml")
+    clock = VirtualClock(0.0)
+    emu = EmulatedChain.from_config(ax, clock=clock)
+    with pytest.raises(NothingAnswersError) as err:
+        _play(config, tmp_path, emu=emu, clock=clock, cycles=0.5)
+    text = str(err.value)
+    assert err.value.exit_code == 4 and "\n" not in text
+    assert "Protocol 2.0, 2000000 baud" in text  # what was tried
+    assert f"{len(ax.servos)} servos (id 1-{len(ax.servos)}) answer at Protocol 1.0, 1000000 baud" in text
+    assert "config" in text
+    assert not any(s.history for s in emu.servos)  # nothing moved

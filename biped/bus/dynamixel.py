@@ -110,7 +110,6 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         self.retries = int(retries)
         self.hold = hold
         self.stats = BusStats()
-        self.firmware: dict[int, int] = {}
         self._closed = False
         self.servos = tuple(servos)
         self.ids = [s.id for s in self.servos]

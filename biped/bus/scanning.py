@@ -110,9 +110,6 @@ class ScanMixin:
                 if hit is not None:
                     found[sid] = hit
         self.stats.last_scan_s = time.perf_counter() - start
-        for sid, (_, fw) in found.items():
-            if fw is not None:
-                self.firmware[sid] = fw
         return [ScanResult(sid, m, fw) for sid, (m, fw) in sorted(found.items())]
 
     def _broadcast_ping(self, expected: set[int] | None) -> dict[int, tuple[int, int | None]]:

@@ -19,15 +19,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         dry_run_help="read the emulated robot (every servo at its rest pose) instead and show "
                      "the offsets it would give; the config is not written")
 
+
 def run(args: argparse.Namespace) -> int:
-    from biped.backends import Backend, open_robot_bus
+    from biped.backends import backend_for, open_robot_bus
     from biped.play.calibration import calibrate
     from biped.servo.config import default_config_path, load_config
 
     path = args.config if args.config is not None else default_config_path()
     config = load_config(path)
-    backend = Backend.EMULATED if args.dry_run else Backend.SERIAL
-    bus = open_robot_bus(config, backend, device=args.port)  # else $BIPED_PORT, the config's
+    bus = open_robot_bus(config, backend_for(dry_run=args.dry_run),
+                         device=args.port)  # else $BIPED_PORT, the config's
     with bus:
         # the emulated robot stands at its rest pose, not the zero pose: its "offsets"
         # would overwrite the config's real ones

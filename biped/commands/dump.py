@@ -75,19 +75,15 @@ def speed_factor(args: Any) -> float:
     speed = getattr(args, "speed", None)
     if speed is None:
         speed = "auto" if getattr(args, "space", "joint") == "servo" else "1"
+    from biped.validate import speed as checked_speed  # the one rule, for play, dump, plot
+
+    speed = checked_speed(speed)
     if speed == "auto":
         from biped.servo.config import load_config
         from biped.gait.tempo import robot_speed
 
         return robot_speed(load_config(args.config), interp=args.interp).playback
-    try:
-        value = float(speed)
-    except ValueError:
-        value = float("nan")
-    if not 0 < value <= 4:
-        raise UsageError(f"{speed!r} is not a speed factor; valid: auto or 0 < FACTOR <= 4",
-                         key="--speed")
-    return value
+    return speed
 
 
 def build(args: Any):

@@ -1,4 +1,8 @@
-"""``biped scan``: what answers on the servo bus, as a table (id, model, firmware, config)."""
+"""``biped scan``: what answers on the servo bus, as a table (id, model, firmware, config).
+
+When nothing answers, the other protocol and the common baud rates are tried and the error
+says which one the servos answer at (or what to check); exit 4.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +11,9 @@ import dataclasses
 import os
 from types import SimpleNamespace
 
+from biped import validate
 from biped.commands._robot import add_robot_arguments
-from biped.errors import ConfigError, UsageError
+from biped.errors import ConfigError
 
 NAME = "scan"
 HELP = "list the servos on the bus: id, model number and name, firmware, configured joint"
@@ -18,41 +23,44 @@ DEFAULT_PROTOCOL = 2.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--baud", type=int, metavar="N", help="baud rate (default: the config's)")
+    parser.add_argument("--baud", metavar="N", help="baud rate (default: the config's)")
     parser.add_argument("--protocol", choices=("1.0", "2.0"), help="protocol (default: the config's)")
-    add_robot_arguments(parser, dry_run_help="scan the emulated robot of the config")
+    add_robot_arguments(parser, dry_run_help="scan the emulated robot of the config (set up as "
+                                             "the config says, whatever --baud and --protocol)")
 
 
-def _config(args: argparse.Namespace):
+def _robot_config(args: argparse.Namespace):
+    """The config of the robot on the bus: the config file, or without one (and a port
+    given) a bare port at the factory defaults."""
     from biped.bus import PORT_ENV
     from biped.servo.config import BusConfig, load_config
 
     try:
-        config = load_config(args.config)
+        return load_config(args.config)
     except ConfigError:
         port = args.port or os.environ.get(PORT_ENV)
         if args.config or args.dry_run or not port:
             raise
-        # no config at all: scan a bare port with the factory defaults
-        config = SimpleNamespace(
+        return SimpleNamespace(
             bus=BusConfig(port=port, baudrate=DEFAULT_BAUD, protocol=DEFAULT_PROTOCOL),
             servos=(),
         )
-    bus = config.bus
+
+
+def _scan_config(args: argparse.Namespace, config):
+    """``config`` with the bus settings of the command line (--baud, --protocol, --port)."""
     changes = {}
     if args.baud is not None:
-        if args.baud <= 0:
-            raise UsageError(f"--baud {args.baud}: valid: a baud rate > 0, e.g. 57600, 1000000, 2000000")
-        changes["baudrate"] = args.baud
+        changes["baudrate"] = validate.baud_rate(args.baud)
     if args.protocol is not None:
         changes["protocol"] = float(args.protocol)
     if args.port is not None:
         changes["port"] = args.port
-    if changes:
-        bus = dataclasses.replace(bus, **changes)
-        config = (dataclasses.replace(config, bus=bus) if dataclasses.is_dataclass(config)
-                  else SimpleNamespace(bus=bus, servos=config.servos))
-    return config
+    if not changes:
+        return config
+    bus = dataclasses.replace(config.bus, **changes)
+    return (dataclasses.replace(config, bus=bus) if dataclasses.is_dataclass(config)
+            else SimpleNamespace(bus=bus, servos=config.servos))
 
 
 def format_table(rows, config_servos) -> list[str]:
@@ -77,15 +85,21 @@ def format_table(rows, config_servos) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from biped.backends import Backend, open_robot_bus
+    from biped.backends import Backend, backend_for, open_port
+    from biped.bus import open_bus
 
-    config = _config(args)
-    backend = Backend.EMULATED if args.dry_run else Backend.SERIAL
-    bus = open_robot_bus(config, backend, device=args.port, hold=True)
-    where = "emulated robot" if args.dry_run else bus.port.getPortName()
+    robot = _robot_config(args)
+    config = _scan_config(args, robot)  # checked before anything is opened
+    backend = backend_for(dry_run=args.dry_run)
+    # the emulated robot is the config's as written; the scan uses the command line's settings
+    port = open_port(robot if backend is Backend.EMULATED else config, backend, device=args.port)
+    bus = open_bus(config, port, hold=True)
+    where = "emulated robot" if backend is Backend.EMULATED else bus.port_name
     try:
         rows = bus.scan_details()
         elapsed_ms = bus.stats.last_scan_s * 1000.0
+        if not rows:
+            raise bus.nothing_answers([s.id for s in config.servos] or None)
     finally:
         bus.close()
     for line in format_table(rows, config.servos):

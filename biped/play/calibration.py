@@ -112,7 +112,7 @@ def calibrate(config, bus, *, stdin: TextIO, out: TextIO, err: TextIO,
     file = str(config.path)
     servos = list(config.servos)
     bus.check(servos)
-    bus.set_torque(False)
+    bus.torque_off()
     print("Torque is off. Pose the robot in its zero pose: standing straight, arms hanging, "
           "feet flat, head level; then press Enter (Ctrl-C: cancel, nothing is written).",
           file=err, flush=True)

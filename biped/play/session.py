@@ -178,17 +178,16 @@ def check_fast_walk(request: PlayRequest, swalk: ScheduledWalk, cycles: float | 
     longest_cycle_s = max(swalk.periods) / swalk.speed
     if request.duration_s is not None:
         key, walking_s = "--duration", float(request.duration_s)
-        if cycles is not None:
-            walking_s = min(walking_s, cycles * longest_cycle_s)
+        asked = f"{walking_s:g} s of walking"
     else:
         assert cycles is not None  # check_has_end refused a walk without an end
         key = "--cycles" if request.cycles is not None else "--schedule"
         walking_s = cycles * longest_cycle_s
+        asked = f"{cycles:g} cycles are up to {walking_s:.3g} s of walking"
     if walking_s > limit:
-        raise UsageError(f"{walking_s:.3g} s of walking; with --fast a walk is at most "
-                         f"{limit:g} s ({limit / 3600:g} h, {limit * request.rate_hz:,.0f} frames "
-                         f"at {request.rate_hz:g} Hz): ask for less, or play it in real time "
-                         "without --fast", key=key)
+        raise UsageError(f"{asked}; with --fast a walk is at most {limit:g} s ({limit / 60:g} "
+                         f"min, {limit * request.rate_hz:,.0f} frames at {request.rate_hz:g} Hz): "
+                         "ask for less, or play it in real time without --fast", key=key)
 
 
 def resolve_speed(speed: defaults.Speed, config, interp: str, out: TextIO) -> float:

@@ -143,7 +143,6 @@ class ServoMap:
 
     def __init__(self, config: RobotConfig,
                  dof_limits: Mapping[str, tuple[float, float]] = skeleton.JOINT_LIMITS) -> None:
-        self.config = config
         self.servos: tuple[ServoSpec, ...] = tuple(config.servos)
         s = self.servos
         self.joints: tuple[str, ...] = tuple(x.joint for x in s)
