@@ -37,7 +37,10 @@ def _play(config, tmp_path, *, emu=None, clock=None, on_frame=None, **kw):
     emu = emu or _emulated(config, clock)
     kw.setdefault("mood", "normal")
     kw.setdefault("cycles", 2)
-    req = PlayRequest(dry_run=True, fast=True, rate_hz=RATE, telemetry=tmp_path / "t.csv",
+    kw.setdefault("speed", 1.0)  # the mood's own tempo: the expected goals are sampled at it
+    # the test's own virtual clock: nothing waits, and a walk may go on until a hook or a
+    # fault ends it (`fast`, the command line's no-waiting, insists on an end)
+    req = PlayRequest(dry_run=True, rate_hz=RATE, telemetry=tmp_path / "t.csv",
                       config=config.path, **kw)
     out, err = io.StringIO(), io.StringIO()
     result = play(req, out=out, err=err, emulated=emu, clock=clock, on_frame=on_frame)
@@ -57,7 +60,7 @@ def _assert_telemetry_whole(tmp_path, result, config):
     assert [int(r["frame"]) for r in rows] == list(range(len(rows)))
     for r in rows:
         for s in config.servos:
-            int(r[f"{s.joint}.cmd"])  # every commanded position is there
+            int(r[f"{s.joint}.cmd.steps"])  # every commanded position is there
     return rows
 
 
@@ -152,8 +155,8 @@ def test_normal_ending_torque_off_and_telemetry_whole(config, tmp_path):
     stages = [r["stage"] for r in rows]
     assert stages[0] == "ramp_in" and stages[-1] == "ramp_out" and "walk" in stages
     walk_rows = [r for r in rows if r["stage"] == "walk"]
-    dphi = float(walk_rows[1]["phase"]) - float(walk_rows[0]["phase"])
-    assert 1.0 - dphi < float(walk_rows[-1]["phase"]) <= 1.0 + 1e-9  # the last frame of the cycle
+    dphi = float(walk_rows[1]["cycles"]) - float(walk_rows[0]["cycles"])
+    assert 1.0 - dphi < float(walk_rows[-1]["cycles"]) <= 1.0 + 1e-9  # the last frame of the cycle
     assert all(r["lateness_ms"] == "0.0000" for r in rows)  # virtual time is never late
 
 
@@ -170,10 +173,10 @@ def test_signal_walks_on_to_the_end_of_the_step_then_rests(config, tmp_path, sig
     assert result.exit_code == code and result.error is None
     rows = _assert_telemetry_whole(tmp_path, result, config)
     walk = [r for r in rows if r["stage"] == "walk"]
-    phase_at_signal = float(walk[at["k"] - 1]["phase"])
-    step_end = np.ceil(phase_at_signal * 2) / 2
-    last = float(walk[-1]["phase"])
-    dphi = float(walk[1]["phase"]) - float(walk[0]["phase"])
+    cycles_at_signal = float(walk[at["k"] - 1]["cycles"])
+    step_end = np.ceil(cycles_at_signal * 2) / 2
+    last = float(walk[-1]["cycles"])
+    dphi = float(walk[1]["cycles"]) - float(walk[0]["cycles"])
     assert last <= step_end + 1e-9 and step_end - last < dphi + 1e-9  # the last frame of the step
     assert result.stats.ramp_out_frames > 0 and rows[-1]["stage"] == "ramp_out"
     assert _torque_off_everywhere(emu)
@@ -196,8 +199,8 @@ def test_duration_ends_at_a_step_boundary(config, tmp_path):
     assert result.exit_code == 0
     walk = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
     assert float(walk[-1]["time_s"]) - float(walk[0]["time_s"]) >= 0.7 - 1 / RATE
-    last = float(walk[-1]["phase"])
-    dphi = float(walk[1]["phase"]) - float(walk[0]["phase"])
+    last = float(walk[-1]["cycles"])
+    dphi = float(walk[1]["cycles"]) - float(walk[0]["cycles"])
     assert np.ceil(last * 2 - 1e-9) / 2 - last < dphi + 1e-9  # the last frame of a step
 
 
@@ -224,7 +227,7 @@ def test_occasional_read_failures_are_counted_and_the_walk_goes_on(config, tmp_p
     assert result.stats.read_errors > 0 and result.stats.retried > 0
     rows = _assert_telemetry_whole(tmp_path, result, config)
     assert sum(int(r["read_errors"]) for r in rows) == result.stats.read_errors
-    assert float([r for r in rows if r["stage"] == "walk"][-1]["phase"]) > 0.97  # walked it all
+    assert float([r for r in rows if r["stage"] == "walk"][-1]["cycles"]) > 0.97  # walked it all
     assert _torque_off_everywhere(emu)
 
 
@@ -309,10 +312,10 @@ def test_schedule_crossfades_without_a_jump(config, tmp_path):
     rows = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
     moods = [r["mood"] for r in rows]
     assert moods[0] == "normal" and moods[-1] == "tired" and any("->" in m for m in moods)
-    assert 2.97 < float(rows[-1]["phase"]) <= 3.0 + 1e-9
+    assert 2.97 < float(rows[-1]["cycles"]) <= 3.0 + 1e-9
     limit_steps = np.array([s.speed_limit_dps / s.model.range_deg * s.model.resolution / RATE
                             for s in config.servos])
-    cmd = np.array([[int(r[f"{s.joint}.cmd"]) for s in config.servos] for r in rows])
+    cmd = np.array([[int(r[f"{s.joint}.cmd.steps"]) for s in config.servos] for r in rows])
     assert np.all(np.abs(np.diff(cmd, axis=0)) <= limit_steps + 1)
 
 
@@ -441,7 +444,8 @@ def test_a_joint_standing_outside_its_limits_gets_no_goal_outside_them(config, t
 
 def test_a_joint_far_outside_its_limits_refuses_the_start_without_torque(config, tmp_path):
     from biped.bus import position_limits
-    from biped.play.runner import START_LIMIT_SLACK_DEG
+    from biped.errors import StartPoseError
+    from biped.play.start import START_LIMIT_SLACK_DEG
 
     sm = ServoMap(config)
     i = 13
@@ -453,9 +457,127 @@ def test_a_joint_far_outside_its_limits_refuses_the_start_without_torque(config,
     clock = VirtualClock(0.0)
     emu = _emulated(config, clock, positions=start)
     result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=0.5)
-    assert result.exit_code == 4
+    assert isinstance(result.error, StartPoseError) and isinstance(result.error, ValueError)
+    assert result.exit_code == 5
     assert spec.joint in str(result.error) and "outside its limits" in str(result.error)
     assert result.stats.frames == 0
     assert not any(s.history for s in emu.servos)  # not a single goal sent
     assert _torque_off_everywhere(emu)
     _assert_telemetry_whole(tmp_path, result, config)
+
+
+# --- the summary counts what was sent ------------------------------------------------------
+
+
+def _summary_counts(out, label):
+    """Per joint, the counts of the summary line that starts with ``label``."""
+    line = next((x for x in out.splitlines() if x.startswith(label)), "")
+    counts = {}
+    for item in line[len(label):].split(","):
+        words = item.split()
+        if len(words) >= 2 and words[1].isdigit():
+            counts[words[0]] = int(words[1])
+    return counts
+
+
+def _telemetry_counts(rows, column):
+    counts = {}
+    for r in rows:
+        for joint in r[column].split():
+            counts[joint] = counts.get(joint, 0) + 1
+    return counts
+
+
+def test_summary_counts_only_the_frames_sent_as_the_telemetry_of_the_same_run(config, tmp_path):
+    """normal at speed 1 for 1.3 cycles: the player maps 12 frames ahead, the summary must
+    count the 93 frames sent, not every frame mapped (it said 274 slowed; the 93 hold 265)."""
+    result, _, out, _ = _play(config, tmp_path, mood="normal", cycles=1.3, speed=1.0)
+    assert result.exit_code == 0
+    rows = [r for r in _rows(tmp_path) if r["stage"] == "walk"]
+    n = result.stats.walk_frames
+    assert len(rows) == n
+    slowed = _summary_counts(out, "frames slowed to the speed limit, per joint:")
+    clamped = _summary_counts(out, "clamps per joint:")
+    assert slowed and slowed == _telemetry_counts(rows, "slowed_joints")
+    assert clamped == _telemetry_counts(rows, "clamped_joints")
+    # and both are the counts of exactly the frames sent, mapped on their own
+    from biped.synthesis.walk import build_walk
+
+    walk = build_walk("normal", config.proportions)
+    sent = ServoMap(config).map(walk.sample(np.arange(n) / RATE).angles, rate_hz=RATE)
+    joints = [s.joint for s in config.servos]
+    assert slowed == {j: int(c) for j, c in zip(joints, sent.slewed.sum(axis=0)) if c}
+    assert clamped == {j: int(c) for j, c in zip(joints, sent.clamped.sum(axis=0)) if c}
+
+
+def test_cycles_walked_is_the_count_asked_for_at_any_speed(config, tmp_path):
+    for speed in (1.0, 2.0):
+        result, _, out, _ = _play(config, tmp_path, cycles=1, speed=speed)
+        assert "ending: the cycles are done" in out
+        assert "cycles walked: 1.00" in out, out
+        assert result.stats.cycles == pytest.approx(1.0)
+
+
+def test_the_summary_says_whether_torque_was_left_on(config, tmp_path):
+    result, emu, out, _ = _play(config, tmp_path, cycles=0.3, hold=True)
+    assert result.torque_on and all(s.torque for s in emu.servos)
+    assert out.splitlines()[-2] == "torque: left on (--hold): the servos hold the rest pose"
+    result, emu, out, _ = _play(config, tmp_path, cycles=0.3)
+    assert not result.torque_on and not any(s.torque for s in emu.servos)
+    assert out.splitlines()[-2] == "torque: off"
+
+
+def test_torque_off_is_asked_of_the_bus_once_per_play(config, tmp_path, monkeypatch):
+    from biped.bus import DynamixelBus
+
+    calls = []
+    real = DynamixelBus.torque_off
+
+    def counted(self, *args, **kwargs):
+        calls.append(args)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(DynamixelBus, "torque_off", counted)
+    result, emu, _, _ = _play(config, tmp_path, cycles=0.3)
+    assert result.exit_code == 0 and len(calls) == 1  # the player's; close() does not repeat it
+    assert _torque_off_everywhere(emu)
+    calls.clear()
+    clock = VirtualClock(0.0)
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
+    assert result.exit_code == 3 and len(calls) == 1
+    assert _torque_off_everywhere(emu)
+
+
+def test_the_ramp_after_a_fault_reads_nothing(config, tmp_path):
+    clock = VirtualClock(0.0)
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
+    assert result.exit_code == 3
+    rows = _rows(tmp_path)
+    fault = [r for r in rows if r["stage"] == "fault_ramp_out"]
+    assert fault and all(r[f"{s.joint}.present.steps"] == "" for r in fault for s in config.servos)
+    walk = [r for r in rows if r["stage"] == "walk"]
+    assert all(r["r_knee.present.steps"] != "" for r in walk[:-1])  # the walk read each frame
+    assert "hardware" in walk[-1]["error"]  # up to the one that saw the fault
+    assert result.stats.reads == len(rows) - len(fault)
+
+
+# --- nothing answers ----------------------------------------------------------------------
+
+
+def test_the_op3_config_on_a_protocol_1_robot_says_which_protocol_and_baud_answer(config, tmp_path):
+    from biped.errors import NothingAnswersError
+    from biped.servo.config import default_config_path
+
+    ax = load_config(default_config_path().parent / "examples" / "bioloid-ax12.yaml")
+    clock = VirtualClock(0.0)
+    emu = EmulatedChain.from_config(ax, clock=clock)
+    with pytest.raises(NothingAnswersError) as err:
+        _play(config, tmp_path, emu=emu, clock=clock, cycles=0.5)
+    text = str(err.value)
+    assert err.value.exit_code == 4 and "\n" not in text
+    assert "Protocol 2.0, 2000000 baud" in text  # what was tried
+    assert f"{len(ax.servos)} servos (id 1-{len(ax.servos)}) answer at Protocol 1.0, 1000000 baud" in text
+    assert "config" in text
+    assert not any(s.history for s in emu.servos)  # nothing moved
