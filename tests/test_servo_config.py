@@ -7,12 +7,15 @@ import pytest
 
 from biped.synthesis import skeleton
 from biped.cli import main
-from biped.errors import ConfigError
-from biped.servo.config import default_config_path, load_config, parse_config
+from biped.errors import ConfigError, UsageError
+from biped.servo.config import (ConfigSource, default_config_path, load_config, locate_config,
+                                packaged_config, packaged_config_names, parse_config)
 
 ROOT = Path(__file__).resolve().parents[1]
 OP3 = ROOT / "config" / "servos.yaml"
 AX12 = ROOT / "config" / "examples" / "bioloid-ax12.yaml"
+PACKAGED_OP3 = ROOT / "biped" / "robots" / "op3.yaml"
+PACKAGED_AX12 = ROOT / "biped" / "robots" / "bioloid-ax12.yaml"
 
 
 def test_default_config_is_the_op3():
@@ -29,8 +32,9 @@ def test_default_config_is_the_op3():
     # every skeleton dof is followed or listed as not driven, never both
     followed = [s.dof for s in c.servos]
     assert sorted(followed + list(c.not_driven)) == sorted(skeleton.DOFS)
-    # REFERENCE.md section 3: positive hip flexion -> r_hip_pitch positive, l negative;
-    # knee flexion -> l_knee positive, r_knee negative
+    # the OP3's joint axes (ROBOTIS URDF, robotis_op3_description): r_hip_pitch turns about
+    # -y and l_hip_pitch about +y, r_knee about -y and l_knee about +y; so a hip flexion makes
+    # r_hip_pitch positive and l_hip_pitch negative, a knee flexion l_knee positive, r_knee negative
     assert c.servo("r_hip_pitch").sign == 1 and c.servo("l_hip_pitch").sign == -1
     assert c.servo("l_knee").sign == 1 and c.servo("r_knee").sign == -1
     assert c.servo(13).joint == "r_knee"
@@ -59,11 +63,68 @@ def test_check_config_prints_the_table(path, capsys):
 
 
 def test_default_config_path(monkeypatch, tmp_path):
+    """--config, else $BIPED_CONFIG, else ./config/servos.yaml, else the packaged OP3."""
     monkeypatch.setenv("BIPED_CONFIG", str(tmp_path / "x.yaml"))
     assert default_config_path() == tmp_path / "x.yaml"
+    assert locate_config("y.yaml") == (Path("y.yaml"), ConfigSource.OPTION)
+    assert locate_config(None) == (tmp_path / "x.yaml", ConfigSource.ENV)
     monkeypatch.delenv("BIPED_CONFIG")
+    monkeypatch.chdir(tmp_path)  # no config/ here: the packaged copy
+    assert locate_config(None) == (PACKAGED_OP3, ConfigSource.PACKAGED)
+    assert load_config().source is ConfigSource.PACKAGED
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "servos.yaml").write_text(AX12.read_text())
+    assert locate_config(None) == (Path("config/servos.yaml"), ConfigSource.LOCAL)
+    assert len(load_config().servos) == 18
+
+
+# The packaged configs (what a plain `pip install .` finds) are the repository's config/
+# files, byte for byte.  After editing config/, re-sync them with:
+SYNC = ("cp config/servos.yaml biped/robots/op3.yaml && "
+        "cp config/examples/bioloid-ax12.yaml biped/robots/bioloid-ax12.yaml")
+
+
+@pytest.mark.parametrize("repo, packaged", [(OP3, PACKAGED_OP3), (AX12, PACKAGED_AX12)],
+                         ids=["op3", "bioloid-ax12"])
+def test_packaged_configs_are_the_repository_files(repo, packaged):
+    assert packaged.read_bytes() == repo.read_bytes(), f"out of sync; run: {SYNC}"
+    assert packaged_config(packaged.stem) == packaged
+
+
+def test_the_packaged_names_and_example(capsys):
+    assert packaged_config_names() == ("bioloid-ax12", "op3")
+    assert main(["check-config", "--example", "op3"]) == 0
+    out = capsys.readouterr().out
+    assert out == PACKAGED_OP3.read_text()  # the file itself, comments and all
+    assert len(parse_config(out, file="my-robot.yaml").servos) == 20
+    with pytest.raises(SystemExit) as stop:
+        main(["check-config", "--example", "op4"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("biped check-config: error:") and "op3" in err and "bioloid-ax12" in err
+    with pytest.raises(UsageError, match="valid: bioloid-ax12, op3"):
+        packaged_config("op4")
+
+
+def test_a_missing_file_named_by_the_variable_says_so(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("BIPED_CONFIG", "/nonexistent.yaml")
+    for argv in (["check-config"], ["dump", "--space", "servo"], ["dump", "--config", "/nonexistent.yaml"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "/nonexistent.yaml" in err, err
+        assert ("$BIPED_CONFIG" in err) == ("--config" not in argv), err  # only when it named it
+
+
+def test_check_config_says_where_the_default_came_from(monkeypatch, tmp_path, capsys):
     monkeypatch.chdir(tmp_path)
-    assert default_config_path().resolve() == OP3.resolve()
+    monkeypatch.delenv("BIPED_CONFIG", raising=False)
+    assert main(["check-config"]) == 0
+    head = capsys.readouterr().out.splitlines()[0]
+    assert head.startswith(f"{PACKAGED_OP3}: valid (the packaged OP3 config")
+    assert "biped check-config --example op3 > my-robot.yaml" in head
+    monkeypatch.setenv("BIPED_CONFIG", str(AX12))
+    assert main(["check-config"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == f"{AX12}: valid (named by $BIPED_CONFIG)"
 
 
 def test_servo_following_no_dof_holds_its_offset():
@@ -230,9 +291,10 @@ def test_protocol_1_allows_id_253():
 @pytest.mark.parametrize("text, key, words", [
     ("bus: usb\nproportions: op3\nservos: []\n", "bus", "must be a mapping"),
     ("bus: {port: /dev/x, baudrate: 1000000, protocol: 1.0}\nproportions: op3\nservos: []\n",
-     "servos", "non-empty list"),
+     "servos", "servos: is an empty list; valid: a list of {joint, id, model, dof, sign, offset, "
+               "min, max, speed_limit} with at least one servo"),
     ("bus: {port: /dev/x, baudrate: 1000000, protocol: 1.0}\nproportions: op3\nservos: 3\n",
-     "servos", "non-empty list"),
+     "servos", "servos: must be a list of servos, not a whole number; valid: a list of"),
     ("bus: {port: /dev/x, baudrate: 1000000, protocol: 1.0}\nproportions: op3\n"
      "not_driven: head.x\nservos: [{}]\n", "not_driven", "must be a list"),
     ("bus: {port: /dev/x, baudrate: 1000000}\nproportions: op3\nservos: [{}]\n", "bus",
@@ -276,3 +338,27 @@ def test_baud_rates_match_the_sdk():
         assert ph.getCFlagBaud(baud) == baud
     for baud in (0, 1234567, 2250000, 4500000, 250000):
         assert ph.getCFlagBaud(baud) == -1 and baud not in SDK_BAUDRATES
+
+
+def _knee_only(rest: float, sign: int, offset: float, lo: float, hi: float) -> str:
+    """A config of one knee servo (every other dof not driven) with its rest pose."""
+    others = ", ".join(d for d in skeleton.DOFS if d != "right_shin.x")
+    return ("bus: {port: /dev/x, baudrate: 2000000, protocol: 2.0}\nproportions: op3\n"
+            f"rest_pose: {{right_shin.x: {rest}}}\nnot_driven: [{others}]\nservos:\n"
+            f"  - {{joint: r_knee, id: 13, model: XM430-W350, dof: right_shin.x, sign: {sign}, "
+            f"offset: {offset}, min: {lo}, max: {hi}, speed_limit: 240.0}}\n")
+
+
+@pytest.mark.parametrize("rest, sign, offset, lo, hi, valid", [
+    (-3.0, -1, 0.0, -130.0, 0.0, "between 0 and 130"),  # was "between 130 and -0"
+    (-3.0, 1, 0.0, 0.0, 130.0, "between 0 and 130"),
+    (130.0, -1, -5.0, -130.0, 0.0, "between -5 and 125"),
+])
+def test_a_rest_pose_beyond_a_limit_names_the_dofs_range_lower_first(rest, sign, offset, lo, hi,
+                                                                     valid):
+    with pytest.raises(ConfigError) as info:
+        parse_config(_knee_only(rest, sign, offset, lo, hi), file="knee.yaml")
+    e = info.value
+    assert e.key == "rest_pose.right_shin.x" and e.line == 3
+    assert str(e).endswith(f"outside its limits; valid: right_shin.x {valid}"), str(e)
+    assert "-0 " not in str(e) + " "

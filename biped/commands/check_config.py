@@ -1,26 +1,34 @@
-"""``biped check-config [FILE]``: validate a servo config and print its servos."""
+"""``biped check-config [FILE]``: validate a servo config and print its servos;
+``biped check-config --example NAME``: print a packaged config to start a robot's own from."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from biped.servo.config import RobotConfig, default_config_path, load_config
+from biped.servo.config import (ConfigSource, RobotConfig, load_config, packaged_config,
+                                packaged_config_names)
 from biped.servo.mapping import ServoMap
 
 NAME = "check-config"
-HELP = "validate a servo config (default config/servos.yaml) and print its servos"
+HELP = "validate a servo config and print its servos, or print a packaged one to start from"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", nargs="?", metavar="FILE",
-                        help="the config to check (default: $BIPED_CONFIG, else "
-                             "./config/servos.yaml, else the shipped OP3 config)")
+    what = parser.add_mutually_exclusive_group()
+    what.add_argument("file", nargs="?", metavar="FILE",
+                      help="the config to check (default: $BIPED_CONFIG, else "
+                           "./config/servos.yaml, else the packaged OP3 config)")
+    what.add_argument("--example", metavar="NAME", choices=packaged_config_names(),
+                      help="print the packaged config NAME (" + ", ".join(packaged_config_names())
+                           + ") to copy and edit: biped check-config --example op3 > my-robot.yaml")
 
 
 def run(args: argparse.Namespace) -> int:
-    path = args.file if args.file else default_config_path()
-    config = load_config(path)
+    if args.example:
+        sys.stdout.write(packaged_config(args.example).read_text(encoding="utf-8"))
+        return 0
+    config = load_config(args.file or None)
     smap = ServoMap(config)
     sys.stdout.write(format_table(config, smap))
     return 0
@@ -29,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
 def format_table(config: RobotConfig, smap: ServoMap) -> str:
     """The servo table printed by check-config."""
     b = config.bus
-    head = [f"{config.path}: valid",
+    head = [f"{config.path}: valid" + _source_note(config.source),
             f"robot {config.name}: {len(config.servos)} servos on {b.port}, "
             f"Protocol {b.protocol:.1f}, {b.baudrate} baud",
             f"proportions: {config.proportions.name}",
@@ -53,3 +61,11 @@ def format_table(config: RobotConfig, smap: ServoMap) -> str:
             "in use: also within the model's range and the skeleton's range of the dof."]
     return "\n".join(head + lines + foot) + "\n"
 
+
+def _source_note(source: ConfigSource | None) -> str:
+    if source is ConfigSource.ENV:
+        return " (named by $BIPED_CONFIG)"
+    if source is ConfigSource.PACKAGED:
+        return (" (the packaged OP3 config; to make your own: "
+                "biped check-config --example op3 > my-robot.yaml)")
+    return ""

@@ -1,1 +1,1 @@
-"""Robot descriptions shipped with biped (MJCF files read by biped.sim and the gait planner)."""
+"""Robot descriptions shipped with biped: servo configs (*.yaml, read by biped.servo.config) and MJCF models (*.xml, read by biped.sim and the gait planner)."""

@@ -19,11 +19,13 @@ documented in the comments of ``config/servos.yaml``; in short:
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import os
 import re
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
@@ -31,11 +33,12 @@ from typing import Any, Mapping
 import yaml
 
 from biped.synthesis import skeleton
-from biped.errors import ConfigError, InputError
+from biped.errors import ConfigError, InputError, UsageError
 from biped.synthesis.proportions import Proportions, load_proportions
 from biped.servo.models import ModelSpec, model_by_name, model_names
 
-__all__ = ["BusConfig", "ServoSpec", "RobotConfig", "default_config_path", "load_config",
+__all__ = ["BusConfig", "ServoSpec", "RobotConfig", "ConfigSource", "default_config_path",
+           "locate_config", "load_config", "packaged_config", "packaged_config_names",
            "SDK_BAUDRATES", "TOP_KEYS", "SERVO_KEYS", "BUS_KEYS"]
 
 # dynamixel_sdk.PortHandler.getCFlagBaud accepts exactly these (SDK 4.x); anything else
@@ -98,6 +101,7 @@ class RobotConfig:
     servos: tuple[ServoSpec, ...]
     not_driven: tuple[str, ...]
     rest_pose: Mapping[str, float]
+    source: ConfigSource | None = None  # how the file was chosen (None: parsed from text)
 
     def servo(self, joint_or_id: str | int) -> ServoSpec:
         """The servo with this joint name or Dynamixel id; KeyError listing the valid ones."""
@@ -113,15 +117,52 @@ class RobotConfig:
         return tuple(s.id for s in self.servos)
 
 
-def default_config_path() -> Path:
-    """``$BIPED_CONFIG``, else ``./config/servos.yaml``, else the repository's default."""
+class ConfigSource(Enum):
+    """Where the config file's path came from, in the order they are tried."""
+
+    OPTION = "--config"
+    ENV = "$BIPED_CONFIG"
+    LOCAL = "./config/servos.yaml"
+    PACKAGED = "the packaged OP3 config"
+
+
+# The robot configs shipped inside the package (copies of the repository's config/ files,
+# which a test keeps identical), so that a plain, non-editable install finds its default.
+PACKAGED_DIR = Path(__file__).resolve().parents[1] / "robots"
+DEFAULT_ROBOT = "op3"
+
+
+def packaged_config_names() -> tuple[str, ...]:
+    """Names of the packaged robot configs (``op3``, ``bioloid-ax12``, ...)."""
+    return tuple(sorted(p.stem for p in PACKAGED_DIR.glob("*.yaml")))
+
+
+def packaged_config(name: str = DEFAULT_ROBOT) -> Path:
+    """The packaged config called ``name``; UsageError listing the names if there is none."""
+    path = PACKAGED_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise UsageError(f"no packaged robot config {name!r}; valid: "
+                         + ", ".join(packaged_config_names()), key="--example")
+    return path
+
+
+def locate_config(path: str | os.PathLike[str] | None = None) -> tuple[Path, ConfigSource]:
+    """The config to read and why: ``path`` (``--config``), else ``$BIPED_CONFIG``, else
+    ``./config/servos.yaml`` if it exists, else the packaged OP3 config."""
+    if path is not None:
+        return Path(path), ConfigSource.OPTION
     env = os.environ.get("BIPED_CONFIG")
     if env:
-        return Path(env)
+        return Path(env), ConfigSource.ENV
     local = Path("config") / "servos.yaml"
     if local.is_file():
-        return local
-    return Path(__file__).resolve().parents[2] / "config" / "servos.yaml"
+        return local, ConfigSource.LOCAL
+    return packaged_config(DEFAULT_ROBOT), ConfigSource.PACKAGED
+
+
+def default_config_path() -> Path:
+    """The config used when no ``--config`` is given (see :func:`locate_config`)."""
+    return locate_config(None)[0]
 
 
 # --- YAML with line numbers ---------------------------------------------------------------
@@ -261,16 +302,22 @@ def _kind(v: Any) -> str:
 
 
 def load_config(path: str | Path | None = None) -> RobotConfig:
-    """Read and validate a servo config (``default_config_path()`` when ``path`` is None)."""
-    p = Path(path) if path is not None else default_config_path()
+    """Read and validate a servo config: ``path``, or the default (:func:`locate_config`)
+    when it is None.  A file that cannot be read names where its path came from when that
+    was ``$BIPED_CONFIG``."""
+    p, source = locate_config(path)
     file = str(p)
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
         reason = getattr(err, "strerror", None) or str(err)
+        if source is ConfigSource.ENV:
+            raise ConfigError(f"cannot read the file named by $BIPED_CONFIG: {reason}; valid: "
+                              "a readable YAML file, or BIPED_CONFIG unset", file=file) from None
         raise ConfigError(f"cannot read the file: {reason}; valid: a readable YAML file",
                           file=file) from None
-    return parse_config(text, file=file, path=p)
+    config = parse_config(text, file=file, path=p)
+    return dataclasses.replace(config, source=source)
 
 
 def parse_config(text: str, *, file: str = "<config>", path: Path | None = None) -> RobotConfig:
@@ -371,11 +418,7 @@ def _proportions(c: _Ctx, top: _Map) -> Any:
 
 def _servos(c: _Ctx, top: _Map, bus: BusConfig, rest_pose: Mapping[str, float],
             rest_lines: Mapping[str, int]) -> list[ServoSpec]:
-    seq, line = top["servos"], top.lines["servos"]
-    if not isinstance(seq, _Seq) or not seq:
-        raise c.err(f"must be a non-empty list of servos, not {_kind(seq)}; valid: a list of "
-                    "{" + ", ".join(SERVO_KEYS) + "}",
-                    line, "servos")
+    seq = _servo_list(c, top)
     out: list[ServoSpec] = []
     by_id: dict[int, ServoSpec] = {}
     by_joint: dict[str, ServoSpec] = {}
@@ -383,66 +426,115 @@ def _servos(c: _Ctx, top: _Map, bus: BusConfig, rest_pose: Mapping[str, float],
         w = f"servos[{i}]"
         m = c.mapping(entry, seq.lines[i], w, SERVO_KEYS,
                       required=tuple(k for k in SERVO_KEYS if k != "offset"))
-        joint = c.text(m, "joint", w)
-        if not _JOINT_RE.match(joint):
-            raise c.err(f"{joint!r} is not a valid joint name; valid: lower-case letters, "
-                        "digits and _ (e.g. r_hip_pitch)", m.lines["joint"], f"{w}.joint")
-        if joint in by_joint:
-            raise c.err(f"two servos on joint {joint!r} (the other on line "
-                        f"{by_joint[joint].line}); valid: one servo per joint",
-                        m.lines["joint"], f"{w}.joint")
-        sid = c.number(m, "id", w, integer=True)
-        top_id = _MAX_ID[bus.protocol]
-        if not 0 <= sid <= top_id:
-            raise c.err(f"{sid} is out of range for Protocol {bus.protocol:g}; valid: 0..{top_id}",
-                        m.lines["id"], f"{w}.id")
-        if sid in by_id:
-            raise c.err(f"duplicate id {sid} (also joint {by_id[sid].joint!r} on line "
-                        f"{by_id[sid].line}); valid: each id once", m.lines["id"], f"{w}.id")
+        joint = _joint(c, m, w, by_joint)
+        sid = _servo_id(c, m, w, bus, by_id)
         model = _model(c, m, w, bus)
-        dof = None
-        if m["dof"] is not None:
-            dof = c.dof(m["dof"], m.lines["dof"], f"{w}.dof")
+        dof = c.dof(m["dof"], m.lines["dof"], f"{w}.dof") if m["dof"] is not None else None
         sign = c.number(m, "sign", w, integer=True)
         if sign not in (1, -1):
             raise c.err(f"{sign} is not a sign; valid: 1 or -1", m.lines["sign"], f"{w}.sign")
-        offset = c.number(m, "offset", w) if "offset" in m else 0.0
-        lo, hi = c.number(m, "min", w), c.number(m, "max", w)
-        for k, v in (("min", lo), ("max", hi)):
-            if not model.min_deg <= v <= model.max_deg:
-                raise c.err(f"{v:g} deg is outside the range of {model.name}; valid: "
-                            f"{model.min_deg:g}..{model.max_deg:g}", m.lines[k], f"{w}.{k}")
-        if lo >= hi:
-            raise c.err(f"min {lo:g} must be below max {hi:g}; valid: min < max",
-                        m.lines["min"], f"{w}.min")
-        if not lo <= offset <= hi:
-            raise c.err(f"offset {offset:g} deg is outside the limits; valid: {lo:g}..{hi:g}",
-                        m.lines.get("offset", m.line), f"{w}.offset")
-        speed = c.number(m, "speed_limit", w)
-        if speed <= 0:
-            raise c.err(f"{speed:g} deg/s is not a speed limit; valid: a number > 0 (deg/s, "
-                        f"{model.name} turns at most {model.max_velocity_dps:g} deg/s)",
-                        m.lines["speed_limit"], f"{w}.speed_limit")
+        offset, lo, hi = _limits(c, m, w, model)
+        speed = _speed_limit(c, m, w, model)
         if dof is not None:
-            slo, shi = skeleton.JOINT_LIMITS[dof]
-            a, b = sorted((sign * slo + offset, sign * shi + offset))
-            if max(a, lo) >= min(b, hi):
-                raise c.err(f"limits {lo:g}..{hi:g} leave no room for {dof}, whose range "
-                            f"{slo:g}..{shi:g} maps to {a:g}..{b:g}; valid: limits that overlap "
-                            "it", m.lines["min"], f"{w}.min")
-        rest = offset + (sign * rest_pose.get(dof, 0.0) if dof is not None else 0.0)
-        if not lo <= rest <= hi:
-            where_line = rest_lines.get(dof, m.line)
-            raise c.err(f"the rest pose puts joint {joint!r} at {rest:g} deg, outside its limits; "
-                        f"valid: {dof} between {(lo - offset) * sign:g} and "
-                        f"{(hi - offset) * sign:g}", where_line,
-                        f"rest_pose.{dof}" if dof in rest_lines else f"{w}.offset")
+            _check_room_for_dof(c, m, w, dof, sign, offset, lo, hi)
+        rest = _rest_angle(c, m, w, joint, dof, sign, offset, lo, hi, rest_pose, rest_lines)
         spec = ServoSpec(joint=joint, id=sid, model=model, dof=dof, sign=sign,
                          offset_deg=offset, min_deg=lo, max_deg=hi, speed_limit_dps=speed,
                          rest_deg=rest, line=m.line, offset_line=m.lines.get("offset"))
         by_id[sid], by_joint[joint] = spec, spec
         out.append(spec)
     return out
+
+
+def _servo_list(c: _Ctx, top: _Map) -> _Seq:
+    seq, line = top["servos"], top.lines["servos"]
+    valid = "valid: a list of {" + ", ".join(SERVO_KEYS) + "}"
+    if not isinstance(seq, _Seq):
+        raise c.err(f"must be a list of servos, not {_kind(seq)}; {valid}", line, "servos")
+    if not seq:
+        raise c.err(f"is an empty list; {valid} with at least one servo", line, "servos")
+    return seq
+
+
+def _joint(c: _Ctx, m: _Map, w: str, by_joint: Mapping[str, ServoSpec]) -> str:
+    joint = c.text(m, "joint", w)
+    if not _JOINT_RE.match(joint):
+        raise c.err(f"{joint!r} is not a valid joint name; valid: lower-case letters, "
+                    "digits and _ (e.g. r_hip_pitch)", m.lines["joint"], f"{w}.joint")
+    if joint in by_joint:
+        raise c.err(f"two servos on joint {joint!r} (the other on line "
+                    f"{by_joint[joint].line}); valid: one servo per joint",
+                    m.lines["joint"], f"{w}.joint")
+    return joint
+
+
+def _servo_id(c: _Ctx, m: _Map, w: str, bus: BusConfig, by_id: Mapping[int, ServoSpec]) -> int:
+    sid = c.number(m, "id", w, integer=True)
+    top_id = _MAX_ID[bus.protocol]
+    if not 0 <= sid <= top_id:
+        raise c.err(f"{sid} is out of range for Protocol {bus.protocol:g}; valid: 0..{top_id}",
+                    m.lines["id"], f"{w}.id")
+    if sid in by_id:
+        raise c.err(f"duplicate id {sid} (also joint {by_id[sid].joint!r} on line "
+                    f"{by_id[sid].line}); valid: each id once", m.lines["id"], f"{w}.id")
+    return int(sid)
+
+
+def _limits(c: _Ctx, m: _Map, w: str, model: ModelSpec) -> tuple[float, float, float]:
+    """(offset, min, max) in degrees: min < max within the model's range, offset between."""
+    offset = c.number(m, "offset", w) if "offset" in m else 0.0
+    lo, hi = c.number(m, "min", w), c.number(m, "max", w)
+    for k, v in (("min", lo), ("max", hi)):
+        if not model.min_deg <= v <= model.max_deg:
+            raise c.err(f"{v:g} deg is outside the range of {model.name}; valid: "
+                        f"{model.min_deg:g}..{model.max_deg:g}", m.lines[k], f"{w}.{k}")
+    if lo >= hi:
+        raise c.err(f"min {lo:g} must be below max {hi:g}; valid: min < max",
+                    m.lines["min"], f"{w}.min")
+    if not lo <= offset <= hi:
+        raise c.err(f"offset {offset:g} deg is outside the limits; valid: {lo:g}..{hi:g}",
+                    m.lines.get("offset", m.line), f"{w}.offset")
+    return offset, lo, hi
+
+
+def _speed_limit(c: _Ctx, m: _Map, w: str, model: ModelSpec) -> float:
+    speed = c.number(m, "speed_limit", w)
+    if speed <= 0:
+        raise c.err(f"{speed:g} deg/s is not a speed limit; valid: a number > 0 (deg/s, "
+                    f"{model.name} turns at most {model.max_velocity_dps:g} deg/s)",
+                    m.lines["speed_limit"], f"{w}.speed_limit")
+    return speed
+
+
+def _check_room_for_dof(c: _Ctx, m: _Map, w: str, dof: str, sign: int, offset: float,
+                        lo: float, hi: float) -> None:
+    """The skeleton's range of ``dof``, through sign and offset, must overlap min..max."""
+    slo, shi = skeleton.JOINT_LIMITS[dof]
+    a, b = sorted((sign * slo + offset, sign * shi + offset))
+    if max(a, lo) >= min(b, hi):
+        raise c.err(f"limits {lo:g}..{hi:g} leave no room for {dof}, whose range "
+                    f"{slo:g}..{shi:g} maps to {a:g}..{b:g}; valid: limits that overlap "
+                    "it", m.lines["min"], f"{w}.min")
+
+
+def _rest_angle(c: _Ctx, m: _Map, w: str, joint: str, dof: str | None, sign: int,
+                offset: float, lo: float, hi: float, rest_pose: Mapping[str, float],
+                rest_lines: Mapping[str, int]) -> float:
+    """The joint angle of the rest pose (its dof's angle through sign and offset), which
+    must lie within min..max; the error gives the dof's valid range, lower bound first."""
+    rest = offset + (sign * rest_pose.get(dof, 0.0) if dof is not None else 0.0)
+    if not lo <= rest <= hi:
+        dlo, dhi = sorted(((lo - offset) * sign, (hi - offset) * sign))
+        raise c.err(f"the rest pose puts joint {joint!r} at {rest:g} deg, outside its limits; "
+                    f"valid: {dof} between {_deg(dlo)} and {_deg(dhi)}",
+                    rest_lines.get(dof, m.line),
+                    f"rest_pose.{dof}" if dof in rest_lines else f"{w}.offset")
+    return rest
+
+
+def _deg(x: float) -> str:
+    """``x`` as ``%g``, never ``-0``."""
+    return f"{x + 0.0:g}"  # + 0.0 turns -0.0 into 0.0
 
 
 def _model(c: _Ctx, m: _Map, w: str, bus: BusConfig) -> ModelSpec:

@@ -1,0 +1,134 @@
+# biped servo configuration: ROBOTIS OP3 (20 x Dynamixel XM430-W350, Protocol 2.0).
+#
+# Check a config with `biped check-config [FILE]`; another file is used with
+# `--config FILE` or $BIPED_CONFIG.  Every unit is said where the key is.
+#
+# How a skeleton angle becomes a servo position (per servo):
+#   joint angle [deg]  = sign * (skeleton dof angle [deg]) + offset [deg]
+#   position [steps]   = zero position + round(joint angle * steps / range)
+#                        (XM430: 2048 + angle * 4096 / 360; AX-12A: 512 + angle * 1024 / 300)
+# The joint angle is then kept within min..max here, the model's range and the skeleton's
+# own range of the dof (mapped through sign and offset), and its change per frame within
+# speed_limit; every clamp is counted per joint and reported.
+
+name: ROBOTIS OP3            # text, shown by check-config and play
+
+bus:
+  port: /dev/ttyUSB0          # serial device of the U2D2 (or a pseudo-terminal from `biped virtual-bus`)
+  baudrate: 2000000           # bit/s; one the SDK can open (57600, 115200, 1000000, 2000000, 3000000, 4000000 ...)
+  protocol: 2.0               # Dynamixel protocol: 1.0 (AX, MX on 1.0) or 2.0 (X series, MX on 2.0, XL-320)
+
+# Lengths of the legs and arms for the skeleton's kinematics: a name from
+# biped/synthesis/proportions.yaml ("op3", "human") or a mapping of the lengths in metres
+# (thigh, shin, ankle_height, hip_width, heel_back, ball_front, toe, abdomen, chest, neck,
+# head, shoulder_width, upper_arm, forearm, hand).
+proportions: op3
+
+# The pose the robot rests in (soft start, end of a walk): skeleton dof -> degrees, clinical
+# signs (flexion, abduction, internal rotation, dorsiflexion, inversion positive; see
+# biped/synthesis/skeleton.py).  Dofs not listed are 0.  A slight crouch with the soles flat
+# (ankle dorsiflexion = knee flexion - hip flexion), arms a little away from the body.
+rest_pose:
+  right_thigh.x: 15.0
+  left_thigh.x: 15.0
+  right_shin.x: 30.0
+  left_shin.x: 30.0
+  right_heel.x: 15.0
+  left_heel.x: 15.0
+  right_upper_arm.y: 10.0
+  left_upper_arm.y: 10.0
+  right_forearm.x: 20.0
+  left_forearm.x: 20.0
+
+# Skeleton dofs the OP3 has no servo for.  Every one of the skeleton's 55 dofs is either
+# followed by a servo below or listed here; nothing is dropped silently.
+#  - pelvis: the orientation of the whole robot, not a joint; the hips' yaw and roll take the
+#    thighs' part of the pelvis' rotation (thigh.z, thigh.y are relative to the pelvis).
+#  - the trunk (abdomen, chest), the neck and the clavicles: rigid on the OP3.
+#  - head.y (sideways tilt), upper_arm.z (arm twist), the hands, heel.z (foot twist) and the
+#    toes: no such joint.
+not_driven: [
+  pelvis.x, pelvis.y, pelvis.z,
+  abdomen.x, abdomen.y, abdomen.z,
+  chest.x, chest.y, chest.z,
+  neck.x, neck.y, neck.z,
+  head.y,
+  right_clavicle.x, right_clavicle.y, right_clavicle.z,
+  left_clavicle.x, left_clavicle.y, left_clavicle.z,
+  right_upper_arm.z, left_upper_arm.z,
+  right_hand.x, right_hand.y, right_hand.z,
+  left_hand.x, left_hand.y, left_hand.z,
+  right_heel.z, left_heel.z,
+  right_toe.x, right_toe.y, right_toe.z,
+  left_toe.x, left_toe.y, left_toe.z,
+]
+
+# One entry per servo, in the order of sync writes, telemetry and CSV columns.
+#   joint        name of the joint (lower-case, unique)
+#   id           Dynamixel id (0..252 on Protocol 2.0, 0..253 on 1.0), unique
+#   model        XM430-W350, XM430-W210, XL430-W250, XM540-W270, MX-28, MX-64, AX-12A,
+#                AX-18A, XL-320 (MX-28 / MX-64 take the bus' protocol)
+#   dof          the skeleton dof it follows (<object>.<axis>), or null to hold `offset`
+#   sign         1 or -1: -1 when a positive skeleton angle turns the servo negative
+#   offset       deg, optional (default 0): the servo's angle when the dof is 0;
+#                `biped calibrate` rewrites this key
+#   min, max     deg, the servo's angle limits (from its zero position, after sign/offset);
+#                must lie within the model's range (XM430: -180..179.9) and contain offset
+#   speed_limit  deg/s, > 0: largest change of the joint angle per second (XM430-W350
+#                turns at most about 276 deg/s at 12 V without load)
+#
+# Signs: the OP3's joint axes (x forward, y left, z up; positive by the right-hand rule)
+# compared with the skeleton's clinical signs (the same for both sides):
+#   sho_pitch: r -y, l +y. Shoulder flexion swings the arm forward, a turn about -y:
+#              r +1, l -1.
+#   sho_roll:  -x both. Abduction moves the right arm to -y (a turn about -x) and the left to
+#              +y (about +x): r +1, l -1.
+#   el:        +x both. The OP3's elbows bend toward the body: right forearm to +y (about +x),
+#              left to -y (about -x): r +1, l -1.
+#   hip_yaw:   -z both. Internal rotation turns the right toes to the left (about +z) and the
+#              left toes to the right (about -z): r -1, l +1.
+#   hip_roll:  -x both. Abduction moves the right foot to -y (about -x), the left to +y:
+#              r +1, l -1.
+#   hip_pitch: r -y, l +y. Flexion swings the foot forward, about -y: r +1, l -1.
+#   knee:      r -y, l +y. Flexion swings the shank back, about +y: r -1, l +1.
+#   ank_pitch: r +y, l -y. Dorsiflexion lifts the toes, about -y: r -1, l +1.
+#   ank_roll:  +x both. Inversion turns the right sole to +y (about +x), the left to -y:
+#              r +1, l -1.
+#   head_pan:  +z, follows head.z (positive turns the face to the left, about +z): +1.
+#   head_tilt: -y, follows head.x (flexion, the face down, about +y): -1.  head.x rather
+#              than neck.x because the OP3's tilt axis sits under the head, where the
+#              skeleton's head joint is; the OP3's neck is rigid.
+#
+# Limits (deg, in servo angles): conservative, to keep the OP3 out of self-collision with
+# margin, tighter than the servo's range:
+#   hip_yaw   +-30: the feet touch each other beyond about 40 of toe-in.
+#   hip_roll  30 out, 10 in: adducting further crosses the other leg (hips 70 mm apart).
+#   hip_pitch 90 forward, 30 back: the thigh meets the hip bracket and battery beyond.
+#   knee      0..130 of flexion, no hyperextension.
+#   ank_pitch 35 toes-up, 45 toes-down: the shin bracket meets the foot beyond.
+#   ank_roll  25 inversion, 20 eversion: the sole's edge nears the other foot.
+#   sho_pitch 150 forward, 60 back.
+#   sho_roll  120 out, 5 in: the arm rests against the torso at 0.
+#   el        0..90 of flexion: the forearm bends toward the torso and meets it beyond.
+#   head_pan  +-60, head_tilt 35 down, 25 up: the cables and the head's rim.
+servos:
+  - {joint: r_sho_pitch, id: 1,  model: XM430-W350, dof: right_upper_arm.x, sign:  1, offset: 0.0, min:  -60.0, max: 150.0, speed_limit: 240.0}
+  - {joint: l_sho_pitch, id: 2,  model: XM430-W350, dof: left_upper_arm.x,  sign: -1, offset: 0.0, min: -150.0, max:  60.0, speed_limit: 240.0}
+  - {joint: r_sho_roll,  id: 3,  model: XM430-W350, dof: right_upper_arm.y, sign:  1, offset: 0.0, min:   -5.0, max: 120.0, speed_limit: 240.0}
+  - {joint: l_sho_roll,  id: 4,  model: XM430-W350, dof: left_upper_arm.y,  sign: -1, offset: 0.0, min: -120.0, max:   5.0, speed_limit: 240.0}
+  - {joint: r_el,        id: 5,  model: XM430-W350, dof: right_forearm.x,   sign:  1, offset: 0.0, min:    0.0, max:  90.0, speed_limit: 240.0}
+  - {joint: l_el,        id: 6,  model: XM430-W350, dof: left_forearm.x,    sign: -1, offset: 0.0, min:  -90.0, max:   0.0, speed_limit: 240.0}
+  - {joint: r_hip_yaw,   id: 7,  model: XM430-W350, dof: right_thigh.z,     sign: -1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 240.0}
+  - {joint: l_hip_yaw,   id: 8,  model: XM430-W350, dof: left_thigh.z,      sign:  1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 240.0}
+  - {joint: r_hip_roll,  id: 9,  model: XM430-W350, dof: right_thigh.y,     sign:  1, offset: 0.0, min:  -10.0, max:  30.0, speed_limit: 240.0}
+  - {joint: l_hip_roll,  id: 10, model: XM430-W350, dof: left_thigh.y,      sign: -1, offset: 0.0, min:  -30.0, max:  10.0, speed_limit: 240.0}
+  - {joint: r_hip_pitch, id: 11, model: XM430-W350, dof: right_thigh.x,     sign:  1, offset: 0.0, min:  -30.0, max:  90.0, speed_limit: 240.0}
+  - {joint: l_hip_pitch, id: 12, model: XM430-W350, dof: left_thigh.x,      sign: -1, offset: 0.0, min:  -90.0, max:  30.0, speed_limit: 240.0}
+  - {joint: r_knee,      id: 13, model: XM430-W350, dof: right_shin.x,      sign: -1, offset: 0.0, min: -130.0, max:   0.0, speed_limit: 240.0}
+  - {joint: l_knee,      id: 14, model: XM430-W350, dof: left_shin.x,       sign:  1, offset: 0.0, min:    0.0, max: 130.0, speed_limit: 240.0}
+  - {joint: r_ank_pitch, id: 15, model: XM430-W350, dof: right_heel.x,      sign: -1, offset: 0.0, min:  -35.0, max:  45.0, speed_limit: 240.0}
+  - {joint: l_ank_pitch, id: 16, model: XM430-W350, dof: left_heel.x,       sign:  1, offset: 0.0, min:  -45.0, max:  35.0, speed_limit: 240.0}
+  - {joint: r_ank_roll,  id: 17, model: XM430-W350, dof: right_heel.y,      sign:  1, offset: 0.0, min:  -20.0, max:  25.0, speed_limit: 240.0}
+  - {joint: l_ank_roll,  id: 18, model: XM430-W350, dof: left_heel.y,       sign: -1, offset: 0.0, min:  -25.0, max:  20.0, speed_limit: 240.0}
+  - {joint: head_pan,    id: 19, model: XM430-W350, dof: head.z,            sign:  1, offset: 0.0, min:  -60.0, max:  60.0, speed_limit: 180.0}
+  - {joint: head_tilt,   id: 20, model: XM430-W350, dof: head.x,            sign: -1, offset: 0.0, min:  -35.0, max:  25.0, speed_limit: 180.0}
