@@ -3,7 +3,8 @@
 Each sub-command is a module in :mod:`biped.commands` with ``NAME``, ``HELP``,
 ``add_arguments(parser)`` and ``run(args) -> int``; this file only finds them, parses the
 arguments and turns errors into one line on stderr and an exit status:
-2 bad input, 3 a servo's hardware error, 4 the bus or port, 130 interrupted.
+2 bad input, 3 a servo's hardware error, 4 the bus or port, 130 interrupted (Ctrl-C),
+128 + N ended by signal N while writing a file (143 SIGTERM, 129 SIGHUP).
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ import pkgutil
 import sys
 from types import ModuleType
 
-from biped import commands
+from biped import __version__, commands
 from biped.errors import BipedError
+from biped.files.atomic import Terminated
 
 # The order sub-commands are listed in --help; any other module found comes after.
 ORDER = ("play", "dump", "moods", "plot", "check-config", "scan", "virtual-bus", "calibrate")
@@ -39,18 +41,28 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="biped", description="Walk a Dynamixel biped robot in moods.")
+    parser.add_argument("--version", action="version", version=f"biped {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for module in _command_modules():
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+        p.set_defaults(_run=module.run, _parser=p)
     return parser
+
+
+def parse_args(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
+    """``parser.parse_args``, except that unrecognised arguments are reported by the
+    sub-command's parser (``biped plot: error: ...``), whose options they were meant for."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        args._parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parse_args(parser, argv)
     try:
         return int(args._run(args) or 0)
     except BipedError as err:
@@ -59,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"biped {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Terminated as stop:  # the file being written was removed on the way out
+        print(f"biped {args.command}: terminated by {stop}", file=sys.stderr)
+        return 128 + stop.signum
     except BrokenPipeError:  # `biped dump | head`
         sys.stderr.close()
         return 0
