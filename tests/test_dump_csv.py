@@ -15,9 +15,10 @@ from biped.synthesis import skeleton
 from biped.files.walk_csv import COLUMNS, write_csv, write_csv_file
 from biped.synthesis.walk import build_walk
 
-EXPECTED = (["time_s", "cycle", "phase"] + list(skeleton.DOFS)
-            + ["pelvis.px", "pelvis.py", "pelvis.pz", "left_contact", "right_contact"]
-            + [f"{p}_point.{a}" for p in ("left_heel", "left_toe", "right_heel", "right_toe")
+# the suffix of a column is its unit: .deg degrees, .m metres (time_s: seconds)
+EXPECTED = (["time_s", "cycle", "phase"] + [f"{d}.deg" for d in skeleton.DOFS]
+            + ["pelvis.px.m", "pelvis.py.m", "pelvis.pz.m", "left_contact", "right_contact"]
+            + [f"{p}_point.{a}.m" for p in ("left_heel", "left_toe", "right_heel", "right_toe")
                for a in "xyz"])
 
 
@@ -29,6 +30,7 @@ def run_dump(capsys, *argv):
 
 def test_columns_exactly_as_the_issue_says():
     assert list(COLUMNS) == EXPECTED
+    assert COLUMNS[3] == "pelvis.x.deg" and "pelvis.px.m" in COLUMNS  # angle and position apart
 
 
 def test_frames_per_cycle_rows_and_values_match_the_api(capsys):
@@ -43,10 +45,10 @@ def test_frames_per_cycle_rows_and_values_match_the_api(capsys):
     assert np.array_equal(data[:, col["cycle"]], np.repeat([0, 1], 32))
     assert np.all((data[:, col["phase"]] >= 0) & (data[:, col["phase"]] < 1))
     assert np.allclose(data[:, 3:3 + 55], f.angles, atol=1e-6)
-    assert np.allclose(data[:, col["pelvis.px"]:col["pelvis.pz"] + 1], f.pelvis_pos, atol=1e-6)
+    assert np.allclose(data[:, col["pelvis.px.m"]:col["pelvis.pz.m"] + 1], f.pelvis_pos, atol=1e-6)
     assert set(data[:, col["left_contact"]]) <= {0.0, 1.0}
     assert np.array_equal(data[:, col["right_contact"]].astype(bool), f.contact[:, 1])
-    feet = data[:, col["left_heel_point.x"]:]
+    feet = data[:, col["left_heel_point.x.m"]:]
     assert np.allclose(feet, f.foot_points.reshape(64, 12), atol=1e-6)
     assert np.abs(feet[:, 2::3].min(axis=1)).max() < 1e-6  # lowest point on the ground
 
@@ -140,3 +142,35 @@ def test_csv_rows_are_written_chunk_by_chunk_not_collected():
 
     assert write_csv(watched(walk.sample_rate(100.0, duration_s=5.0, chunk=100)), out) == 500
     assert seen == [1, 101, 201, 301, 401]  # the header, then 100 rows per chunk already out
+
+
+@pytest.mark.parametrize("argv, proportions", [
+    ([], "human"),
+    (["--proportions", "op3"], "op3"),
+    (["--config", "config/servos.yaml"], "op3"),                       # a config: its body
+    (["--config", "config/servos.yaml", "--proportions", "human"], "human"),
+    (["--speed", "auto"], "op3"),                                      # the robot's tempo: its body
+    (["--space", "servo"], "op3"),                                     # the servos: the robot's body
+    (["--space", "servo", "--proportions", "human"], "human"),
+    (["--format", "bvh"], "human"),
+])
+def test_one_rule_for_the_proportions(monkeypatch, capsys, argv, proportions):
+    """--proportions, else the robot config's whenever one is used (--config, --space servo,
+    --speed auto), else human; the rule is what --help says."""
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    monkeypatch.delenv("BIPED_CONFIG", raising=False)
+    assert cli.main(["dump", "--frames-per-cycle", "4", *argv]) == 0
+    described = capsys.readouterr().err.splitlines()[0]
+    assert described.startswith(f"mood normal, proportions {proportions}, "), described
+
+
+def test_the_help_of_dump_and_plot_says_the_rule(capsys):
+    from biped.commands._walk import CONFIG_HELP, PROPORTIONS_HELP
+
+    for command in ("dump", "plot"):
+        with pytest.raises(SystemExit):
+            cli.main([command, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert " ".join(PROPORTIONS_HELP.split()) in text and " ".join(CONFIG_HELP.split()) in text

@@ -163,8 +163,8 @@ def test_positions_back_to_degrees_for_telemetry():
 
 def test_servo_csv_header():
     cols = servo_csv_header(OP3.servos)
-    assert cols[:5] == ["time_s", "cycle", "phase", "r_sho_pitch.deg", "r_sho_pitch.position"]
-    assert cols[-2:] == ["head_tilt.deg", "head_tilt.position"]
+    assert cols[:5] == ["time_s", "cycle", "phase", "r_sho_pitch.deg", "r_sho_pitch.steps"]
+    assert cols[-2:] == ["head_tilt.deg", "head_tilt.steps"]
     assert len(cols) == 3 + 2 * 20
     assert servo_csv_header(AX12.servos, leading=())[0] == "r_sho_pitch.deg"
 

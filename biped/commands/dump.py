@@ -1,5 +1,9 @@
 """``biped dump``: write a mood's walk as CSV (joint or servo space) or BVH, to standard
-output by default."""
+output by default.
+
+Before the first row the size is estimated and checked against the free space where the
+file goes; on a terminal a progress bar shows the rows, bytes and time left of a long dump.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +12,11 @@ import sys
 import warnings
 from typing import Any, Callable
 
+from biped.commands._walk import add_body_arguments, resolve_proportions
 from biped.errors import UsageError
 from biped.files.atomic import atomic_open, check_writable
+from biped.files.progress import CHUNK_ROWS, Progress, terminal_progress
+from biped.files.space import check_room
 from biped.validate import positive
 
 NAME = "dump"
@@ -38,11 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="play the cycle this much faster (0.5: twice as long); auto: the "
                              "robot's speed, as `biped play` (default: auto with --space servo, "
                              "else 1)")
-    parser.add_argument("--proportions", default=None, metavar="NAME",
-                        help="body proportions: human (default) or op3")
-    parser.add_argument("--config", default=None, metavar="FILE",
-                        help="servo config: its proportions, and its servos for --space servo "
-                             "(default: $BIPED_CONFIG, else config/servos.yaml)")
+    add_body_arguments(parser)
     parser.add_argument("--nearest-reach", action="store_true",
                         help="hand targets out of reach: use the nearest reachable point "
                              "(with a warning) instead of refusing")
@@ -53,20 +56,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "points; default) or servo (what each servo of --config is told)")
     parser.add_argument("--out", default=None, metavar="FILE",
                         help="output file, written whole or not at all (default: stdout)")
-
-
-def resolve_proportions(args: Any):
-    """--proportions NAME, else the proportions of the servo config (--config FILE, or the
-    default config when the servo space is asked for), else "human"."""
-    from biped.synthesis.proportions import load_proportions
-
-    if getattr(args, "proportions", None):
-        return load_proportions(args.proportions)
-    if getattr(args, "config", None) or getattr(args, "space", "joint") == "servo":
-        from biped.servo.config import load_config
-
-        return load_proportions(load_config(args.config).proportions)
-    return load_proportions("human")
 
 
 def speed_factor(args: Any) -> float:
@@ -111,49 +100,83 @@ def build(args: Any):
     return walk, rate, cycles, args.duration
 
 
-def _write_csv(args: Any, walk, rate: float, cycles, duration) -> int:
+def _chunk(progress: Progress | None) -> dict[str, int]:
+    """Smaller chunks while a progress bar is shown, so that it moves."""
+    return {} if progress is None else {"chunk": CHUNK_ROWS}
+
+
+# Each writer writes the walk where --out says and returns the lines to say on stderr
+# after it; each estimator gives the size of what its writer will write.
+
+
+def _write_csv(args: Any, walk, rate: float, cycles, duration,
+               progress: Progress | None) -> list[str]:
     from biped.files.walk_csv import write_csv, write_csv_file
 
-    chunks = walk.sample_rate(rate, cycles=cycles, duration_s=duration)
+    chunks = walk.sample_rate(rate, cycles=cycles, duration_s=duration, **_chunk(progress))
     if args.out in (None, "-"):
-        write_csv(chunks, sys.stdout)
+        write_csv(chunks, sys.stdout, progress)
         sys.stdout.flush()
     else:
-        write_csv_file(chunks, args.out)
-    return 0
+        write_csv_file(chunks, args.out, progress)
+    return []
 
 
-def _write_servo_csv(args: Any, walk, rate: float, cycles, duration) -> int:
+def _write_servo_csv(args: Any, walk, rate: float, cycles, duration,
+                     progress: Progress | None) -> list[str]:
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
     from biped.files.servo_csv import mapped_chunks, write_servo_csv
 
     servo_map = ServoMap(load_config(args.config))
-    chunks = mapped_chunks(walk, servo_map, rate, cycles=cycles, duration_s=duration)
+    chunks = mapped_chunks(walk, servo_map, rate, cycles=cycles, duration_s=duration,
+                           **_chunk(progress))
     if args.out in (None, "-"):
-        write_servo_csv(chunks, servo_map, sys.stdout)
+        write_servo_csv(chunks, servo_map, sys.stdout, progress)
         sys.stdout.flush()
     else:
         with atomic_open(args.out) as fh:
-            write_servo_csv(chunks, servo_map, fh)
-    for line in servo_map.report_lines():  # which joints the mood pushes against a stop
-        print(f"biped dump: {line}", file=sys.stderr)
-    return 0
+            write_servo_csv(chunks, servo_map, fh, progress)
+    return servo_map.report_lines()  # which joints the mood pushes against a stop
 
 
-def _write_bvh(args: Any, walk, rate: float, cycles, duration) -> int:
+def _write_bvh(args: Any, walk, rate: float, cycles, duration,
+               progress: Progress | None) -> list[str]:
     from biped.viz.bvh import dump_writer
 
-    return dump_writer(args, walk, rate, cycles, duration)
+    dump_writer(args, walk, rate, cycles, duration, progress)
+    return []
 
 
-WRITERS: dict[str, Callable[..., int]] = {
+def _csv_bytes(args: Any, walk, rate: float, rows: int) -> int:
+    from biped.files.walk_csv import estimate_bytes
+
+    return estimate_bytes(walk, rate, rows)
+
+
+def _servo_csv_bytes(args: Any, walk, rate: float, rows: int) -> int:
+    from biped.files.servo_csv import estimate_bytes
+    from biped.servo.config import load_config
+
+    return estimate_bytes(walk, load_config(args.config), rate, rows)
+
+
+def _bvh_bytes(args: Any, walk, rate: float, rows: int) -> int:
+    from biped.viz.bvh import estimate_bytes
+
+    return estimate_bytes(walk, rate, rows)
+
+
+WRITERS: dict[str, Callable[..., list[str]]] = {
     "csv": _write_csv, "servo": _write_servo_csv, "bvh": _write_bvh}
+ESTIMATORS: dict[str, Callable[..., int]] = {
+    "csv": _csv_bytes, "servo": _servo_csv_bytes, "bvh": _bvh_bytes}
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.out not in (None, "-"):
-        check_writable(args.out)  # before the walk is built, so a bad --out costs nothing
+    target = None if args.out in (None, "-") else args.out
+    if target is not None:
+        check_writable(target)  # before the walk is built, so a bad --out costs nothing
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         walk, rate, cycles, duration = build(args)
@@ -164,5 +187,19 @@ def run(args: argparse.Namespace) -> int:
         if fmt != "csv":
             raise UsageError("servo space is written as csv only", key="--space")
         fmt = "servo"
+    rows = walk.frame_count(rate, cycles=cycles, duration_s=duration)
+    size = ESTIMATORS[fmt](args, walk, rate, rows)
+    check_room(size, rows, target, temporary_copy=fmt == "bvh")
     print(walk.describe(), file=sys.stderr)
-    return WRITERS[fmt](args, walk, rate, cycles, duration)
+    progress = terminal_progress(rows, size)
+    try:
+        notes = WRITERS[fmt](args, walk, rate, cycles, duration, progress)
+    except BaseException:
+        if progress is not None:
+            progress.close(ok=False)  # the error's line starts on a line of its own
+        raise
+    if progress is not None:
+        progress.close()
+    for line in notes:
+        print(f"biped dump: {line}", file=sys.stderr)
+    return 0

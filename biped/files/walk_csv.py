@@ -1,9 +1,11 @@
 """Streaming CSV of a walk: one row per frame, memory flat in the walk's length.
 
-Columns: ``time_s, cycle, phase``, one column per dof (skeleton.DOFS order, degrees),
-``pelvis.px, pelvis.py, pelvis.pz`` (m), ``left_contact, right_contact`` (0/1), then the
-world positions of the four foot points ``left_heel_point.x|y|z``, ``left_toe_point.x|y|z``,
-``right_heel_point.x|y|z``, ``right_toe_point.x|y|z`` (m).
+Columns (the suffix names the unit): ``time_s, cycle, phase`` (phase: the fraction of the
+cycle, 0 <= phase < 1), one column per dof in skeleton.DOFS order ``<dof>.deg`` (e.g.
+``pelvis.x.deg``), ``pelvis.px.m, pelvis.py.m, pelvis.pz.m`` (the pelvis position),
+``left_contact, right_contact`` (0/1), then the world positions of the four foot points
+``left_heel_point.x.m|y.m|z.m``, ``left_toe_point...``, ``right_heel_point...``,
+``right_toe_point...``.
 """
 
 from __future__ import annotations
@@ -15,14 +17,18 @@ import numpy as np
 
 from biped.synthesis import skeleton
 from biped.files.atomic import atomic_open
+from biped.files.progress import Progress
+from biped.files.space import mean_line_length
 
-__all__ = ["COLUMNS", "write_csv", "write_csv_file", "format_rows"]
+__all__ = ["COLUMNS", "write_csv", "write_csv_file", "format_rows", "estimate_bytes"]
 
+DOF_COLUMNS: tuple[str, ...] = tuple(f"{dof}.deg" for dof in skeleton.DOFS)
+PELVIS_COLUMNS: tuple[str, ...] = ("pelvis.px.m", "pelvis.py.m", "pelvis.pz.m")
 FOOT_COLUMNS: tuple[str, ...] = tuple(
-    f"{pt}_point.{a}" for pt in ("left_heel", "left_toe", "right_heel", "right_toe") for a in "xyz")
-COLUMNS: tuple[str, ...] = (("time_s", "cycle", "phase") + skeleton.DOFS
-                            + ("pelvis.px", "pelvis.py", "pelvis.pz", "left_contact",
-                               "right_contact") + FOOT_COLUMNS)
+    f"{pt}_point.{a}.m" for pt in ("left_heel", "left_toe", "right_heel", "right_toe")
+    for a in "xyz")
+COLUMNS: tuple[str, ...] = (("time_s", "cycle", "phase") + DOF_COLUMNS + PELVIS_COLUMNS
+                            + ("left_contact", "right_contact") + FOOT_COLUMNS)
 
 _FMT = ",".join(["%.6f", "%d", "%.9f"] + ["%.6f"] * len(skeleton.DOFS) + ["%.6f"] * 3
                 + ["%d", "%d"] + ["%.6f"] * 12)
@@ -45,8 +51,8 @@ def _data(frames, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
     return data
 
 
-_X_COLS = [COLUMNS.index(c) for c in ("pelvis.px", "left_heel_point.x", "left_toe_point.x",
-                                      "right_heel_point.x", "right_toe_point.x")]
+_X_COLS = [COLUMNS.index(c) for c in ("pelvis.px.m", "left_heel_point.x.m", "left_toe_point.x.m",
+                                      "right_heel_point.x.m", "right_toe_point.x.m")]
 
 
 def format_rows(frames) -> str:
@@ -88,18 +94,32 @@ def format_rows(frames) -> str:
     return "".join(out)
 
 
-def write_csv(chunks: Iterable, out: IO[str]) -> int:
+def write_csv(chunks: Iterable, out: IO[str], progress: Progress | None = None) -> int:
     """Write the header and every chunk of frames to the text stream ``out``; returns
-    the number of rows."""
-    out.write(",".join(COLUMNS) + "\n")
-    rows = 0
+    the number of rows.  ``progress`` is told the rows and bytes after each chunk."""
+    text = ",".join(COLUMNS) + "\n"
+    out.write(text)
+    rows, nbytes = 0, len(text)
     for frames in chunks:
-        out.write(format_rows(frames))
+        text = format_rows(frames)
+        out.write(text)
         rows += len(frames.time_s)
+        nbytes += len(text)  # ASCII: one byte a character
+        if progress is not None:
+            progress.update(rows, nbytes)
     return rows
 
 
-def write_csv_file(chunks: Iterable, path: str | os.PathLike) -> int:
+def write_csv_file(chunks: Iterable, path: str | os.PathLike,
+                   progress: Progress | None = None) -> int:
     """Write the CSV to ``path`` whole or not at all (see :func:`biped.files.atomic.atomic_open`)."""
     with atomic_open(path) as fh:
-        return write_csv(chunks, fh)
+        return write_csv(chunks, fh, progress)
+
+
+def estimate_bytes(walk, rate_hz: float, rows: int) -> int:
+    """The size of the CSV of ``rows`` frames of ``walk`` at ``rate_hz``, from the mean
+    length of up to 64 rows spread evenly over the whole span (the time and forward
+    positions gain digits as the walk goes on, so the first rows alone would not do)."""
+    return len(",".join(COLUMNS)) + 1 + round(rows * mean_line_length(
+        lambda k: format_rows(walk.sample(k / rate_hz)), rows))

@@ -310,8 +310,9 @@ class ServoMap:
 def servo_csv_header(servos: Sequence[ServoSpec],
                      leading: Sequence[str] = ("time_s", "cycle", "phase")) -> list[str]:
     """Columns of ``biped dump --space servo``: ``leading`` then, per servo in config order,
-    ``<joint>.deg`` (after clamping and slew limiting) and ``<joint>.position`` (sent)."""
+    ``<joint>.deg`` (after clamping and slew limiting) and ``<joint>.steps`` (the position
+    sent); the suffix names the unit."""
     cols = list(leading)
     for s in servos:
-        cols += [f"{s.joint}.deg", f"{s.joint}.position"]
+        cols += [f"{s.joint}.deg", f"{s.joint}.steps"]
     return cols

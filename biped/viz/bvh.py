@@ -22,6 +22,7 @@ BVH and the one Blender's importer uses.
 
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import sys
@@ -33,6 +34,8 @@ import numpy as np
 
 from biped.synthesis import skeleton
 from biped.files.atomic import atomic_open
+from biped.files.progress import CHUNK_ROWS, Progress
+from biped.files.space import mean_line_length
 from biped.validate import positive
 
 # Project world (x forward, y left, z up) -> BVH (X right, Y up, Z backward).
@@ -197,38 +200,64 @@ def _check_rate(rate_hz: float) -> float:
 
 
 def write_bvh_to(walk: Any, out: IO[str], *, cycles: float | None = 1.0, rate_hz: float = 30.0,
-                 duration_s: float | None = None) -> int:
+                 duration_s: float | None = None, progress: Progress | None = None) -> int:
     """Write the BVH text to an open text stream (e.g. ``sys.stdout``); returns the frames.
 
     The motion is first collected in an anonymous temporary file (``Frames:`` comes
-    before it), so memory stays flat however long the walk.
+    before it), so memory stays flat however long the walk.  ``progress`` is told the
+    frames and bytes of motion after each chunk.
     """
-    from biped.synthesis import kinematics
-
     rate_hz = _check_rate(rate_hz)
     span = _span(cycles, duration_s)
     prop = walk.proportions
     skel = bvh_skeleton(prop)
     _, rest_rot = rest_pose(prop)
     frames = 0
+    if progress is not None:  # smaller chunks, so that the bar moves
+        span["chunk"] = CHUNK_ROWS
     with tempfile.TemporaryFile("w+", encoding="ascii", newline="\n") as motion:
         for chunk in walk.sample_rate(rate_hz, **span):
             if len(chunk.time_s) == 0:
                 continue
-            pos, rot = kinematics.forward(chunk.angles, chunk.pelvis_pos, prop)
-            _write_rows(motion, motion_values(np.asarray(pos), np.asarray(rot), rest_rot, skel.order))
+            _write_rows(motion, _motion(walk, chunk, rest_rot, skel))
             frames += len(chunk.time_s)
+            if progress is not None:
+                progress.update(frames, motion.tell())
         motion.seek(0)
-        out.write(hierarchy_text(skel))
-        out.write("MOTION\n")
-        out.write(f"Frames: {frames}\n")
-        out.write(f"Frame Time: {1.0 / rate_hz:.9g}\n")
+        out.write(_head(skel, frames, rate_hz))
         shutil.copyfileobj(motion, out)
     return frames
 
 
+def _motion(walk: Any, frames: Any, rest_rot: np.ndarray, skel: BvhSkeleton) -> np.ndarray:
+    from biped.synthesis import kinematics
+
+    pos, rot = kinematics.forward(frames.angles, frames.pelvis_pos, walk.proportions)
+    return motion_values(np.asarray(pos), np.asarray(rot), rest_rot, skel.order)
+
+
+def _head(skel: BvhSkeleton, frames: int, rate_hz: float) -> str:
+    return (hierarchy_text(skel) + "MOTION\n" + f"Frames: {frames}\n"
+            + f"Frame Time: {1.0 / rate_hz:.9g}\n")
+
+
+def estimate_bytes(walk: Any, rate_hz: float, frames: int) -> int:
+    """The size of the BVH of ``frames`` frames of ``walk`` at ``rate_hz``, from frames
+    spread over the whole span (the root position gains digits as the walk goes on)."""
+    skel = bvh_skeleton(walk.proportions)
+    _, rest_rot = rest_pose(walk.proportions)
+
+    def lines(k: np.ndarray) -> str:
+        buf = io.StringIO()
+        _write_rows(buf, _motion(walk, walk.sample(k / rate_hz), rest_rot, skel))
+        return buf.getvalue()
+
+    return len(_head(skel, frames, rate_hz)) + round(frames * mean_line_length(lines, frames))
+
+
 def write_bvh(walk: Any, path: str | os.PathLike[str], *, cycles: float | None = 1.0,
-              rate_hz: float = 30.0, duration_s: float | None = None) -> int:
+              rate_hz: float = 30.0, duration_s: float | None = None,
+              progress: Progress | None = None) -> int:
     """Write ``cycles`` walk cycles (or ``duration_s`` seconds, if given) of ``walk`` (a
     :class:`biped.synthesis.walk.Walk`) sampled at ``rate_hz`` to ``path`` as BVH; returns the
     number of frames (those of ``walk.sample_rate``: t = k / rate for t < duration).
@@ -240,17 +269,18 @@ def write_bvh(walk: Any, path: str | os.PathLike[str], *, cycles: float | None =
     _check_rate(rate_hz)
     _span(cycles, duration_s)
     with atomic_open(path, encoding="ascii") as out:
-        frames = write_bvh_to(walk, out, cycles=cycles, rate_hz=rate_hz, duration_s=duration_s)
+        frames = write_bvh_to(walk, out, cycles=cycles, rate_hz=rate_hz, duration_s=duration_s,
+                              progress=progress)
     return frames
 
 
 def dump_writer(args: Any, walk: Any, rate_hz: float, cycles: float | None,
-                duration_s: float | None) -> int:
+                duration_s: float | None, progress: Progress | None = None) -> int:
     """The ``bvh`` entry for :data:`biped.commands.dump.WRITERS`: the walk that ``biped dump``
     built, written to ``args.out`` (whole or not at all) or, without it or with "-", to
     standard output.  Returns exit status 0."""
     out = getattr(args, "out", None)
-    span = dict(cycles=cycles, rate_hz=rate_hz, duration_s=duration_s)
+    span = dict(cycles=cycles, rate_hz=rate_hz, duration_s=duration_s, progress=progress)
     if out is None or str(out) == "-":
         write_bvh_to(walk, sys.stdout, **span)
         sys.stdout.flush()
@@ -262,5 +292,5 @@ def dump_writer(args: Any, walk: Any, rate_hz: float, cycles: float | None,
 __all__: Iterable[str] = (
     "WORLD_TO_BVH", "ROOT_CHANNELS", "JOINT_CHANNELS", "BvhSkeleton", "bvh_skeleton",
     "zxy_angles", "rest_pose", "end_site_offsets", "motion_values", "hierarchy_text",
-    "write_bvh", "write_bvh_to", "dump_writer",
+    "write_bvh", "write_bvh_to", "dump_writer", "estimate_bytes",
 )
