@@ -9,10 +9,13 @@ import zlib
 import numpy as np
 import pytest
 
-from biped.synthesis import skeleton
-from biped.synthesis.mood import list_moods
-from biped.viz import plot
-from biped.synthesis.walk import build_walk
+pytest.importorskip("matplotlib", reason="the plot tests need the 'plot' extra: "
+                                         "pip install -e '.[plot]'")
+
+from biped.synthesis import skeleton  # noqa: E402
+from biped.synthesis.mood import list_moods  # noqa: E402
+from biped.viz import plot  # noqa: E402
+from biped.synthesis.walk import build_walk  # noqa: E402
 
 
 def other_mood() -> str:
@@ -37,6 +40,10 @@ def lines_by_gid(fig) -> dict[str, list]:
             if line.get_gid():
                 out.setdefault(line.get_gid(), []).append((ax, line))
     return out
+
+
+def suptitle(fig) -> str:
+    return fig.get_suptitle() if hasattr(fig, "get_suptitle") else fig._suptitle.get_text()  # < 3.8
 
 
 def png_size(path) -> tuple[int, int]:
@@ -149,42 +156,80 @@ def test_keyframe_figure_draws_the_forward_kinematics(walk, other, tmp_path):
     assert w > h > 300
 
 
-def test_servo_figure_draws_the_commands_limits_and_clamps(walk, tmp_path):
+def test_servo_figure_draws_every_servo_its_limits_and_clamps(walk, tmp_path):
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
 
     config = load_config()
-    # narrow the knees so that some commands must be clamped
+    # narrow the knees and the elbows so that legs and arms must both be clamped
     limits = dict(skeleton.JOINT_LIMITS)
     limits["right_shin.x"] = limits["left_shin.x"] = (0.0, 20.0)
+    limits["right_forearm.x"] = limits["left_forearm.x"] = (0.0, 16.0)
     smap = ServoMap(config, limits)
     rate = 50.0
-    fig = plot.servo_curves_figure(walk, smap, rate_hz=rate)
+    fig = plot.servo_curves_figure(walk, smap, rate_hz=rate, speed=0.5)
     lines = lines_by_gid(fig)
     name = plot.mood_label(walk)
     percent, mapped, wanted = plot.servo_cycle(walk, smap, rate_hz=rate)
     deg = np.asarray(mapped.deg)
-    drawn = plot.servo_panel_indices(smap)
-    assert drawn and all(smap.servos[i].dof.split(".")[0] in plot.LEG_OBJECTS for i in drawn)
-    any_clamped = False
+    clamped_all = np.asarray(mapped.clamped)
+    rows = plot.servo_panels(smap)
+    drawn = [i for row in rows for i in row if i is not None]
+    assert sorted(drawn) == list(range(len(smap.servos)))  # every servo, once
+    axes_of = {}
     for i in drawn:
         spec = smap.servos[i]
         ((ax, line),) = lines[f"{name}:servo:{spec.joint}"]
+        axes_of[i] = ax
         np.testing.assert_allclose(line.get_xdata(), percent)
         np.testing.assert_allclose(line.get_ydata(), deg[:, i])
         assert np.all(deg[:, i] >= smap.lower_deg[i] - 1e-9) and np.all(deg[:, i] <= smap.upper_deg[i] + 1e-9)
-        bands = [p for p in ax.patches if (p.get_gid() or "").startswith(f"{name}:servo:{spec.joint}:")]
+        bands = [p for p in ax.patches if (p.get_gid() or "") in
+                 (f"{name}:servo:{spec.joint}:lower", f"{name}:servo:{spec.joint}:upper")]
         edges = sorted(round(v, 6) for p in bands for v in (p.get_y(), p.get_y() + p.get_height()))
         assert round(float(smap.lower_deg[i]), 6) in edges and round(float(smap.upper_deg[i]), 6) in edges
         highlighted = lines.get(f"{name}:servo:{spec.joint}:clamped", [])
-        clamped = np.asarray(mapped.clamped)[:, i]
+        clamped = clamped_all[:, i]
         assert bool(highlighted) == bool(clamped.any()), spec.joint
-        n_marked = sum(len(l.get_xdata()) for _, l in highlighted)
-        assert n_marked == int(clamped.sum())
-        any_clamped |= bool(clamped.any())
-    assert any_clamped, "the narrowed knees are clamped somewhere"
-    knee = [i for i in drawn if smap.servos[i].dof == "right_shin.x"]
-    assert knee and np.asarray(mapped.clamped)[:, knee[0]].any()
+        assert sum(len(l.get_xdata()) for _, l in highlighted) == int(clamped.sum())
+        # a clamped stretch also stands out as an orange column over the whole panel,
+        # covering each clamped sample, and the panel's title counts them
+        columns = [p for p in ax.patches if p.get_gid() == f"{name}:servo:{spec.joint}:clamped_span"]
+        assert len(columns) == len(highlighted)
+        for (_, seg), col in zip(highlighted, columns):
+            x0, x1 = col.get_x(), col.get_x() + col.get_width()
+            assert x0 < min(seg.get_xdata()) and max(seg.get_xdata()) < x1
+        assert (ax.get_title(loc="right") == f"clamped: {int(clamped.sum())} samples") == bool(clamped.any())
+    # a joint's right and left servos sit in one row and share its y range
+    for right, left in rows:
+        if right is None or left is None:
+            continue
+        a, b = smap.servos[right].dof, smap.servos[left].dof
+        if a and b and a.startswith("right_"):
+            assert b == "left_" + a[len("right_"):]
+        assert axes_of[right].get_ylim() == axes_of[left].get_ylim()
+    by_dof = {smap.servos[i].dof: i for i in drawn}
+    for dof in ("right_shin.x", "left_shin.x", "right_forearm.x", "left_forearm.x"):
+        assert clamped_all[:, by_dof[dof]].any(), dof  # arms are drawn, so their clamps show
+    title = suptitle(fig)
+    assert f"clamped, {int(clamped_all.sum())} samples" in title
+    assert "r_el" in title and "r_knee" in title
+    assert plot.walk_caption(walk, 0.5) in title
+    assert plot.walk_caption(walk, 0.5) == (f"{walk.proportions.name} proportions, speed x0.5, "
+                                           f"period {walk.period_s:.2f} s")
     out = tmp_path / "servo.png"
     plot.save_png(fig, out)
     png_size(out)
+
+
+def test_servo_panels_pair_by_dof_and_place_the_rest_two_to_a_row():
+    from types import SimpleNamespace as NS
+
+    servos = [NS(dof="head.z"), NS(dof="left_thigh.x"), NS(dof=None), NS(dof="right_thigh.x"),
+              NS(dof="right_heel.y")]
+    assert plot.servo_panels(NS(servos=servos)) == [(3, 1), (0, 2), (4, None)]
+
+
+def test_every_title_names_proportions_speed_and_period(walk, other):
+    for fig in (plot.joint_curves_figure(walk, speed=2.0), plot.keyframes_figure(walk, speed=2.0)):
+        assert plot.walk_caption(walk, 2.0) in suptitle(fig)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from biped.commands._walk import add_body_arguments, resolve_proportions
 from biped.commands.dump import speed_factor
-from biped.errors import UsageError
+from biped.errors import MoodError, UsageError
 from biped.files.atomic import check_writable
 from biped.validate import positive
 
@@ -23,9 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="side view of the skeleton at the four keyframes instead of curves")
     parser.add_argument("--space", choices=("joint", "servo"), default="joint",
                         help="joint: the skeleton's angles (default); servo: what the servos are told")
-    parser.add_argument("--config", metavar="FILE", default=None,
-                        help="servo config (for --space servo, and its proportions); "
-                             "default $BIPED_CONFIG or config/servos.yaml")
+    add_body_arguments(parser)
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
                         help="interpolation between keyframes (default linear, as in the paper)")
     parser.add_argument("--speed", default=None, metavar="FACTOR",
@@ -42,39 +41,42 @@ def run(args: argparse.Namespace) -> int:
 
     plot.require_matplotlib()  # first, so a missing extra is the one thing reported
     if Path(args.out).suffix.lower() != ".png":
-        raise UsageError(f"--out {args.out}: must be a .png file")
+        raise UsageError("must be a .png file", file=args.out, key="--out")
     out = check_writable(args.out)
     rate = positive(args.rate, "--rate")
     if args.keyframes and args.space == "servo":
-        raise UsageError("--keyframes draws poses; it cannot be combined with --space servo")
+        raise UsageError("--keyframes draws poses; it cannot be combined with --space servo",
+                         key="--keyframes")
 
     from biped.synthesis.walk import build_walk
 
-    config = None
-    if args.space == "servo" or args.config is not None:
-        from biped.servo.config import load_config
-
-        config = load_config(args.config)
-    proportions = config.proportions if config is not None else "human"
+    proportions = resolve_proportions(args)
     speed = speed_factor(args)  # servo space: the tempo `biped play` sends by default
 
-    def walk_of(mood: str):
-        w = build_walk(mood, proportions, interp=args.interp)
+    def walk_of(mood: str, option: str = "mood"):
+        try:
+            w = build_walk(mood, proportions, interp=args.interp)
+        except MoodError as err:  # "mood: unknown mood" would blame --mood for --compare
+            if err.key != "mood" or err.file is not None or option == "mood":
+                raise
+            raise MoodError(err.message, key=option) from None
         if speed != 1.0:
             w = build_walk(mood, proportions, interp=args.interp, period_s=w.period_s / speed)
         return w
 
     walk = walk_of(args.mood)
-    compare = None if args.compare is None else walk_of(args.compare)
+    compare = None if args.compare is None else walk_of(args.compare, "--compare")
 
     if args.keyframes:
-        fig = plot.keyframes_figure(walk, compare)
+        fig = plot.keyframes_figure(walk, compare, speed=speed)
     elif args.space == "servo":
+        from biped.servo.config import load_config
         from biped.servo.mapping import ServoMap
 
-        fig = plot.servo_curves_figure(walk, ServoMap(config), rate_hz=rate, compare=compare)
+        fig = plot.servo_curves_figure(walk, ServoMap(load_config(args.config)), rate_hz=rate,
+                                       compare=compare, speed=speed)
     else:
-        fig = plot.joint_curves_figure(walk, compare)
+        fig = plot.joint_curves_figure(walk, compare, speed=speed)
     plot.save_png(fig, out)
     print(f"wrote {out}")
     return 0

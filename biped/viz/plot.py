@@ -6,10 +6,12 @@
 * :func:`keyframes_figure` - side views (x forward, z up) of the skeleton at the four
   keyframes of the first half-cycle, ground line and support foot marked, a comparison mood
   in a second row (figures 11 and 12).
-* :func:`servo_curves_figure` - what the servos are told over one cycle, their limits as
-  bands and clamped stretches highlighted.
+* :func:`servo_curves_figure` - what every servo is told over one cycle, a joint's right
+  and left servos side by side on one y range, their limits as bands and clamped
+  stretches highlighted.
 
-Every function returns the :class:`matplotlib.figure.Figure`; :func:`save_png` writes it
+Every title names the proportions, the speed factor and the cycle's period.  Every
+function returns the :class:`matplotlib.figure.Figure`; :func:`save_png` writes it
 whole or not at all.  Each drawn curve carries a ``gid`` (``"<mood>:<what>"``) so callers
 and tests can find it.  matplotlib is imported only inside these functions; without it,
 :func:`require_matplotlib` raises :class:`biped.errors.UsageError` saying how to install it.
@@ -49,13 +51,12 @@ SIGNS: dict[str, str] = {
 _PART_NAMES = {"thigh": "hip", "shin": "knee", "heel": "ankle", "toe": "toes"}
 PANEL_DOFS: tuple[str, ...] = ("pelvis.y", "pelvis.z") + tuple(
     f"{side}_{part}.x" for part in ("thigh", "shin", "heel", "toe") for side in ("right", "left"))
-LEG_OBJECTS = ("pelvis",) + tuple(f"{s}_{p}" for s in ("right", "left")
-                                  for p in ("thigh", "shin", "heel", "toe"))
 
 MAIN_COLOR = "#1f4e9c"
 COMPARE_COLOR = "#9a9a9a"
 RIGHT_COLOR = "#c0392b"
 LEFT_COLOR = "#2e6fb7"
+CLAMP_COLOR = "#e67e22"
 
 
 def require_matplotlib() -> Any:
@@ -79,6 +80,12 @@ def mood_label(walk: Any) -> str:
     """The name a walk's mood is shown by."""
     mood = walk.mood
     return str(getattr(mood, "name", mood))
+
+
+def walk_caption(walk: Any, speed: float = 1.0) -> str:
+    """What a title says of the walk drawn: its proportions, speed factor and period."""
+    return (f"{walk.proportions.name} proportions, speed x{speed:.3g}, "
+            f"period {float(walk.period_s):.2f} s")
 
 
 def dof_label(dof: str) -> str:
@@ -122,8 +129,10 @@ def _mark_keyframes(ax: Any, *, label: bool) -> None:
     ax.set_xticks(np.arange(0.0, 100.1, 25.0))
 
 
-def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int = 201) -> Any:
-    """Joint curves of ``walk`` over one cycle, one panel per pelvis/leg degree of freedom.
+def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int = 201,
+                        speed: float = 1.0) -> Any:
+    """Joint curves of ``walk`` over one cycle, one panel per pelvis/leg degree of freedom;
+    ``speed`` is the factor the walk's cycle was sped up by (said in the title).
 
     Lines carry ``gid`` ``"<mood>:<dof>"``; the comparison walk's lines are drawn faintly
     behind.  Keyframe values are marked with dots (``gid`` ``"<mood>:<dof>:keyframes"``).
@@ -159,7 +168,7 @@ def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int =
     title = f"{name} walk: joint rotations over one cycle"
     if other:
         title += f" (faint: {other})"
-    fig.suptitle(title + f"  -  period {float(walk.period_s):.2f} s", fontsize=11)
+    fig.suptitle(f"{title}\n{walk_caption(walk, speed)}", fontsize=11)
     return fig
 
 
@@ -231,7 +240,7 @@ def _draw_pose(ax: Any, chains: dict[str, np.ndarray], k: int, contact: np.ndarr
                     gid=f"{gid}:{side}_support")
 
 
-def keyframes_figure(walk: Any, compare: Any | None = None) -> Any:
+def keyframes_figure(walk: Any, compare: Any | None = None, *, speed: float = 1.0) -> Any:
     """Side views of the four first-half keyframes of ``walk`` (and of ``compare`` in a second
     row): x forward, z up, ground line, support foot marked with triangles.  Lines carry
     ``gid`` ``"<mood>:<keyframe>:<chain>"`` with world x and z of the drawn points."""
@@ -260,8 +269,8 @@ def keyframes_figure(walk: Any, compare: Any | None = None) -> Any:
             ax.tick_params(labelsize=7)
         axes[row, 0].set_ylabel("z up (m)", fontsize=8)
     fig.suptitle("keyframes, side view from the right (red: right side, blue: left; "
-                 "shaded foot with triangles: support foot, where it touches the ground)",
-                 fontsize=10)
+                 "shaded foot with triangles: support foot, where it touches the ground)\n"
+                 + walk_caption(walk, speed), fontsize=10)
     return fig
 
 
@@ -282,11 +291,31 @@ def servo_cycle(walk: Any, servo_map: Any, *, rate_hz: float) -> tuple[np.ndarra
     return (t[n:] - t[n]) / period * 100.0, mapped, wanted
 
 
-def servo_panel_indices(servo_map: Any) -> list[int]:
-    """Servos that drive a pelvis or leg degree of freedom, in config order (all servos if none do)."""
-    chosen = [i for i, s in enumerate(servo_map.servos)
-              if s.dof is not None and s.dof.split(".")[0] in LEG_OBJECTS]
-    return chosen or list(range(len(servo_map.servos)))
+def servo_panels(servo_map: Any) -> list[tuple[int | None, int | None]]:
+    """Rows of the servo plot: every servo once, in config order; a servo following a
+    right-side dof shares its row with the one following the same dof on the left (right
+    first), the others go two to a row (``None``: an empty place)."""
+    servos = servo_map.servos
+    by_dof = {s.dof: i for i, s in enumerate(servos) if s.dof is not None}
+    rows: list[tuple[int | None, int | None]] = []
+    singles: list[int] = []
+    placed: set[int] = set()
+    for i, s in enumerate(servos):
+        if i in placed:
+            continue
+        mate = None
+        if s.dof is not None and s.dof.startswith(("right_", "left_")):
+            side, rest = s.dof.split("_", 1)
+            mate = by_dof.get(("left_" if side == "right" else "right_") + rest)
+        if mate is not None and mate not in placed:
+            rows.append((i, mate) if s.dof.startswith("right_") else (mate, i))
+            placed |= {i, mate}
+        else:
+            singles.append(i)
+            placed.add(i)
+    rows += [(singles[k], singles[k + 1] if k + 1 < len(singles) else None)
+             for k in range(0, len(singles), 2)]
+    return rows
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -297,12 +326,14 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
-                        compare: Any | None = None) -> Any:
-    """What the servos of ``servo_map`` are told over one cycle of ``walk``, one panel per
-    leg/pelvis servo: the commanded angle (``gid`` ``"<mood>:servo:<joint>"``), the wanted
-    angle before clamping and slew limiting (``...:wanted``), the servo's limits as shaded
-    bands outside the allowed range, and clamped stretches highlighted (``...:clamped``).
-    A ``compare`` walk's commands are drawn faintly behind (``"<other>:servo:<joint>"``)."""
+                        compare: Any | None = None, speed: float = 1.0) -> Any:
+    """What every servo of ``servo_map`` is told over one cycle of ``walk``, one panel per
+    servo (rows from :func:`servo_panels`; a row's two panels share one y range): the
+    commanded angle (``gid`` ``"<mood>:servo:<joint>"``), the wanted angle before clamping
+    and slew limiting (``...:wanted``), the servo's limits as shaded bands outside the
+    allowed range, clamped stretches drawn thick over an orange column (``...:clamped``,
+    ``...:clamped_span``) and counted in the panel's title.  A ``compare`` walk's commands
+    are drawn faintly behind (``"<other>:servo:<joint>"``)."""
     percent, mapped, wanted = servo_cycle(walk, servo_map, rate_hz=rate_hz)
     other = other_pct = other_deg = None
     if compare is not None:
@@ -312,53 +343,66 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
     deg = np.asarray(mapped.deg)
     clamped = np.asarray(mapped.clamped, bool)
     slewed = np.asarray(mapped.slewed, bool)
-    idx = servo_panel_indices(servo_map)
-    cols = 2
-    rows = (len(idx) + cols - 1) // cols
-    fig = _new_figure(11.0, 2.1 * rows + 1.0)
-    axes = np.atleast_1d(fig.subplots(rows, cols, sharex=True, squeeze=False)).reshape(-1)
+    rows = servo_panels(servo_map)
+    fig = _new_figure(11.0, 1.9 * len(rows) + 1.2)
+    axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
     name = mood_label(walk)
     lower = np.asarray(servo_map.lower_deg, float)
     upper = np.asarray(servo_map.upper_deg, float)
-    for ax in axes[len(idx):]:
-        ax.set_visible(False)
-    for ax, s in zip(axes, idx):
-        spec = servo_map.servos[s]
-        _mark_keyframes(ax, label=ax is axes[0] or ax is axes[1])
-        lo, hi = lower[s], upper[s]
+    half_sample = 50.0 / max(len(percent) - 1, 1)  # in percent of the cycle
+
+    def y_range(idx: list[int]) -> tuple[float, float]:
+        lo, hi = float(np.min(lower[idx])), float(np.max(upper[idx]))
         span = max(hi - lo, 1.0)
-        y0 = min(lo, float(np.min(wanted[:, s]))) - 0.08 * span
-        y1 = max(hi, float(np.max(wanted[:, s]))) + 0.08 * span
-        ax.axhspan(y0, lo, color="#f3c6c0", zorder=0, gid=f"{name}:servo:{spec.joint}:lower")
-        ax.axhspan(hi, y1, color="#f3c6c0", zorder=0, gid=f"{name}:servo:{spec.joint}:upper")
-        if other_deg is not None:
-            ax.plot(other_pct, other_deg[:, s], color=COMPARE_COLOR, lw=1.6, alpha=0.5,
-                    zorder=1, gid=f"{other}:servo:{spec.joint}", label=other)
-        ax.plot(percent, wanted[:, s], "--", color=COMPARE_COLOR, lw=1.0, zorder=2,
-                gid=f"{name}:servo:{spec.joint}:wanted")
-        ax.plot(percent, deg[:, s], color=MAIN_COLOR, lw=1.6, zorder=3,
-                gid=f"{name}:servo:{spec.joint}", label=name)
-        for a, b in _runs(clamped[:, s]):
-            seg = slice(a, b)
-            ax.plot(percent[seg], deg[seg, s], "o-", color="#e67e22", lw=4.0, ms=3.0, alpha=0.85,
-                    zorder=4, solid_capstyle="round", gid=f"{name}:servo:{spec.joint}:clamped")
-        for a, b in _runs(slewed[:, s]):
-            seg = slice(a, b)
-            ax.plot(percent[seg], deg[seg, s], "s", color="#8e44ad", ms=3.0, zorder=5,
-                    gid=f"{name}:servo:{spec.joint}:slewed")
-        ax.set_ylim(y0, y1)
-        dof = f" <- {spec.dof}" + (" (sign -1)" if spec.sign < 0 else "") if spec.dof else ""
-        ax.set_title(f"id {spec.id} {spec.joint}{dof}", fontsize=9, loc="left")
-        ax.set_ylabel("servo deg", fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in axes[max(len(idx) - cols, 0):len(idx)]:
+        return (min(lo, float(np.min(wanted[:, idx]))) - 0.08 * span,
+                max(hi, float(np.max(wanted[:, idx]))) + 0.08 * span)
+
+    for r, row in enumerate(rows):
+        y0, y1 = y_range([i for i in row if i is not None])
+        for c, s in enumerate(row):
+            ax = axes[r, c]
+            if s is None:
+                ax.set_visible(False)
+                continue
+            spec = servo_map.servos[s]
+            gid = f"{name}:servo:{spec.joint}"
+            _mark_keyframes(ax, label=r == 0)
+            ax.axhspan(y0, lower[s], color="#f3c6c0", zorder=0, gid=f"{gid}:lower")
+            ax.axhspan(upper[s], y1, color="#f3c6c0", zorder=0, gid=f"{gid}:upper")
+            if other_deg is not None:
+                ax.plot(other_pct, other_deg[:, s], color=COMPARE_COLOR, lw=1.6, alpha=0.5,
+                        zorder=1, gid=f"{other}:servo:{spec.joint}", label=other)
+            ax.plot(percent, wanted[:, s], "--", color=COMPARE_COLOR, lw=1.0, zorder=2,
+                    gid=f"{gid}:wanted")
+            ax.plot(percent, deg[:, s], color=MAIN_COLOR, lw=1.6, zorder=3, gid=gid, label=name)
+            for a, b in _runs(clamped[:, s]):
+                ax.axvspan(percent[a] - half_sample, percent[b - 1] + half_sample,
+                           color=CLAMP_COLOR, alpha=0.25, lw=0, zorder=0.5,
+                           gid=f"{gid}:clamped_span")
+                ax.plot(percent[a:b], deg[a:b, s], "o-", color=CLAMP_COLOR, lw=4.0, ms=3.0,
+                        alpha=0.9, zorder=4, solid_capstyle="round", gid=f"{gid}:clamped")
+            for a, b in _runs(slewed[:, s]):
+                ax.plot(percent[a:b], deg[a:b, s], "s", color="#8e44ad", ms=3.0, zorder=5,
+                        gid=f"{gid}:slewed")
+            ax.set_ylim(y0, y1)
+            follows = (f" <- {spec.dof}" + (" (sign -1)" if spec.sign < 0 else "")
+                       if spec.dof else " (holds its offset)")
+            ax.set_title(f"id {spec.id} {spec.joint}{follows}", fontsize=9, loc="left")
+            n_clamped = int(clamped[:, s].sum())
+            if n_clamped:
+                ax.set_title(f"clamped: {n_clamped} samples", fontsize=9, loc="right",
+                             color=CLAMP_COLOR, fontweight="bold")
+            ax.set_ylabel("servo deg", fontsize=8)
+            ax.tick_params(labelsize=7)
+    for ax in axes[-1]:
         ax.set_xlabel("% of cycle (0 = right heel strike)", fontsize=8)
     if other is not None:
-        axes[0].legend(fontsize=7, loc="lower right")
-    total = int(clamped[:, idx].sum())
-    fig.suptitle(f"{name} walk as servo commands at {rate_hz:g} Hz (shaded: beyond limits; "
-                 f"orange: clamped, {total} samples; purple: speed-limited; dashed: wanted)",
-                 fontsize=10)
+        axes[0, 0].legend(fontsize=7, loc="lower right")
+    joints = [spec.joint for i, spec in enumerate(servo_map.servos) if clamped[:, i].any()]
+    fig.suptitle(f"{name} walk as servo commands at {rate_hz:g} Hz, {walk_caption(walk, speed)}\n"
+                 f"shaded: beyond limits; orange: clamped, {int(clamped.sum())} samples"
+                 + (f" ({', '.join(joints)})" if joints else "")
+                 + "; purple: speed-limited; dashed: wanted", fontsize=10)
     return fig
 
 
@@ -372,6 +416,6 @@ def save_png(fig: Any, path: str | os.PathLike[str], *, dpi: int = 100) -> Path:
 __all__: Sequence[str] = (
     "INSTALL_HINT", "KEYFRAMES", "KEYFRAME_INSTANTS", "PANEL_DOFS", "require_matplotlib",
     "joint_curves_figure", "keyframes_figure", "servo_curves_figure", "servo_cycle",
-    "servo_panel_indices", "stick_chains", "end_points", "sample_cycle", "cycle_percent",
+    "servo_panels", "walk_caption", "stick_chains", "end_points", "sample_cycle", "cycle_percent",
     "dof_label", "mood_label", "save_png",
 )
