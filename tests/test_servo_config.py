@@ -362,3 +362,16 @@ def test_a_rest_pose_beyond_a_limit_names_the_dofs_range_lower_first(rest, sign,
     assert e.key == "rest_pose.right_shin.x" and e.line == 3
     assert str(e).endswith(f"outside its limits; valid: right_shin.x {valid}"), str(e)
     assert "-0 " not in str(e) + " "
+
+
+def test_calibrate_will_not_rewrite_the_packaged_config(monkeypatch, tmp_path, capsys):
+    """Without ./config/servos.yaml the default is the file inside the install: calibrating
+    it in place would change the package, so calibrate asks for a copy (before any port)."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("BIPED_CONFIG", raising=False)
+    before = PACKAGED_OP3.read_bytes()
+    assert main(["calibrate", "--port", str(tmp_path / "no-such-port")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"biped calibrate: error: {PACKAGED_OP3}: --config: ")
+    assert "biped check-config --example op3 > my-robot.yaml" in err
+    assert PACKAGED_OP3.read_bytes() == before

@@ -23,10 +23,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from biped.backends import backend_for, open_robot_bus
     from biped.play.calibration import calibrate
-    from biped.servo.config import default_config_path, load_config
+    from biped.errors import UsageError
+    from biped.servo.config import ConfigSource, load_config
 
-    path = args.config if args.config is not None else default_config_path()
-    config = load_config(path)
+    config = load_config(args.config)
+    if config.source is ConfigSource.PACKAGED and not args.dry_run:  # inside the install
+        raise UsageError("is the packaged config, not one to calibrate in place; valid: a "
+                         "copy of your own (biped check-config --example op3 > my-robot.yaml, "
+                         "then --config my-robot.yaml)", file=str(config.path), key="--config")
     bus = open_robot_bus(config, backend_for(dry_run=args.dry_run),
                          device=args.port)  # else $BIPED_PORT, the config's
     with bus:
