@@ -174,3 +174,15 @@ def test_the_help_of_dump_and_plot_says_the_rule(capsys):
             cli.main([command, "--help"])
         text = " ".join(capsys.readouterr().out.split())
         assert " ".join(PROPORTIONS_HELP.split()) in text and " ".join(CONFIG_HELP.split()) in text
+
+
+@pytest.mark.parametrize("option", ["--cycles", "--duration", "--rate", "--period",
+                                    "--frames-per-cycle"])
+@pytest.mark.parametrize("value", ["abc", "-1", "0", "nan", "1e999"])
+def test_every_bad_number_is_the_same_kind_of_one_line(capsys, option, value):
+    """Not a number, or not > 0: one UsageError line keyed by the option (argparse used to
+    report 'abc' its own way), exit 2."""
+    assert cli.main(["dump", option, value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"biped dump: error: {option}: {value!r} "), err
+    assert ("whole number" in err) == (option == "--frames-per-cycle")

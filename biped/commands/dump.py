@@ -28,17 +28,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="mood name, blend NAME:W (0..1 of the way from normal) or a "
                              ".yaml file (default: normal)")
     span = parser.add_mutually_exclusive_group()
-    span.add_argument("--cycles", type=float, default=None, help="number of cycles (default 1)")
-    span.add_argument("--duration", type=float, default=None, help="seconds of walk instead")
+    # numbers are read by build(), so that every bad one gets the same kind of message
+    span.add_argument("--cycles", default=None, metavar="N", help="number of cycles (default 1)")
+    span.add_argument("--duration", default=None, metavar="S", help="seconds of walk instead")
     rate = parser.add_mutually_exclusive_group()
-    rate.add_argument("--frames-per-cycle", type=int, default=None, metavar="N",
+    rate.add_argument("--frames-per-cycle", default=None, metavar="N",
                       help="frames per cycle (default 32, the paper's)")
-    rate.add_argument("--rate", type=float, default=None, metavar="HZ",
-                      help="frames per second instead")
+    rate.add_argument("--rate", default=None, metavar="HZ", help="frames per second instead")
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
                         help="between keyframes: linear (the paper) or smooth (shape-"
                              "preserving periodic cubic)")
-    parser.add_argument("--period", type=float, default=None, metavar="S",
+    parser.add_argument("--period", default=None, metavar="S",
                         help="cycle duration in seconds (default: the mood's, Froude-scaled "
                              "to the proportions)")
     parser.add_argument("--speed", default=None, metavar="FACTOR",
@@ -79,13 +79,10 @@ def build(args: Any):
     """The walk and the sampling (rate_hz, cycles, duration_s) the options ask for."""
     from biped.synthesis.walk import build_walk
 
-    for key in ("cycles", "duration", "rate", "period"):
-        if getattr(args, key, None) is not None:
-            positive(getattr(args, key), f"--{key}")
-    fpc = getattr(args, "frames_per_cycle", None)
-    if fpc is not None and fpc <= 0:
-        raise UsageError(f"{fpc} must be a whole number > 0", key="--frames-per-cycle")
-    kw = {} if getattr(args, "period", None) is None else {"period_s": args.period}
+    cycles, duration, rate, period = (_positive(args, key) for key in
+                                      ("cycles", "duration", "rate", "period"))
+    fpc = _whole_positive(getattr(args, "frames_per_cycle", None), "--frames-per-cycle")
+    kw = {} if period is None else {"period_s": period}
     walk = build_walk(args.mood, resolve_proportions(args), interp=args.interp,
                       nearest_reach=getattr(args, "nearest_reach", False), **kw)
     speed = speed_factor(args)
@@ -93,11 +90,31 @@ def build(args: Any):
         walk = build_walk(args.mood, walk.proportions, interp=args.interp,
                           nearest_reach=getattr(args, "nearest_reach", False),
                           period_s=walk.period_s / speed)
-    rate = args.rate if args.rate is not None else (fpc or 32) / walk.period_s
-    cycles = args.cycles
-    if cycles is None and args.duration is None:
+    if rate is None:
+        rate = (fpc or 32) / walk.period_s
+    if cycles is None and duration is None:
         cycles = 1.0
-    return walk, rate, cycles, args.duration
+    return walk, rate, cycles, duration
+
+
+def _positive(args: Any, key: str) -> float | None:
+    """Option ``--key`` as a finite number > 0 (None if not given); UsageError otherwise."""
+    value = getattr(args, key, None)
+    return None if value is None else positive(value, f"--{key}")
+
+
+def _whole_positive(value: object, key: str) -> int | None:
+    """``value`` as a whole number > 0 (None if None); UsageError otherwise."""
+    if value is None:
+        return None
+    try:
+        n = int(str(value).strip())
+    except ValueError:
+        raise UsageError(f"{value!r} is not a whole number; valid: a whole number > 0",
+                         key=key) from None
+    if n <= 0:
+        raise UsageError(f"{value!r} must be a whole number > 0", key=key)
+    return n
 
 
 def _chunk(progress: Progress | None) -> dict[str, int]:

@@ -31,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="play the cycle this much faster (0.5: twice as long); auto: the "
                              "robot's speed, as `biped play` (default: auto with --space servo, "
                              "else 1)")
-    parser.add_argument("--rate", type=float, default=50.0, metavar="HZ",
+    parser.add_argument("--rate", default="50", metavar="HZ",
                         help="command rate for --space servo (slew limits depend on it; default 50)")
     parser.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
 
