@@ -30,7 +30,7 @@ def _biped_examples():
             continue
         m = re.match(r"(?:\$ )?(biped [a-z-]+.*?)(?:\s+#.*)?$", line.strip())
         if m and "|" not in m.group(1) and "[" not in m.group(1):
-            yield m.group(1).rstrip(" &")
+            yield m.group(1).split(" > ")[0].rstrip(" &")  # "> FILE" is the shell's
 
 
 @pytest.mark.parametrize("command", sorted(set(_biped_examples())))
