@@ -141,6 +141,7 @@ def test_plot_takes_the_proportions_rule_of_dump_and_says_it_in_the_title(
             return figures[-1][2]
 
         monkeypatch.setattr(plot, fn, spy)
+    monkeypatch.setattr(plot, "save_png", lambda fig, path: None)  # drawing is tested above
     out = tmp_path / "p.png"
     assert main(["plot", "--mood", "tired", *extra, "--out", str(out)]) == 0
     (walk, used_speed, fig), = figures

@@ -83,9 +83,9 @@ def build(args: Any):
                                       ("cycles", "duration", "rate", "period"))
     fpc = _whole_positive(getattr(args, "frames_per_cycle", None), "--frames-per-cycle")
     kw = {} if period is None else {"period_s": period}
+    speed = speed_factor(args)  # first: a bad factor costs no walk
     walk = build_walk(args.mood, resolve_proportions(args), interp=args.interp,
                       nearest_reach=getattr(args, "nearest_reach", False), **kw)
-    speed = speed_factor(args)
     if speed != 1.0:
         walk = build_walk(args.mood, walk.proportions, interp=args.interp,
                           nearest_reach=getattr(args, "nearest_reach", False),
@@ -194,16 +194,16 @@ def run(args: argparse.Namespace) -> int:
     target = None if args.out in (None, "-") else args.out
     if target is not None:
         check_writable(target)  # before the walk is built, so a bad --out costs nothing
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        walk, rate, cycles, duration = build(args)
-    for w in caught:  # e.g. a hand target replaced by the nearest reachable point
-        print(f"biped dump: warning: {w.message}", file=sys.stderr)
     fmt = getattr(args, "format", "csv") or "csv"
     if getattr(args, "space", "joint") == "servo":
         if fmt != "csv":
             raise UsageError("servo space is written as csv only", key="--space")
         fmt = "servo"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        walk, rate, cycles, duration = build(args)
+    for w in caught:  # e.g. a hand target replaced by the nearest reachable point
+        print(f"biped dump: warning: {w.message}", file=sys.stderr)
     rows = walk.frame_count(rate, cycles=cycles, duration_s=duration)
     size = ESTIMATORS[fmt](args, walk, rate, rows)
     check_room(size, rows, target, temporary_copy=fmt == "bvh")

@@ -69,11 +69,11 @@ def require_matplotlib() -> Any:
     return matplotlib
 
 
-def _new_figure(width: float, height: float) -> Any:
+def _new_figure(width: float, height: float, layout: str | None = "constrained") -> Any:
     require_matplotlib()
     from matplotlib.figure import Figure
 
-    return Figure(figsize=(width, height), dpi=100, layout="constrained")
+    return Figure(figsize=(width, height), dpi=100, layout=layout)
 
 
 def mood_label(walk: Any) -> str:
@@ -115,7 +115,9 @@ def sample_cycle(walk: Any, percent: np.ndarray) -> Any:
     return walk.sample(np.asarray(percent, dtype=float) / 100.0 * float(walk.period_s))
 
 
-def _mark_keyframes(ax: Any, *, label: bool) -> None:
+def _mark_keyframes(ax: Any, *, label: bool, ticks: bool = True) -> None:
+    """Keyframe instants as vertical lines, their names on a top axis (``label``), and
+    the x range and ticks (``ticks``: once is enough for axes sharing x, which share them)."""
     for name, pct in KEYFRAME_INSTANTS:
         ax.axvline(pct, color="#cccccc", lw=0.8, zorder=0)
     if label:  # names on a top axis; (R)/(L) is the support leg
@@ -124,6 +126,8 @@ def _mark_keyframes(ax: Any, *, label: bool) -> None:
                        labels=[f"{n} ({'R' if pct < 50 else 'L'})" for n, pct in KEYFRAME_INSTANTS],
                        rotation=40, fontsize=6.5, ha="left", color="#555555")
         top.tick_params(length=2, pad=1)
+    if not ticks:
+        return
     ax.set_xlim(0.0, 100.0)
     ax.set_xticks(np.arange(0.0, 100.1, 12.5), minor=True)
     ax.set_xticks(np.arange(0.0, 100.1, 25.0))
@@ -150,7 +154,7 @@ def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int =
     for k, dof in enumerate(PANEL_DOFS):
         ax = axes.flat[k]
         col = skeleton.DOF_INDEX[dof]
-        _mark_keyframes(ax, label=k < 2)
+        _mark_keyframes(ax, label=k < 2, ticks=k == 0)  # the axes share x
         ax.axhline(0.0, color="#888888", lw=0.6, zorder=0)
         if other_frames is not None:
             ax.plot(percent, other_frames.angles[:, col], color=COMPARE_COLOR, lw=1.6,
@@ -344,7 +348,11 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
     clamped = np.asarray(mapped.clamped, bool)
     slewed = np.asarray(mapped.slewed, bool)
     rows = servo_panels(servo_map)
-    fig = _new_figure(11.0, 1.9 * len(rows) + 1.2)
+    height = 1.9 * len(rows) + 2.2
+    # a fixed layout: the constrained one doubles the drawing time of twenty panels
+    fig = _new_figure(11.0, height, layout=None)
+    fig.subplots_adjust(left=0.06, right=0.985, bottom=0.5 / height, top=1 - 1.7 / height,
+                        wspace=0.16, hspace=0.45)
     axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
     name = mood_label(walk)
     lower = np.asarray(servo_map.lower_deg, float)
@@ -366,7 +374,7 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
                 continue
             spec = servo_map.servos[s]
             gid = f"{name}:servo:{spec.joint}"
-            _mark_keyframes(ax, label=r == 0)
+            _mark_keyframes(ax, label=r == 0, ticks=r == 0 and c == 0)  # the axes share x
             ax.axhspan(y0, lower[s], color="#f3c6c0", zorder=0, gid=f"{gid}:lower")
             ax.axhspan(upper[s], y1, color="#f3c6c0", zorder=0, gid=f"{gid}:upper")
             if other_deg is not None:
@@ -402,7 +410,8 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
     fig.suptitle(f"{name} walk as servo commands at {rate_hz:g} Hz, {walk_caption(walk, speed)}\n"
                  f"shaded: beyond limits; orange: clamped, {int(clamped.sum())} samples"
                  + (f" ({', '.join(joints)})" if joints else "")
-                 + "; purple: speed-limited; dashed: wanted", fontsize=10)
+                 + "; purple: speed-limited; dashed: wanted", fontsize=10,
+                 y=1 - 0.1 / height, va="top")
     return fig
 
 
