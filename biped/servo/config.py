@@ -1,4 +1,8 @@
-"""The robot's servo configuration (``config/servos.yaml``): read, validate, and describe.
+"""The robot's servo configuration (``config/servos.yaml``): find, read, validate, describe.
+
+Which file (:func:`locate_config`): ``--config``, else ``$BIPED_CONFIG``, else
+``./config/servos.yaml``, else the OP3 config packaged in ``biped/robots/`` (copies of the
+repository's ``config/`` files, so that a plain install finds its default).
 
 Every rule broken raises :class:`biped.errors.ConfigError` naming the file, the line and
 the key (``servos[3].id``), the rule and what would be valid.  The file's layout is
