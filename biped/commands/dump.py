@@ -17,7 +17,7 @@ from biped.errors import UsageError
 from biped.files.atomic import atomic_open, check_writable
 from biped.files.progress import CHUNK_ROWS, Progress, terminal_progress
 from biped.files.space import check_room
-from biped.validate import positive
+from biped.validate import positive, whole
 
 NAME = "dump"
 HELP = "write a mood's walk as CSV (joint angles or servo positions) or BVH"
@@ -81,7 +81,8 @@ def build(args: Any):
 
     cycles, duration, rate, period = (_positive(args, key) for key in
                                       ("cycles", "duration", "rate", "period"))
-    fpc = _whole_positive(getattr(args, "frames_per_cycle", None), "--frames-per-cycle")
+    fpc = getattr(args, "frames_per_cycle", None)
+    fpc = None if fpc is None else whole(fpc, "--frames-per-cycle")
     kw = {} if period is None else {"period_s": period}
     speed = speed_factor(args)  # first: a bad factor costs no walk
     walk = build_walk(args.mood, resolve_proportions(args), interp=args.interp,
@@ -101,20 +102,6 @@ def _positive(args: Any, key: str) -> float | None:
     """Option ``--key`` as a finite number > 0 (None if not given); UsageError otherwise."""
     value = getattr(args, key, None)
     return None if value is None else positive(value, f"--{key}")
-
-
-def _whole_positive(value: object, key: str) -> int | None:
-    """``value`` as a whole number > 0 (None if None); UsageError otherwise."""
-    if value is None:
-        return None
-    try:
-        n = int(str(value).strip())
-    except ValueError:
-        raise UsageError(f"{value!r} is not a whole number; valid: a whole number > 0",
-                         key=key) from None
-    if n <= 0:
-        raise UsageError(f"{value!r} must be a whole number > 0", key=key)
-    return n
 
 
 def _chunk(progress: Progress | None) -> dict[str, int]:
