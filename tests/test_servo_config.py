@@ -120,7 +120,7 @@ CASES = [
     ("duplicate_ids", OP3, "l_sho_pitch, id: 2, ", "l_sho_pitch, id: 1, ",
      "l_sho_pitch", "servos[1].id", "duplicate id 1"),
     ("duplicate_yaml_key", OP3, "r_sho_pitch, id: 1, ", "r_sho_pitch, id: 1, id: 3, ",
-     "r_sho_pitch", "id", "duplicate key"),
+     "r_sho_pitch", "servos[0].id", "duplicate key"),
     ("id_out_of_range", OP3, "r_sho_pitch, id: 1, ", "r_sho_pitch, id: 300, ",
      "r_sho_pitch", "servos[0].id", "valid: 0..252"),
     ("id_negative", OP3, "r_sho_pitch, id: 1, ", "r_sho_pitch, id: -1, ",

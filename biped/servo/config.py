@@ -28,12 +28,11 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-import yaml
-
 from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError
 from biped.synthesis.proportions import Proportions, load_proportions
 from biped.servo.models import ModelSpec, model_by_name, model_names
+from biped.yamlio import YamlList, YamlMap, read_yaml
 
 __all__ = ["BusConfig", "ServoSpec", "RobotConfig", "default_config_path", "load_config",
            "SDK_BAUDRATES", "TOP_KEYS", "SERVO_KEYS", "BUS_KEYS"]
@@ -124,61 +123,17 @@ def default_config_path() -> Path:
     return Path(__file__).resolve().parents[2] / "config" / "servos.yaml"
 
 
-# --- YAML with line numbers ---------------------------------------------------------------
+# --- YAML with line numbers: biped.yamlio ---------------------------------------------------
 
-
-class _Map(dict):
-    """A YAML mapping; ``line`` of the mapping, ``lines[key]`` of each key (1-based)."""
-
-    line: int
-    lines: dict
-
-
-class _Seq(list):
-    line: int
-    lines: list
-
-
-def _to_python(node: yaml.Node, loader: yaml.SafeLoader, file: str) -> Any:
-    if isinstance(node, yaml.MappingNode):
-        loader.flatten_mapping(node)  # merge keys (<<: *anchor)
-        out = _Map()
-        out.line, out.lines = node.start_mark.line + 1, {}
-        for knode, vnode in node.value:
-            key = loader.construct_object(knode, deep=True) if isinstance(
-                knode, yaml.ScalarNode) else None
-            kline = knode.start_mark.line + 1
-            if not isinstance(key, (str, int, float)) or isinstance(key, bool):
-                raise ConfigError("a key must be a plain name", file=file, line=kline)
-            key = str(key)
-            if key in out:
-                raise ConfigError(f"duplicate key (first on line {out.lines[key]}); "
-                                  "valid: each key once", file=file, line=kline, key=key)
-            out[key] = _to_python(vnode, loader, file)
-            out.lines[key] = kline
-        return out
-    if isinstance(node, yaml.SequenceNode):
-        out = _Seq(_to_python(v, loader, file) for v in node.value)
-        out.line, out.lines = node.start_mark.line + 1, [v.start_mark.line + 1 for v in node.value]
-        return out
-    return loader.construct_object(node, deep=True)
+_Map, _Seq = YamlMap, YamlList
 
 
 def _read_yaml(text: str, file: str) -> Any:
-    loader = yaml.SafeLoader(text)
-    try:
-        node = loader.get_single_node()
-        if node is None:
-            raise ConfigError("the file is empty; valid: a mapping with keys "
-                              + ", ".join(TOP_KEYS), file=file, line=1)
-        return _to_python(node, loader, file)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise ConfigError(f"malformed YAML: {problem}; valid: YAML mapping syntax",
-                          file=file, line=None if mark is None else mark.line + 1) from None
-    finally:
-        loader.dispose()
+    tree = read_yaml(text, file=file, error=ConfigError)
+    if tree is None:
+        raise ConfigError("the file is empty; valid: a mapping with keys "
+                          + ", ".join(TOP_KEYS), file=file, line=1)
+    return tree
 
 
 # --- typed getters ------------------------------------------------------------------------
