@@ -59,12 +59,16 @@ class MoodError(InputError):
 
 
 class RuleError(MoodError):
-    """A mood breaks one or more rules of the paper's section 4; lists every breach."""
+    """A mood breaks one or more rules of the paper's section 4; lists every breach.
+    ``checked_for`` says on which body, where it is not the human one the mood is for."""
 
-    def __init__(self, breaches: list[str], *, file: str | None = None) -> None:
+    def __init__(self, breaches: list[str], *, file: str | None = None,
+                 checked_for: str | None = None) -> None:
         self.breaches = list(breaches)
+        self.checked_for = checked_for
+        where = f" ({checked_for})" if checked_for else ""
         super().__init__(
-            f"breaks {len(self.breaches)} rule(s): " + "; ".join(self.breaches), file=file
+            f"breaks {len(self.breaches)} rule(s){where}: " + "; ".join(self.breaches), file=file
         )
 
 

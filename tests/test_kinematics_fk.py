@@ -10,7 +10,8 @@ from biped.synthesis import skeleton
 from biped.synthesis.arm_ik import ReachWarning, arm_reach, solve_arm
 from biped.errors import ConfigError, ReachError
 from biped.synthesis.kinematics import OBJECT_INDEX, foot_points, forward, hand_points, rest_offsets
-from biped.synthesis.proportions import LENGTH_FIELDS, PROPORTION_NAMES, load_proportions
+from biped.synthesis.proportions import (LENGTH_FIELDS, PROPORTION_NAMES, ArmKind, HipOrder,
+                                        load_proportions)
 
 IDX = skeleton.DOF_INDEX
 P = load_proportions("human")
@@ -93,13 +94,15 @@ def test_pelvis_signs():
     assert pos[0, OBJECT_INDEX["right_thigh"], 0] > pos[0, OBJECT_INDEX["left_thigh"], 0]
 
 
+@pytest.mark.parametrize("props", PROPORTION_NAMES)
 @settings(max_examples=100, deadline=None)
 @given(st.floats(-15, 15), st.floats(-20, 20), st.floats(-30, 60), st.floats(0, 60))
-def test_counter_rotated_thighs_keep_the_legs_pointing_forward(py, pz, flex, knee):
+def test_counter_rotated_thighs_keep_the_legs_pointing_forward(props, py, pz, flex, knee):
+    """For either hip order (the pelvis turns in the reverse order of the hips)."""
     a = pose(pelvis__y=py, pelvis__z=pz, left_thigh__x=flex, right_thigh__x=flex,
              left_shin__x=knee, right_shin__x=knee,
              left_thigh__y=py, right_thigh__y=-py, left_thigh__z=pz, right_thigh__z=-pz)
-    _, rot = forward(a, standing(), P)
+    _, rot = forward(a, standing(), load_proportions(props))
     for side in ("left", "right"):
         r = rot[0, OBJECT_INDEX[f"{side}_thigh"]]
         t = math.radians(-flex)
@@ -156,16 +159,24 @@ def test_arm_out_of_reach_names_the_arm_and_keyframe_or_warns_with_nearest():
 
 def test_proportions_by_name_by_mapping_and_bad_keys():
     assert set(PROPORTION_NAMES) >= {"human", "op3"}
-    op3 = load_proportions("op3")
-    assert (op3.thigh, op3.shin, op3.ankle_height, op3.hip_width) == (0.110, 0.110, 0.0305, 0.070)
-    assert op3.heel_back + op3.ball_front + op3.toe == pytest.approx(0.128)
+    op3 = load_proportions("op3")  # the ROBOTIS URDF's link lengths
+    assert (op3.thigh, op3.shin, op3.ankle_height, op3.hip_width) == (0.11015, 0.110, 0.0305, 0.070)
+    assert op3.heel_back == pytest.approx(op3.ball_front + op3.toe) == pytest.approx(0.0635)
+    assert op3.sole_lateral == 0.013
+    assert (op3.hip_order, op3.arm) == (HipOrder.YAW_ROLL_PITCH, ArmKind.PITCH_ROLL)
+    human = load_proportions("human")
+    assert (human.sole_lateral, human.hip_order, human.arm) == (0.0, HipOrder.ROLL_YAW_PITCH,
+                                                                ArmKind.HUMAN)
     custom = load_proportions({"base": "op3", "thigh": 0.12, "name": "mine"})
     assert custom.thigh == 0.12 and custom.shin == 0.110 and custom.name == "mine"
     full = load_proportions({k: 0.1 for k in LENGTH_FIELDS})
     assert full.leg_length == pytest.approx(0.3)
     for bad, key in (("giant", "proportions"), ({"base": "op3", "tail": 0.1}, "tail"),
                      ({"base": "op3", "thigh": -1}, "thigh"), ({"thigh": 0.1}, "shin"),
-                     ({"base": "op3", "shin": "long"}, "shin")):
+                     ({"base": "op3", "shin": "long"}, "shin"),
+                     ({"base": "op3", "hip_order": "pitch-first"}, "hip_order"),
+                     ({"base": "op3", "arm": "tentacle"}, "arm"),
+                     ({"base": "op3", "sole_lateral": 1.0}, "sole_lateral")):
         with pytest.raises(ConfigError) as err:
             load_proportions(bad)
         assert err.value.key == key

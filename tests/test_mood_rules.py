@@ -142,7 +142,7 @@ def test_a_swing_foot_below_the_ground_is_listed_with_the_other_breaches(tmp_pat
     ("hands:\n  right: [[0, 0, -1], [0, 0], [0, 0, -1], [0, 0, -1]]\n", "hands.right[1]", 2),
     ("speed: 3\n", "speed", 1),
     ("base: nosuchmood\n", "base", 1),
-    ("for_proportions:\n  giant: {}\n", "for_proportions.giant", 2),
+    ("for_proportions:\n  op3: {}\n", "for_proportions", 1),  # no longer read: refused
 ])
 def test_bad_mood_files_name_file_line_and_key(tmp_path, text, key, line):
     p = write(tmp_path, "bad.yaml", text)

@@ -15,6 +15,7 @@ max at 4; pelvis.y 0 at extended, max at passing; pelvis.z max at extended, 0 at
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 
@@ -25,7 +26,8 @@ from biped.synthesis.kinematics import foot_points
 from biped.synthesis.mood import KEYFRAMES, LEG_DOFS, Mood
 from biped.synthesis.proportions import Proportions
 
-__all__ = ["KeyframeSet", "solve_keyframes", "EXTREMA", "position_name", "leg_sequence"]
+__all__ = ["KeyframeSet", "LegValues", "solve_keyframes", "derive_legs", "keyframe_table",
+           "EXTREMA", "position_name", "foot_pitch"]
 
 IDX = skeleton.DOF_INDEX
 # position in the 8-cycle of one leg -> kind of extremum (Figure 5)
@@ -40,6 +42,8 @@ EXTREMA: dict[str, dict[int, str]] = {
 _TOE_ZERO = (0, 1, 2, 5, 6, 7)
 _TOL = 1e-6
 
+LegValues = dict[str, tuple[float, ...]]  # dof -> its 4 keyframe values, one leg
+
 
 def position_name(i: int, *, pelvis: bool = False) -> str:
     kf = KEYFRAMES[i % 4]
@@ -48,7 +52,7 @@ def position_name(i: int, *, pelvis: bool = False) -> str:
     return f"{kf} ({'support' if i < 4 else 'airborne'} leg, frame {4 * (i % 4)})"
 
 
-def _pitch(thigh: float, shin: float, heel: float) -> float:
+def foot_pitch(thigh: float, shin: float, heel: float) -> float:
     """Foot pitch in the sagittal plane, + toes down (heel raised), degrees."""
     return -thigh + shin - heel
 
@@ -56,20 +60,20 @@ def _pitch(thigh: float, shin: float, heel: float) -> float:
 @dataclass(frozen=True)
 class KeyframeSet:
     """The solved keyframes: ``values`` (8,55) degrees at phases k/8; ``support`` and
-    ``airborne`` (dof -> 4 values, nothing left derived); ``breaches`` of the rules."""
+    ``airborne`` (dof -> 4 values, nothing left derived); ``breaches`` of the rules;
+    ``fitted``: what was changed to fit the mood to the body (empty when nothing was)."""
 
     values: np.ndarray
-    support: dict[str, tuple[float, ...]]
-    airborne: dict[str, tuple[float, ...]]
+    support: LegValues
+    airborne: LegValues
     breaches: tuple[str, ...]
+    fitted: tuple[str, ...] = ()
 
 
-def leg_sequence(ks: KeyframeSet, dof: str) -> np.ndarray:
-    """One leg's 8 keyframe values over its own cycle (support 0-3, then airborne 0-3)."""
-    return np.array(list(ks.support[dof]) + list(ks.airborne[dof]))
-
-
-def _table(sup: dict, air: dict, mood: Mood, arms: np.ndarray) -> np.ndarray:
+def keyframe_table(sup: Mapping[str, tuple], air: Mapping[str, tuple], mood: Mood,
+                   arms: np.ndarray | None = None) -> np.ndarray:
+    """The 8 poses (8,55): the legs (support leg right in frames 0-12), the pelvis (mirrored
+    in the second half) with the thighs counter-rotated, the posture and the arms."""
     t = np.zeros((8, len(skeleton.DOFS)))
     for k in range(8):
         right, left = (sup, air) if k < 4 else (air, sup)
@@ -85,11 +89,13 @@ def _table(sup: dict, air: dict, mood: Mood, arms: np.ndarray) -> np.ndarray:
             t[k, IDX[f"{side}_thigh.z"]] = s * pz
         for dof, v in mood.posture.items():
             t[k, IDX[dof]] = v
-    t[:, :] += arms
+    if arms is not None:
+        t += arms
     return t
 
 
 def _arms(mood: Mood, p: Proportions, nearest: bool) -> np.ndarray:
+    """The shoulder and elbow angles that put each hand on the mood's targets."""
     out = np.zeros((8, len(skeleton.DOFS)))
     for k in range(4):
         for arm in ("right", "left"):
@@ -108,42 +114,125 @@ def _arms(mood: Mood, p: Proportions, nearest: bool) -> np.ndarray:
     return out
 
 
-def _solve_rear_thigh(sup: dict, air: dict, mood: Mood, p: Proportions) -> float | None:
-    """Airborne (rear) hip at extended that puts its toe tip (toe flat) at the height of
-    the front heel: both feet on the ground.  The stride follows from it.  None when no
-    thigh angle between the joint limit and 0 does."""
+# ------------------------------------------------------------ the rules' derived values
+
+
+def rear_thigh_roots(sup: Mapping[str, tuple], air: Mapping[str, tuple], mood: Mood,
+                     p: Proportions) -> list[float]:
+    """Every airborne (rear) hip angle at extended, between its joint limit and 0, that puts
+    the rear toe tip (toe flat) at the height of the front heel: both feet on the ground.
+    Ordered from upright to the limit."""
     lo = skeleton.JOINT_LIMITS["left_thigh.x"][0]
     a2 = dict(air)
     a2["thigh.x"] = (0.0,) + tuple(air["thigh.x"][1:])
     a2["toe.x"] = (0.0,) + tuple(air["toe.x"][1:])
-    base = _table(sup, a2, mood, np.zeros((8, len(skeleton.DOFS))))[0]
+    base = keyframe_table(sup, a2, mood)[0]
     jth, jt = IDX["left_thigh.x"], IDX["left_toe.x"]
-    jy = (IDX["left_thigh.y"], IDX["left_thigh.z"])
     knee, heel = air["shin.x"][0], air["heel.x"][0]
 
     def gap(th: np.ndarray) -> np.ndarray:
         rows = np.repeat(base[None, :], len(th), axis=0)
         rows[:, jth] = th
-        rows[:, jt] = _pitch(th, knee, heel)
-        rows[:, jy[0]], rows[:, jy[1]] = base[jy[0]], base[jy[1]]
+        rows[:, jt] = foot_pitch(th, knee, heel)
         fp = foot_points(rows, None, p)
         return fp[:, 1, 2] - fp[:, 2, 2]  # left toe tip - right heel back
 
     grid = np.linspace(lo, 0.0, 121)
     g = gap(grid)
-    idx = np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))[0]
-    if len(idx) == 0:
-        return None
-    i = idx[-1]  # the root nearest upright
-    a, b, ga = grid[i], grid[i + 1], g[i]
-    for _ in range(60):
-        m = 0.5 * (a + b)
-        gm = gap(np.array([m]))[0]
-        if np.sign(gm) == np.sign(ga):
-            a, ga = m, gm
+    roots = []
+    for i in reversed(np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))[0]):
+        a, b, ga = grid[i], grid[i + 1], g[i]
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            gm = gap(np.array([m]))[0]
+            if np.sign(gm) == np.sign(ga):
+                a, ga = m, gm
+            else:
+                b = m
+        roots.append(0.5 * (a + b))
+    return roots
+
+
+class _Derivation:
+    """The mood's leg values with what the rules derive filled in; a given value that
+    disagrees with its rule is a breach."""
+
+    def __init__(self, mood: Mood):
+        self.sup = {d: list(v) for d, v in mood.support.items()}
+        self.air = {d: list(v) for d, v in mood.airborne.items()}
+        self.breaches: list[str] = []
+
+    def set(self, leg: str, dof: str, k: int, derived: float, rule: str) -> float:
+        values = self.sup if leg == "support" else self.air
+        v = values[dof][k]
+        if v is not None and abs(v - derived) > _TOL:
+            self.breaches.append(f"{dof} ({leg} leg) at {KEYFRAMES[k]} (frame {4 * k}): "
+                                 f"{v:.2f} breaks '{rule}'; the rule needs {derived:.2f}")
+        values[dof][k] = derived
+        return derived
+
+    def support_foot_flat(self) -> None:
+        """Recoil and passing: the ankle takes up what hip and knee leave."""
+        for k in (1, 2):
+            self.set("support", "heel.x", k, self.sup["shin.x"][k] - self.sup["thigh.x"][k],
+                     "support foot flat: heel.x = shin.x - thigh.x")
+
+    def support_toe_flat(self) -> None:
+        """Anticipation: the toe lies flat, the heel lifts."""
+        s = self.sup
+        toe3 = foot_pitch(s["thigh.x"][3], s["shin.x"][3], s["heel.x"][3])
+        self.set("support", "toe.x", 3, toe3, "toe flat at anticipation: toe.x = shin.x - "
+                 "thigh.x - heel.x")
+        if toe3 < -_TOL:
+            self.breaches.append(
+                f"heel.x (support leg) at anticipation (frame 12): {s['heel.x'][3]:.2f} leaves "
+                f"the foot resting on its heel; it must be at most "
+                f"{s['shin.x'][3] - s['thigh.x'][3]:.2f} (= shin.x - thigh.x) so the heel "
+                "lifts and the toe stays flat")
+
+    def toes_zero(self) -> None:
+        for leg, values in (("support", self.sup), ("airborne", self.air)):
+            for k in range(4):
+                if values["toe.x"][k] is None and not (leg == "airborne" and k == 0):
+                    values["toe.x"][k] = 0.0
+
+    def both_feet_down(self, mood: Mood, p: Proportions) -> None:
+        """Extended: the rear hip extends as far as the stride needs (the root nearest the
+        value given, else nearest upright), and the rear toe lies flat."""
+        given = self.air["thigh.x"][0]
+        roots = rear_thigh_roots(self.frozen(self.sup), self.frozen(self.air), mood, p)
+        if not roots:
+            self.breaches.append(
+                "thigh.x (airborne leg) at extended (frame 0): no hip extension within its "
+                "limit puts the rear toe and the front heel on the ground together; change "
+                "the front leg at extended or the rear knee and ankle")
+            solved = given if given is not None else -10.0
         else:
-            b = m
-    return 0.5 * (a + b)
+            solved = roots[0] if given is None else min(roots, key=lambda r: abs(r - given))
+        self.set("airborne", "thigh.x", 0, solved, "both feet on the ground at extended")
+        self.set("airborne", "toe.x", 0,
+                 foot_pitch(solved, self.air["shin.x"][0], self.air["heel.x"][0]),
+                 "toe flat on the rear leg at extended: toe.x = shin.x - thigh.x - heel.x")
+
+    @staticmethod
+    def frozen(values: Mapping[str, list]) -> dict[str, tuple]:
+        return {d: tuple(v) for d, v in values.items()}
+
+
+def derive_legs(mood: Mood, p: Proportions) -> tuple[LegValues, LegValues, list[str]]:
+    """The support and airborne leg values with everything the rules derive, and the
+    breaches of given values against those rules."""
+    d = _Derivation(mood)
+    d.support_foot_flat()
+    d.support_toe_flat()
+    d.toes_zero()
+    d.both_feet_down(mood, p)
+    sup = {k: tuple(float(x) for x in v) for k, v in d.sup.items()}
+    air = {k: tuple(float(x) for x in v) for k, v in d.air.items()}
+    return sup, air, d.breaches
+
+
+# ------------------------------------------------------------------------ the checks
 
 
 def _extremum_breaches(name: str, v: np.ndarray, spec: dict[int, str], pelvis: bool) -> list[str]:
@@ -170,73 +259,64 @@ def _extremum_breaches(name: str, v: np.ndarray, spec: dict[int, str], pelvis: b
     return out
 
 
-def solve_keyframes(mood: Mood, p: Proportions, *, nearest: bool = False) -> KeyframeSet:
-    """Fill in what the rules derive, solve the arms, assemble the 8 poses and list every
-    rule the mood breaks (the caller raises :class:`~biped.errors.RuleError`)."""
-    breaches: list[str] = []
-    sup = {d: list(v) for d, v in mood.support.items()}
-    air = {d: list(v) for d, v in mood.airborne.items()}
-
-    def given_vs(leg: str, dof: str, k: int, derived: float, rule: str) -> float:
-        values = sup if leg == "support" else air
-        v = values[dof][k]
-        if v is not None and abs(v - derived) > _TOL:
-            breaches.append(f"{dof} ({leg} leg) at {KEYFRAMES[k]} (frame {4 * k}): {v:.2f} "
-                            f"breaks '{rule}'; the rule needs {derived:.2f}")
-        values[dof][k] = derived
-        return derived
-
-    for k in (1, 2):  # support foot flat: the ankle takes up what hip and knee leave
-        given_vs("support", "heel.x", k, sup["shin.x"][k] - sup["thigh.x"][k],
-                 "support foot flat: heel.x = shin.x - thigh.x")
-    toe3 = _pitch(sup["thigh.x"][3], sup["shin.x"][3], sup["heel.x"][3])
-    given_vs("support", "toe.x", 3, toe3, "toe flat at anticipation: toe.x = shin.x - thigh.x "
-             "- heel.x")
-    if toe3 < -_TOL:
-        breaches.append(f"heel.x (support leg) at anticipation (frame 12): {sup['heel.x'][3]:.2f}"
-                        f" leaves the foot resting on its heel; it must be at most "
-                        f"{sup['shin.x'][3] - sup['thigh.x'][3]:.2f} (= shin.x - thigh.x) so "
-                        "the heel lifts and the toe stays flat")
-    for leg, values in (("support", sup), ("airborne", air)):
-        for k in range(4):
-            if values["toe.x"][k] is None and not (leg == "airborne" and k == 0):
-                values["toe.x"][k] = 0.0
-    solved = _solve_rear_thigh({d: tuple(v) for d, v in sup.items()},
-                               {d: tuple(v) for d, v in air.items()}, mood, p)
-    if solved is None:
-        breaches.append("thigh.x (airborne leg) at extended (frame 0): no hip extension within "
-                        "its limit puts the rear toe and the front heel on the ground together; "
-                        "change the front leg at extended or the rear knee and ankle")
-        solved = air["thigh.x"][0] if air["thigh.x"][0] is not None else -10.0
-    given_vs("airborne", "thigh.x", 0, solved, "both feet on the ground at extended")
-    given_vs("airborne", "toe.x", 0, _pitch(solved, air["shin.x"][0], air["heel.x"][0]),
-             "toe flat on the rear leg at extended: toe.x = shin.x - thigh.x - heel.x")
-
-    sup_t = {d: tuple(float(x) for x in v) for d, v in sup.items()}
-    air_t = {d: tuple(float(x) for x in v) for d, v in air.items()}
+def _leg_breaches(sup: LegValues, air: LegValues) -> list[str]:
+    """Figure 5 on the legs: extrema at their instants, the toe 0 where it says 0."""
+    out = []
     for dof in ("thigh.x", "shin.x", "heel.x"):
-        seq = np.array(sup_t[dof] + air_t[dof])
-        breaches += _extremum_breaches(dof, seq, EXTREMA[dof], pelvis=False)
-    toe = np.array(sup_t["toe.x"] + air_t["toe.x"])
+        seq = np.array(sup[dof] + air[dof])
+        out += _extremum_breaches(dof, seq, EXTREMA[dof], pelvis=False)
+    toe = np.array(sup["toe.x"] + air["toe.x"])
     for i in _TOE_ZERO:
         if abs(toe[i]) > _TOL:
-            breaches.append(f"toe.x at {position_name(i)}: must be 0 (Figure 5), is {toe[i]:.2f}")
+            out.append(f"toe.x at {position_name(i)}: must be 0 (Figure 5), is {toe[i]:.2f}")
     if not toe[4] > max(toe[3], 0.0) + _TOL:
-        breaches.append(f"toe.x at {position_name(4)}: must be the cycle's max ({toe[4]:.2f}) "
-                        f"but {position_name(3)} reaches {toe[3]:.2f}")
+        out.append(f"toe.x at {position_name(4)}: must be the cycle's max ({toe[4]:.2f}) "
+                   f"but {position_name(3)} reaches {toe[3]:.2f}")
+    return out
+
+
+def _pelvis_breaches(mood: Mood) -> list[str]:
+    """Figure 5 on the pelvis: y 0 at extended, z 0 at passing, extrema at their instants."""
+    out = []
     y, z = np.array(mood.pelvis_y), np.array(mood.pelvis_z)
     if abs(y[0]) > _TOL:
-        breaches.append(f"pelvis.y at extended (frame 0): must be 0 (Figure 5), is {y[0]:.2f}")
+        out.append(f"pelvis.y at extended (frame 0): must be 0 (Figure 5), is {y[0]:.2f}")
     if abs(z[2]) > _TOL:
-        breaches.append(f"pelvis.z at passing (frame 8): must be 0 (Figure 5), is {z[2]:.2f}")
-    breaches += _extremum_breaches("pelvis.y", np.concatenate([y, -y]), EXTREMA["pelvis.y"], True)
-    breaches += _extremum_breaches("pelvis.z", np.concatenate([z, -z]), EXTREMA["pelvis.z"], True)
+        out.append(f"pelvis.z at passing (frame 8): must be 0 (Figure 5), is {z[2]:.2f}")
+    out += _extremum_breaches("pelvis.y", np.concatenate([y, -y]), EXTREMA["pelvis.y"], True)
+    out += _extremum_breaches("pelvis.z", np.concatenate([z, -z]), EXTREMA["pelvis.z"], True)
+    return out
 
-    table = _table(sup_t, air_t, mood, _arms(mood, p, nearest))
+
+def _limit_breaches(table: np.ndarray) -> list[str]:
+    out = []
     for k in range(8):
         for j, dof in enumerate(skeleton.DOFS):
             lo, hi = skeleton.JOINT_LIMITS[dof]
             if not lo - _TOL <= table[k, j] <= hi + _TOL:
-                breaches.append(f"{dof} at {position_name(k, pelvis=True)}: {table[k, j]:.2f} "
-                                f"is beyond its joint limit {lo:g}..{hi:g}")
-    return KeyframeSet(values=table, support=sup_t, airborne=air_t, breaches=tuple(breaches))
+                out.append(f"{dof} at {position_name(k, pelvis=True)}: {table[k, j]:.2f} is "
+                           f"beyond its joint limit {lo:g}..{hi:g}")
+    return out
+
+
+def solve_keyframes(mood: Mood, p: Proportions, *, nearest: bool = False,
+                    legs: tuple[LegValues, LegValues] | None = None,
+                    fitted: tuple[str, ...] = (), arms: bool = True) -> KeyframeSet:
+    """Fill in what the rules derive, solve the arms, assemble the 8 poses and list every
+    rule the mood breaks (the caller raises :class:`~biped.errors.RuleError`).
+
+    ``legs`` (support, airborne), when given, replaces the mood's own leg values: the
+    values :mod:`biped.synthesis.bodyfit` fitted to the body (``fitted`` says what moved).
+    ``arms=False`` leaves the arms at 0 (for checking the legs only).
+    """
+    if legs is not None:
+        from dataclasses import replace
+
+        mood = replace(mood, support=legs[0], airborne=legs[1])
+    sup, air, breaches = derive_legs(mood, p)
+    breaches += _leg_breaches(sup, air)
+    breaches += _pelvis_breaches(mood)
+    table = keyframe_table(sup, air, mood, _arms(mood, p, nearest) if arms else None)
+    breaches += _limit_breaches(table)
+    return KeyframeSet(values=table, support=sup, airborne=air, breaches=tuple(breaches),
+                       fitted=fitted)

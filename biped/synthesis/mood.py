@@ -30,9 +30,10 @@ File layout (every key optional: a mood inherits from ``normal`` unless it names
       left: [...]
     posture:                  # constant angles of torso, head, clavicles, hands
       abdomen.x: 5
-    for_proportions:          # the keyframe values depend on the body (the paper says so):
-      op3:                    # overrides used when the walk is built for these proportions
-        airborne: {shin.x: [24, 52, 95, 46]}
+
+The values are for the human body (the ``human`` proportions); on another body (a robot
+config's proportions) :mod:`biped.synthesis.bodyfit` derives the values that body needs from
+them, so one file walks on every body.
 
 Entries that the rules of the paper's section 4 determine may be left ``~`` (or out):
 the support heel at recoil and passing (foot flat), the support toe (0, then flat at
@@ -47,15 +48,14 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
-
-import yaml
+from typing import Any, Callable, Mapping
 
 from biped.synthesis import skeleton
 from biped.errors import MoodError
+from biped.yamlio import YamlMap, did_you_mean, key_lines, read_yaml
 
 __all__ = ["Mood", "load_mood", "list_moods", "blend", "MOOD_DIR", "KEYFRAMES", "LEG_DOFS",
            "POSTURE_DOFS", "DERIVED", "mood_names"]
@@ -80,11 +80,13 @@ POSTURE_DOFS: tuple[str, ...] = tuple(
     if d.split(".")[0].replace("left_", "").replace("right_", "") not in _SYNTH_PARTS)
 
 Origin = tuple[str | None, int | None]  # (file, line) a value came from
+Four = tuple  # the values of one dof at the 4 keyframes
 
 
 @dataclass(frozen=True)
 class Mood:
-    """A mood, fully resolved (inheritance applied).  Angles in clinical degrees.
+    """A mood, fully resolved (inheritance applied).  Angles in clinical degrees, for the
+    human body.
 
     ``support``/``airborne`` map each of LEG_DOFS to 4 values (None = derived by a rule);
     ``pelvis_y``/``pelvis_z`` have 4 values; ``hands`` maps "right"/"left" to 4 targets
@@ -103,19 +105,6 @@ class Mood:
     posture: Mapping[str, float]
     file: str | None = None
     origin: Mapping[str, Origin] = field(default_factory=dict, compare=False, repr=False)
-    proportions_set: str | None = None
-    recipe: tuple = field(default=(), compare=False, repr=False)
-
-    def for_proportions(self, pset: str | None) -> "Mood":
-        """This mood with the ``for_proportions`` overrides of the proportion set ``pset``
-        (the keyframe values depend on the body's proportions; a mood may tune them)."""
-        if pset == self.proportions_set or not self.recipe:
-            return self
-        if self.recipe[0] == "file":
-            m = _resolve(Path(self.recipe[1]), pset)
-            return replace(m, name=self.name)
-        _, a, b, w = self.recipe
-        return blend(a.for_proportions(pset), b.for_proportions(pset), w, name=self.name)
 
     def leg(self, which: str) -> Mapping[str, tuple[float | None, ...]]:
         return self.support if which == "support" else self.airborne
@@ -133,8 +122,8 @@ class Mood:
 # ---------------------------------------------------------------------------- YAML
 
 
-def _read_yaml(path: Path) -> tuple[Any, dict[str, int]]:
-    """Parsed YAML plus a map from key path to 1-based line."""
+def _read_mood_file(path: Path) -> tuple[YamlMap, dict[str, int]]:
+    """The file's mapping plus a map from key path to 1-based line."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
@@ -142,55 +131,22 @@ def _read_yaml(path: Path) -> tuple[Any, dict[str, int]]:
     except UnicodeDecodeError as err:
         raise MoodError(f"not UTF-8 text (byte {err.start}); valid: a YAML file in UTF-8",
                         file=str(path)) from None
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise MoodError(f"malformed YAML: {problem}", file=str(path),
-                        line=None if mark is None else mark.line + 1) from None
-    lines: dict[str, int] = {}
-    constructor = yaml.SafeLoader(text)
-
-    def walk(n: Any, key: str) -> Any:
-        if key:
-            lines[key] = n.start_mark.line + 1
-        if isinstance(n, yaml.MappingNode):
-            out, key_line = {}, {}
-            for k, v in n.value:
-                kk = constructor.construct_object(k, deep=True)
-                if kk in out:  # YAML keeps the last silently; a mood must not
-                    raise MoodError(f"duplicate key (first on line {key_line[kk]}); valid: each "
-                                    "key once", file=str(path), line=k.start_mark.line + 1,
-                                    key=f"{key}.{kk}" if key else str(kk))
-                key_line[kk] = k.start_mark.line + 1
-                out[kk] = walk(v, f"{key}.{kk}" if key else str(kk))
-                lines.setdefault(f"{key}.{kk}" if key else str(kk), k.start_mark.line + 1)
-            return out
-        if isinstance(n, yaml.SequenceNode):
-            return [walk(v, f"{key}[{i}]") for i, v in enumerate(n.value)]
-        return constructor.construct_object(n, deep=True)
-
-    try:
-        data = {} if node is None else walk(node, "")
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        raise MoodError(f"malformed YAML: {getattr(err, 'problem', err)}", file=str(path),
-                        line=None if mark is None else mark.line + 1) from None
-    finally:
-        constructor.dispose()
-    if not isinstance(data, dict):
+    data = read_yaml(text, file=str(path), error=MoodError)
+    if data is None:
+        data = YamlMap()
+        data.line, data.lines = 1, {}
+    if not isinstance(data, YamlMap):
         raise MoodError("a mood file must be a mapping of keys (description, base, cycle_s, "
                         "support, airborne, pelvis, hands, posture)", file=str(path), line=1)
-    return data, lines
+    return data, key_lines(data)
 
 
 # ----------------------------------------------------------------- raw -> resolved
 
 
 class _Ctx:
-    def __init__(self, file: str, lines: Mapping[str, int], prefix: str = ""):
-        self.file, self.lines, self.prefix = file, lines, prefix
+    def __init__(self, file: str, lines: Mapping[str, int]):
+        self.file, self.lines = file, lines
         self.beyond: list[MoodError] = []  # values beyond a joint limit, reported together
 
     def raise_beyond(self) -> None:
@@ -203,7 +159,6 @@ class _Ctx:
         raise MoodError(first.message + more, file=first.file, line=first.line, key=first.key)
 
     def err(self, key: str, message: str) -> MoodError:
-        key = self.prefix + key
         k = key
         while k and k not in self.lines:
             k = re.sub(r"(\[\d+\]|\.[^.\[]*)$", "", k)
@@ -217,9 +172,17 @@ class _Ctx:
             raise self.err(key, f"{v!r} is not valid; valid: {what}")
         return float(v)
 
+    def check_limit(self, dof: str, v: float | None, key: str) -> None:
+        if v is None:
+            return
+        lo, hi = skeleton.JOINT_LIMITS[dof]
+        if not lo <= v <= hi:
+            self.beyond.append(self.err(key, f"{v:g} deg is beyond the joint limit of {dof}; "
+                                             f"valid: {lo:g}..{hi:g}"))
 
-def _four(ctx: _Ctx, value: Any, key: str, base: tuple | None, allow_none: Any,
-          conv=None) -> tuple:
+
+def _four(ctx: _Ctx, value: Any, key: str, base: Four | None, allow_none: Callable[[int], bool],
+          conv: Callable[[Any, str, int], Any] | None = None) -> Four:
     """A keyframe list of 4, or a mapping keyframe -> value merged onto ``base``."""
     conv = conv or (lambda v, k, i: ctx.number(v, k, allow_none=allow_none(i)))
     if isinstance(value, list):
@@ -231,8 +194,8 @@ def _four(ctx: _Ctx, value: Any, key: str, base: tuple | None, allow_none: Any,
         out = list(base) if base is not None else [None] * 4
         for kf, v in value.items():
             if kf not in KEYFRAMES:
-                raise ctx.err(f"{key}.{kf}", f"unknown keyframe {kf!r}; valid: "
-                                             + ", ".join(KEYFRAMES))
+                raise ctx.err(f"{key}.{kf}", f"unknown keyframe {kf!r}; {did_you_mean(kf, KEYFRAMES)}"
+                                             "valid: " + ", ".join(KEYFRAMES))
             i = KEYFRAMES.index(kf)
             out[i] = conv(v, f"{key}.{kf}", i)
         if base is None and any(o is None for i, o in enumerate(out) if not allow_none(i)):
@@ -242,123 +205,107 @@ def _four(ctx: _Ctx, value: Any, key: str, base: tuple | None, allow_none: Any,
                        "keyframe: value")
 
 
-def _check_limit(ctx: _Ctx, dof: str, v: float | None, key: str) -> None:
-    if v is None:
-        return
-    lo, hi = skeleton.JOINT_LIMITS[dof]
-    if not lo <= v <= hi:
-        ctx.beyond.append(ctx.err(key, f"{v:g} deg is beyond the joint limit of {dof}; valid: "
-                                       f"{lo:g}..{hi:g}"))
-
-
-def _resolve(path: Path, pset: str | None = None, stack: tuple[str, ...] = ()) -> Mood:
-    """The mood of a file, inheritance applied, for the proportion set ``pset`` (its
-    ``for_proportions.<pset>`` overrides applied last, on top of the base's own)."""
+def _resolve(path: Path, stack: tuple[str, ...] = ()) -> Mood:
+    """The mood of a file, inheritance applied."""
     path = path.resolve()
     if str(path) in stack:
         raise MoodError("inheritance loop: " + " -> ".join(stack + (str(path),)), file=str(path))
-    data, lines = _read_yaml(path)
+    data, lines = _read_mood_file(path)
     ctx = _Ctx(str(path), lines)
+    if "for_proportions" in data:
+        raise ctx.err("for_proportions", "is no longer read: the program fits every mood to "
+                      "each body from the mood's own values; valid: delete the section (the "
+                      "values outside it are the mood, for the human body)")
     for k in data:
-        if k not in TOP_KEYS + ("for_proportions",):
-            raise ctx.err(str(k), f"unknown key {k!r}; valid: " + ", ".join(TOP_KEYS)
-                          + ", for_proportions")
+        if k not in TOP_KEYS:
+            raise ctx.err(str(k), f"unknown key {k!r}; {did_you_mean(k, TOP_KEYS)}valid: "
+                          + ", ".join(TOP_KEYS))
     name = path.stem
     base_spec = data.get("base", None if name == "normal" else "normal")
+    base = None
     if base_spec is not None:
         if not isinstance(base_spec, str):
             raise ctx.err("base", "must be a mood name or a path to a mood file")
         base = _resolve(_mood_path(base_spec, relative_to=path.parent, ctx=ctx, key="base"),
-                        pset, stack + (str(path),))
-    else:
-        base = None
-    mood = _apply(ctx, data, base, name, str(path))
-    variants = data.get("for_proportions", {}) or {}
-    if not isinstance(variants, dict):
-        raise ctx.err("for_proportions", "must be a mapping proportion-set: overrides")
-    from biped.synthesis.proportions import PROPORTION_NAMES
-
-    for set_name, sub in variants.items():
-        if set_name not in PROPORTION_NAMES:
-            raise ctx.err(f"for_proportions.{set_name}", f"unknown proportion set "
-                          f"{set_name!r}; valid: {', '.join(PROPORTION_NAMES)}")
-        if not isinstance(sub, dict):
-            raise ctx.err(f"for_proportions.{set_name}", "must be a mapping of overrides")
-        for k in sub:
-            if k not in TOP_KEYS[2:]:
-                raise ctx.err(f"for_proportions.{set_name}.{k}", f"unknown key {k!r}; valid: "
-                              + ", ".join(TOP_KEYS[2:]))
-        if set_name == pset:
-            mood = _apply(_Ctx(str(path), lines, f"for_proportions.{set_name}."), sub, mood,
-                          name, str(path))
-    return replace(mood, proportions_set=pset, recipe=("file", str(path)))
+                        stack + (str(path),))
+    return _apply(ctx, data, base, name)
 
 
-def _apply(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None, name: str,
-           file: str) -> Mood:
+def _apply(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None, name: str) -> Mood:
     """``base`` with the keys of ``data`` applied (lists replace, mappings merge)."""
-    lines = {k[len(ctx.prefix):]: v for k, v in ctx.lines.items() if k.startswith(ctx.prefix)}
+    legs = {leg: _leg(ctx, leg, data.get(leg, {}), base) for leg in ("support", "airborne")}
+    pelvis = _pelvis(ctx, data.get("pelvis", {}), base)
+    hands = _hands(ctx, data.get("hands", {}), base)
+    posture = _posture(ctx, data.get("posture", {}) or {}, base)
+    ctx.raise_beyond()
     origin: dict[str, Origin] = dict(base.origin) if base else {}
+    origin.update({k: (ctx.file, ln) for k, ln in ctx.lines.items()})
+    return Mood(name=name, description=_description(ctx, data, base),
+                cycle_s=_cycle(ctx, data, base),
+                support=MappingProxyType(legs["support"]),
+                airborne=MappingProxyType(legs["airborne"]),
+                pelvis_y=pelvis["y"], pelvis_z=pelvis["z"],
+                hands=MappingProxyType(hands), posture=MappingProxyType(posture),
+                file=ctx.file, origin=MappingProxyType(origin))
 
-    def note(key: str) -> None:
-        for k, ln in lines.items():
-            if k == key or k.startswith(key + ".") or k.startswith(key + "["):
-                origin[ctx.prefix + k] = (ctx.file, ln)
 
+def _description(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None) -> str:
     description = data.get("description", "" if base is None else base.description)
     if not isinstance(description, str):
         raise ctx.err("description", "must be one line of text")
-    if "cycle_s" in data:
-        cycle = ctx.number(data["cycle_s"], "cycle_s")
-        if not 0.2 <= cycle <= 5.0:
-            raise ctx.err("cycle_s", f"{cycle:g} s is out of range; valid: 0.2..5 s")
-        note("cycle_s")
-    elif base is not None:
-        cycle = base.cycle_s
-    else:
-        cycle = 1.1
+    return description
 
-    legs: dict[str, dict[str, tuple]] = {}
-    for leg in ("support", "airborne"):
-        raw = data.get(leg, {})
-        if not isinstance(raw, dict):
-            raise ctx.err(leg, "must be a mapping dof: [4 values], dofs: " + ", ".join(LEG_DOFS))
-        cur = dict(base.leg(leg)) if base else {}
-        for dof, value in raw.items():
-            key = f"{leg}.{dof}"
-            if dof not in LEG_DOFS:
-                raise ctx.err(key, f"unknown degree of freedom {dof!r} for the {leg} leg; "
-                                   "valid: " + ", ".join(LEG_DOFS))
-            allow = lambda i, leg=leg, dof=dof: (leg, dof, i) in DERIVED  # noqa: E731
-            cur[dof] = _four(ctx, value, key, cur.get(dof), allow)
-            for i, v in enumerate(cur[dof]):
-                _check_limit(ctx, f"right_{dof}", v, f"{key}[{i}]")
-            note(key)
-        cur.setdefault("toe.x", _TOE_DEFAULT[leg])
-        missing = [d for d in LEG_DOFS if d not in cur]
-        if missing:
-            raise ctx.err(leg, f"missing {', '.join(missing)}; every mood needs "
-                               + ", ".join(LEG_DOFS[:3]) + " (directly or from its base)")
-        legs[leg] = cur
 
-    pelvis = data.get("pelvis", {})
-    if not isinstance(pelvis, dict):
+def _cycle(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None) -> float:
+    if "cycle_s" not in data:
+        return base.cycle_s if base is not None else 1.1
+    cycle = ctx.number(data["cycle_s"], "cycle_s")
+    if not 0.2 <= cycle <= 5.0:
+        raise ctx.err("cycle_s", f"{cycle:g} s is out of range; valid: 0.2..5 s")
+    return cycle
+
+
+def _leg(ctx: _Ctx, leg: str, raw: Any, base: Mood | None) -> dict[str, Four]:
+    """One leg's 4 keyframe values per dof: the base's, with the file's applied."""
+    if not isinstance(raw, dict):
+        raise ctx.err(leg, "must be a mapping dof: [4 values], dofs: " + ", ".join(LEG_DOFS))
+    cur = dict(base.leg(leg)) if base else {}
+    for dof, value in raw.items():
+        key = f"{leg}.{dof}"
+        if dof not in LEG_DOFS:
+            raise ctx.err(key, f"unknown degree of freedom {dof!r} for the {leg} leg; "
+                               f"{did_you_mean(dof, LEG_DOFS)}valid: " + ", ".join(LEG_DOFS))
+        allow = lambda i, dof=dof: (leg, dof, i) in DERIVED  # noqa: E731
+        cur[dof] = _four(ctx, value, key, cur.get(dof), allow)
+        for i, v in enumerate(cur[dof]):
+            ctx.check_limit(f"right_{dof}", v, f"{key}[{i}]")
+    cur.setdefault("toe.x", _TOE_DEFAULT[leg])
+    missing = [d for d in LEG_DOFS if d not in cur]
+    if missing:
+        raise ctx.err(leg, f"missing {', '.join(missing)}; every mood needs "
+                           + ", ".join(LEG_DOFS[:3]) + " (directly or from its base)")
+    return cur
+
+
+def _pelvis(ctx: _Ctx, raw: Any, base: Mood | None) -> dict[str, Four]:
+    if not isinstance(raw, dict):
         raise ctx.err("pelvis", "must be a mapping with y and z (4 values each)")
     pel = {"y": base.pelvis_y if base else None, "z": base.pelvis_z if base else None}
-    for k, v in pelvis.items():
+    for k, v in raw.items():
         if k not in ("y", "z"):
             raise ctx.err(f"pelvis.{k}", f"unknown key {k!r}; valid: y (obliquity), z (rotation);"
                                          " pelvis.x stays 0 (Figure 5)")
         pel[k] = _four(ctx, v, f"pelvis.{k}", pel[k], lambda i: False)
         for i, x in enumerate(pel[k]):
-            _check_limit(ctx, f"pelvis.{k}", x, f"pelvis.{k}[{i}]")
-        note(f"pelvis.{k}")
+            ctx.check_limit(f"pelvis.{k}", x, f"pelvis.{k}[{i}]")
     for k in ("y", "z"):
         if pel[k] is None:
             raise ctx.err("pelvis", f"missing pelvis.{k} (4 values)")
+    return {k: tuple(v) for k, v in pel.items()}
 
-    hands_raw = data.get("hands", {})
-    if not isinstance(hands_raw, dict):
+
+def _hands(ctx: _Ctx, raw: Any, base: Mood | None) -> dict[str, Four]:
+    if not isinstance(raw, dict):
         raise ctx.err("hands", "must be a mapping right/left: [4 targets [x, y, z]]")
     hands = {a: (base.hands[a] if base else None) for a in ARMS}
 
@@ -367,40 +314,32 @@ def _apply(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None, name: str,
             raise ctx.err(key, f"{v!r} is not a target; valid: [x, y, z] in arm lengths")
         return tuple(ctx.number(c, f"{key}[{j}]") for j, c in enumerate(v))  # type: ignore
 
-    for arm, v in hands_raw.items():
+    for arm, v in raw.items():
         if arm not in ARMS:
             raise ctx.err(f"hands.{arm}", f"unknown arm {arm!r}; valid: right, left")
         hands[arm] = _four(ctx, v, f"hands.{arm}", hands[arm], lambda i: False, conv=triple)
-        note(f"hands.{arm}")
     for arm in ARMS:
         if hands[arm] is None:
             raise ctx.err("hands", f"missing hands.{arm} (4 targets)")
+    return {a: tuple(hands[a]) for a in ARMS}
 
-    posture = dict(base.posture) if base else {}
-    raw_posture = data.get("posture", {}) or {}
-    if not isinstance(raw_posture, dict):
+
+def _posture(ctx: _Ctx, raw: Any, base: Mood | None) -> dict[str, float]:
+    if not isinstance(raw, dict):
         raise ctx.err("posture", "must be a mapping dof: degrees")
-    for dof, v in raw_posture.items():
+    posture = dict(base.posture) if base else {}
+    for dof, v in raw.items():
         key = f"posture.{dof}"
         if dof not in skeleton.DOF_INDEX:
-            raise ctx.err(key, f"unknown degree of freedom {dof!r}; valid: "
-                               + ", ".join(POSTURE_DOFS))
+            raise ctx.err(key, f"unknown degree of freedom {dof!r}; "
+                               f"{did_you_mean(dof, POSTURE_DOFS)}valid: " + ", ".join(POSTURE_DOFS))
         if dof not in POSTURE_DOFS:
             raise ctx.err(key, f"{dof} is set by the walk itself, not by posture; valid: "
                                + ", ".join(POSTURE_DOFS))
         x = ctx.number(v, key)
-        _check_limit(ctx, dof, x, key)
+        ctx.check_limit(dof, x, key)
         posture[dof] = x
-        note(key)
-
-    ctx.raise_beyond()
-    return Mood(name=name, description=description, cycle_s=cycle,
-                support=MappingProxyType(legs["support"]),
-                airborne=MappingProxyType(legs["airborne"]),
-                pelvis_y=tuple(pel["y"]), pelvis_z=tuple(pel["z"]),
-                hands=MappingProxyType({a: tuple(hands[a]) for a in ARMS}),
-                posture=MappingProxyType(posture), file=file,
-                origin=MappingProxyType(origin))
+    return posture
 
 
 # ----------------------------------------------------------------- public API
@@ -453,8 +392,32 @@ def blend(a: Mood, b: Mood, weight: float, *, name: str | None = None) -> Mood:
                 pelvis_y=tuple(mix(x, y) for x, y in zip(a.pelvis_y, b.pelvis_y)),
                 pelvis_z=tuple(mix(x, y) for x, y in zip(a.pelvis_z, b.pelvis_z)),
                 hands=MappingProxyType(hands), posture=MappingProxyType(posture),
-                file=b.file, origin={}, proportions_set=b.proportions_set,
-                recipe=("blend", a, b, w))
+                file=b.file, origin={})
+
+
+def _names_a_mood(spec: str) -> bool:
+    """A shipped mood's name or an existing file."""
+    if "/" in spec or "\\" in spec or spec.endswith((".yaml", ".yml")):
+        return Path(spec).expanduser().is_file()
+    return (MOOD_DIR / f"{spec}.yaml").is_file()
+
+
+def _split_weight(spec: str) -> tuple[str, float | None]:
+    """``"tired:0.5"`` -> ("tired", 0.5); a spec without a weight -> (spec, None)."""
+    head, sep, tail = spec.rpartition(":")
+    if not sep or not head or re.fullmatch(r"[A-Za-z]", head) or _names_a_mood(spec):
+        return spec, None  # no colon, a Windows drive letter, or a file whose name has one
+    try:
+        weight = float(tail)
+    except ValueError:
+        if _names_a_mood(head):
+            raise MoodError(f"blend weight {tail!r} is not a number; valid: a number 0..1 "
+                            f"after the colon (e.g. {head}:0.5)", key="mood") from None
+        return spec, None
+    if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
+        raise MoodError(f"blend weight {tail} is out of range; valid: 0..1 (e.g. tired:0.5)",
+                        key="mood")
+    return head, weight
 
 
 def load_mood(spec: "str | Mood") -> Mood:
@@ -469,19 +432,7 @@ def load_mood(spec: "str | Mood") -> Mood:
         return spec
     if not isinstance(spec, str) or not spec.strip():
         raise MoodError("a mood is a name, name:weight or a path to a .yaml file", key="mood")
-    spec = spec.strip()
-    weight = None
-    m = re.match(r"^(.*):([-+0-9.eE]+)$", spec)
-    if m and not re.match(r"^[A-Za-z]:[\\/]", spec):
-        try:
-            weight = float(m.group(2))
-        except ValueError:
-            weight = None
-        if weight is not None:
-            spec = m.group(1)
-            if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
-                raise MoodError(f"blend weight {m.group(2)} is out of range; valid: 0..1 "
-                                "(e.g. tired:0.5)", key="mood")
+    spec, weight = _split_weight(spec.strip())
     mood = _resolve(_mood_path(spec))
     if weight is None:
         return mood

@@ -1,14 +1,18 @@
-"""Body proportions: the segment lengths the skeleton is built from (data, not code).
+"""Body proportions: the segment lengths the skeleton is built from, and how a body's hips
+and arms are jointed (data, not code).
 
 The named sets live in ``biped/synthesis/proportions.yaml`` ("human", "op3").  A servo config
 may name one of them or give a mapping of lengths, optionally ``base: <name>`` plus the
-lengths that differ.
+lengths that differ.  Besides the lengths a set may give ``sole_lateral`` (metres, default 0),
+``hip_order`` and ``arm`` (defaults: the paper's skeleton, see :class:`HipOrder` and
+:class:`ArmKind`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
+from enum import Enum
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -18,9 +22,39 @@ import yaml
 from biped.errors import ConfigError
 
 __all__ = ["Proportions", "load_proportions", "PROPORTION_NAMES", "LENGTH_FIELDS",
-           "PROPORTIONS_FILE"]
+           "OPTIONAL_FIELDS", "PROPORTIONS_FILE", "HipOrder", "ArmKind"]
 
 PROPORTIONS_FILE = Path(__file__).with_name("proportions.yaml")
+
+
+class HipOrder(Enum):
+    """The order of a hip's three rotations, from the pelvis down.
+
+    ``roll-yaw-pitch``: the paper's skeleton (abduction, then rotation, then flexion).
+    ``yaw-roll-pitch``: a servo hip as on the ROBOTIS OP3 and the Bioloid: the yaw servo at
+    the pelvis, the roll servo under it, the pitch servo last (the ROBOTIS URDF's chain).
+    Either way the pelvis turns in the reverse order, so thighs counter-rotated by the
+    pelvis' angles cancel its rotation exactly (see :mod:`biped.synthesis.kinematics`).
+    """
+
+    ROLL_YAW_PITCH = "roll-yaw-pitch"
+    YAW_ROLL_PITCH = "yaw-roll-pitch"
+
+
+class ArmKind(Enum):
+    """How a shoulder and elbow are jointed.
+
+    ``human``: the shoulder abducts, then flexes; the elbow flexes the forearm forward, about
+    the arm's lateral axis.
+    ``pitch-roll``: the ROBOTIS OP3's arm: shoulder pitch (about the lateral axis), then
+    shoulder roll (about the pitched forward axis), and an elbow whose axis is parallel to
+    the roll's, so that with the arm hanging the elbow bends the forearm toward the body, in
+    the arm's frontal plane.  ``upper_arm.x`` is then the pitch, ``upper_arm.y`` the roll
+    (0 = hanging), ``forearm.x`` that elbow (positive toward the body).
+    """
+
+    HUMAN = "human"
+    PITCH_ROLL = "pitch-roll"
 
 
 @dataclass(frozen=True)
@@ -33,7 +67,8 @@ class Proportions:
     abdomen: lumbar joint (at the hip centre) -> chest joint; chest: chest joint -> base
     of the neck (the shoulder line); neck: -> head joint; head: head joint -> crown;
     shoulder_width: between the shoulder joints; upper_arm: shoulder -> elbow;
-    forearm: elbow -> wrist; hand: wrist -> hand point (the arm's end effector).
+    forearm: elbow -> wrist; hand: wrist -> hand point (the arm's end effector);
+    sole_lateral: the sole's centre line outward of the ankle joint (0 for a human foot).
     """
 
     name: str
@@ -52,6 +87,10 @@ class Proportions:
     upper_arm: float
     forearm: float
     hand: float
+    sole_lateral: float = 0.0
+    hip_order: HipOrder = HipOrder.ROLL_YAW_PITCH
+    arm: ArmKind = ArmKind.HUMAN
+    source: str | None = field(default=None, compare=False)  # the config file that gave them
 
     @property
     def leg_length(self) -> float:
@@ -68,7 +107,9 @@ class Proportions:
         return self.heel_back + self.ball_front + self.toe
 
 
-LENGTH_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Proportions) if f.name != "name")
+OPTIONAL_FIELDS: tuple[str, ...] = ("sole_lateral", "hip_order", "arm")
+LENGTH_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Proportions)
+                                       if f.name not in ("name", "source") + OPTIONAL_FIELDS)
 
 
 @lru_cache(maxsize=1)
@@ -80,7 +121,8 @@ def _named_sets() -> dict[str, dict[str, Any]]:
 PROPORTION_NAMES: tuple[str, ...] = tuple(_named_sets())
 
 
-def _build(name: str, values: Mapping[str, Any], file: str | None) -> Proportions:
+def _build(name: str, values: Mapping[str, Any], file: str | None,
+           source: str | None) -> Proportions:
     out: dict[str, float] = {}
     for key in LENGTH_FIELDS:
         if key not in values:
@@ -95,7 +137,24 @@ def _build(name: str, values: Mapping[str, Any], file: str | None) -> Proportion
             raise ConfigError(f"{v} m is out of range; valid: 0 < length < 5 m", file=file,
                               key=key)
         out[key] = float(v)
-    return Proportions(name=name, **out)
+    extra: dict[str, Any] = {}
+    if "sole_lateral" in values:
+        v = values["sole_lateral"]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not -0.5 < v < 0.5:
+            raise ConfigError(f"{v!r} is not a sideways offset; valid: a number of metres, "
+                              "-0.5 < sole_lateral < 0.5 (positive: outward)", file=file,
+                              key="sole_lateral")
+        extra["sole_lateral"] = float(v)
+    for key, kind in (("hip_order", HipOrder), ("arm", ArmKind)):
+        if key in values:
+            v = values[key]
+            try:
+                extra[key] = v if isinstance(v, kind) else kind(str(v).strip().lower())
+            except ValueError:
+                raise ConfigError(f"unknown {key} {v!r}; valid: "
+                                  + ", ".join(k.value for k in kind), file=file,
+                                  key=key) from None
+    return Proportions(name=name, **out, **extra, source=source)
 
 
 def load_proportions(name_or_mapping: str | Mapping[str, Any] | Proportions, *,
@@ -115,20 +174,21 @@ def load_proportions(name_or_mapping: str | Mapping[str, Any] | Proportions, *,
             raise ConfigError(f"unknown proportions {name_or_mapping!r}; valid: "
                               f"{', '.join(sets)} or a mapping of lengths", file=file,
                               key="proportions")
-        return _build(key, sets[key], str(PROPORTIONS_FILE))
+        return _build(key, sets[key], str(PROPORTIONS_FILE), file)
     if not isinstance(name_or_mapping, Mapping):
         raise ConfigError(f"must be a name ({', '.join(sets)}) or a mapping of lengths, not "
                           f"{type(name_or_mapping).__name__}", file=file, key="proportions")
     values = dict(name_or_mapping)
     name = str(values.pop("name", "custom"))
     base = values.pop("base", None)
-    unknown = [k for k in values if k not in LENGTH_FIELDS]
+    unknown = [k for k in values if k not in LENGTH_FIELDS + OPTIONAL_FIELDS]
     if unknown:
         raise ConfigError(f"unknown length {unknown[0]!r}; valid: name, base, "
-                          + ", ".join(LENGTH_FIELDS), file=file, key=str(unknown[0]))
+                          + ", ".join(LENGTH_FIELDS + OPTIONAL_FIELDS), file=file,
+                          key=str(unknown[0]))
     if base is not None:
         if not isinstance(base, str) or base.lower() not in sets:
             raise ConfigError(f"unknown base {base!r}; valid: {', '.join(sets)}", file=file,
                               key="base")
         values = {**sets[base.lower()], **values}
-    return _build(name, values, file)
+    return _build(name, values, file, file)

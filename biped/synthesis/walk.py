@@ -26,7 +26,8 @@ from typing import Iterator
 import numpy as np
 
 from biped.synthesis import skeleton
-from biped.errors import RuleError, UsageError
+from biped.errors import ReachError, RuleError, UsageError
+from biped.synthesis.bodyfit import fit_legs, meets_margins
 from biped.synthesis.interp import hermite_slopes
 from biped.synthesis.keyframes import KeyframeSet, solve_keyframes
 from biped.synthesis.kinematics import foot_points
@@ -34,8 +35,7 @@ from biped.synthesis.mood import Mood, load_mood
 from biped.synthesis.proportions import Proportions, load_proportions
 from biped.validate import positive
 
-__all__ = ["Walk", "Frames", "build_walk", "INTERPOLATIONS", "HUMAN_CYCLE_S", "default_period",
-           "proportion_set"]
+__all__ = ["Walk", "Frames", "build_walk", "INTERPOLATIONS", "HUMAN_CYCLE_S", "default_period"]
 
 INTERPOLATIONS = ("linear", "smooth")
 HUMAN_CYCLE_S = 1.1
@@ -242,21 +242,6 @@ class Walk:
                 f"speed {self.speed_mps:.3f} m/s")
 
 
-def proportion_set(p: Proportions) -> str:
-    """The named proportion set whose mood variants suit ``p``: its own name if it is one,
-    else the set nearest in shape (foot and ankle relative to the leg)."""
-    from biped.synthesis.proportions import PROPORTION_NAMES
-
-    if p.name in PROPORTION_NAMES:
-        return p.name
-
-    def shape(q: Proportions) -> np.ndarray:
-        return np.array([q.heel_back, q.ball_front + q.toe, q.ankle_height, q.shin]) / q.leg_length
-
-    return min(PROPORTION_NAMES,
-               key=lambda n: float(np.sum((shape(load_proportions(n)) - shape(p)) ** 2)))
-
-
 def _clearance_breaches(walk: Walk) -> list[str]:
     """The airborne foot must stay above the ground: between hand-overs the support
     foot's anchor is the lowest point.  Tolerance: 0.1 % of the leg length (just after
@@ -281,6 +266,40 @@ def _clearance_breaches(walk: Walk) -> list[str]:
             "less pelvis.y)"]
 
 
+def _on_body(p: Proportions) -> str:
+    """How a refusal names the body a mood was checked for."""
+    where = f" of {p.source}" if p.source else ""
+    return f"checked for the proportions {p.name!r}{where}"
+
+
+def _check_on_human(m: Mood, interp: str) -> None:
+    """A mood is written for the human body: it must keep the rules there, whatever body it
+    is then fitted to."""
+    human = load_proportions("human")
+    own = solve_keyframes(m, human, arms=False)
+    breaches = list(own.breaches) + _clearance_breaches(
+        Walk(m, human, own, interp, default_period(m, human)))
+    if breaches:
+        raise RuleError(breaches, file=m.file,
+                        checked_for="on the human body the mood is written for")
+
+
+def _keyframes_for(m: Mood, p: Proportions, interp: str, nearest: bool) -> KeyframeSet:
+    """The keyframes of ``m`` on the body ``p``: on the human body the mood's own values; on
+    another its own values where they keep the rules there with the fit's margins, else
+    the values :func:`biped.synthesis.bodyfit.fit_legs` derives from them."""
+    ks = solve_keyframes(m, p, nearest=nearest)
+    if p == load_proportions("human"):
+        return ks
+    _check_on_human(m, interp)
+    if not ks.breaches and meets_margins(ks.support, ks.airborne, m, p):
+        return ks
+    fit = fit_legs(m, p)
+    if fit.legs is None:
+        return ks  # its breaches are reported by the caller
+    return solve_keyframes(m, p, nearest=nearest, legs=fit.legs, fitted=fit.changes)
+
+
 def build_walk(mood: Mood | str, proportions: Proportions | str = "human", *,
                interp: str = "linear", period_s: float | None = None,
                nearest_reach: bool = False) -> Walk:
@@ -289,18 +308,28 @@ def build_walk(mood: Mood | str, proportions: Proportions | str = "human", *,
     Raises :class:`~biped.errors.RuleError` listing every rule of the paper's section 4
     the mood breaks (by dof and keyframe), :class:`~biped.errors.ReachError` for a hand
     target out of reach (unless ``nearest_reach``: then the nearest point, with a warning).
-    ``period_s`` overrides the mood's Froude-scaled cycle duration.
+    ``period_s`` overrides the mood's Froude-scaled cycle duration.  On a body other than
+    the human one the leg values are fitted to the body where they need to be
+    (:mod:`biped.synthesis.bodyfit`); a refusal then says which proportions it was checked
+    for, and from which config file.
     """
     p = load_proportions(proportions)
-    m = load_mood(mood).for_proportions(proportion_set(p))
+    m = load_mood(mood)
     if interp not in INTERPOLATIONS:
         raise UsageError(f"unknown interpolation {interp!r}; valid: {', '.join(INTERPOLATIONS)}",
                          key="interp")
-    ks = solve_keyframes(m, p, nearest=nearest_reach)
+    human = p == load_proportions("human")
+    try:
+        ks = _keyframes_for(m, p, interp, nearest_reach)
+    except ReachError as err:
+        if human:
+            raise
+        raise ReachError(f"{err.message} ({_on_body(p)})", file=err.file, line=err.line,
+                         key=err.key) from None
     breaches = list(ks.breaches)
     period = default_period(m, p) if period_s is None else positive(period_s, "period")
     walk = Walk(m, p, ks, interp, period)
     breaches += _clearance_breaches(walk)  # with the others: every broken rule is listed
     if breaches:
-        raise RuleError(breaches, file=m.file)
+        raise RuleError(breaches, file=m.file, checked_for=None if human else _on_body(p))
     return walk

@@ -22,13 +22,3 @@ posture:
   neck.y: 8
   head.y: 6
   head.z: 15
-for_proportions:
-  op3:   # the same mood for the robot's proportions (longer foot, shorter leg)
-    support:
-      thigh.x: [22.3, 15.0, 2.3, -21.7]
-      shin.x: [0.4, 15.4, 3.6, 19.2]
-      heel.x: [4.7, ~, ~, 9.0]
-    airborne:
-      thigh.x: [~, -21.4, 24.4, 38.7]
-      shin.x: [20.2, 55.9, 98.1, 46.2]
-      heel.x: [0.4, -0.7, 7.0, 8.0]

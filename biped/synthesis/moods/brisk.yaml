@@ -20,13 +20,3 @@ hands:
 posture:
   abdomen.x: 2
   head.x: -3
-for_proportions:
-  op3:   # the same mood for the robot's proportions (longer foot, shorter leg)
-    support:
-      thigh.x: [29.4, 18.3, 5.1, -20.9]
-      shin.x: [3.5, 19.8, 8.3, 17.6]
-      heel.x: [5.1, ~, ~, 9.3]
-    airborne:
-      thigh.x: [~, -24.0, 26.8, 36.9]
-      shin.x: [24.0, 52.3, 95.4, 45.7]
-      heel.x: [3.5, -20.8, 7.3, 8.3]

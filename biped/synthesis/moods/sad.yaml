@@ -23,13 +23,3 @@ posture:
   head.x: 18
   right_clavicle.z: 8
   left_clavicle.z: 8
-for_proportions:
-  op3:   # the same mood for the robot's proportions (longer foot, shorter leg)
-    support:
-      thigh.x: [19.3, 9.2, 3.2, -19.2]
-      shin.x: [-2.6, 9.2, 4.3, 21.0]
-      heel.x: [5.4, ~, ~, 8.4]
-    airborne:
-      thigh.x: [~, -19.8, 24.9, 34.2]
-      shin.x: [22.0, 51.0, 93.3, 43.0]
-      heel.x: [-0.6, -1.6, 6.4, 7.4]

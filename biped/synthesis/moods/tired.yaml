@@ -1,6 +1,7 @@
 # Tired (the paper's example): slower, shorter steps, less knee lift in swing, weak
-# push-off (REFERENCE.md: slow walkers), trunk and head bent forward, arms hanging with
-# little swing.
+# push-off (as slow walkers show in the normative gait data of Schwartz et al. 2008: a
+# smaller knee swing peak and hip range, a weaker push-off), trunk and head bent forward,
+# arms hanging with little swing.
 description: slow, short, shuffling steps, bent forward, arms hanging
 base: normal
 cycle_s: 1.40
@@ -23,13 +24,3 @@ posture:
   chest.x: 6
   neck.x: 8
   head.x: 10
-for_proportions:
-  op3:   # the same mood for the robot's proportions (longer foot, shorter leg)
-    support:
-      thigh.x: [24.6, 12.4, 4.6, -19.8]
-      shin.x: [1.4, 12.2, 5.4, 19.7]
-      heel.x: [4.2, ~, ~, 9.7]
-    airborne:
-      thigh.x: [~, -17.9, 23.3, 34.0]
-      shin.x: [28.5, 52.4, 93.0, 43.5]
-      heel.x: [4.0, -1.4, 7.7, 8.7]
