@@ -242,7 +242,7 @@ def test_corrupt_replies_are_counted_and_the_walk_goes_on(config, tmp_path):
                                          ("voltage", "voltage"), ("encoder", "encoder"),
                                          ("electrical_shock", "electrical shock")])
 def test_hardware_error_stops_within_a_frame_others_rest_torque_off_exit_3(config, tmp_path, kind, words):
-    sid, at_s = 13, 1.0
+    sid, at_s = 13, 2.0  # after the ramp in (1.4 s from the home pose: the arms come down)
     joint = config.servo(sid).joint
     clock = VirtualClock(0.0)
     emu = _emulated(config, clock, faults=Faults().hardware_error(sid, at_s, kind))

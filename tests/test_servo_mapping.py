@@ -36,7 +36,10 @@ def col(smap: ServoMap, joint: str) -> int:
 def test_known_positions_op3():
     m = ServoMap(OP3)
     zero = m.map(np.zeros(NDOF), rate_hz=125)
-    assert zero.position.tolist() == [2048] * 20
+    # the skeleton's zero hangs the arms: the OP3's shoulder rolls at -90 / +90 deg (its
+    # home pose, every servo at 2048, holds them out sideways)
+    hanging = {"r_sho_roll": 2048 - 1024, "l_sho_roll": 2048 + 1024}
+    assert zero.position.tolist() == [hanging.get(j, 2048) for j in m.joints]
     r = m.map(frame(right_thigh__x=90, left_thigh__x=90), rate_hz=125)
     assert r.position[col(m, "r_hip_pitch")] == 3072  # +90 deg
     assert r.position[col(m, "l_hip_pitch")] == 1024  # -90 deg: mirrored
@@ -146,7 +149,7 @@ def test_bad_input_is_rejected_clearly():
     # a NaN in a dof no servo follows does not matter to the robot
     ok = np.zeros(NDOF)
     ok[D["right_toe.x"]] = np.nan
-    assert m.map(ok, rate_hz=100).position.tolist() == [2048] * 20
+    assert m.map(ok, rate_hz=100).position.tolist() == m.map(np.zeros(NDOF), rate_hz=100).position.tolist()
 
 
 def test_positions_back_to_degrees_for_telemetry():

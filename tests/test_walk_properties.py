@@ -1,21 +1,26 @@
-"""Properties every shipped walk must have (the issue's list), for both proportion sets."""
+"""Properties every shipped walk must have (the issue's list), for the human body, the OP3
+and the Bioloid example (the moods fitted to the robots' bodies keep every rule)."""
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from biped.servo.config import load_config
 from biped.synthesis import skeleton
 from biped.synthesis.keyframes import EXTREMA
 from biped.synthesis.mood import mood_names
 from biped.synthesis.walk import build_walk
 
 IDX = skeleton.DOF_INDEX
-CASES = [(m, p) for p in ("human", "op3") for m in mood_names()]
+CASES = [(m, p) for p in ("human", "op3", "bioloid") for m in mood_names()]
+BIOLOID = Path(__file__).resolve().parents[1] / "config" / "examples" / "bioloid-ax12.yaml"
 
 
 @pytest.fixture(scope="module", params=CASES, ids=lambda c: f"{c[0]}-{c[1]}")
 def walk(request):
     mood, props = request.param
-    return build_walk(mood, props)
+    return build_walk(mood, load_config(BIOLOID).proportions if props == "bioloid" else props)
 
 
 def _fine(walk, n=2048, cycles=2):
