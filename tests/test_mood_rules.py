@@ -266,3 +266,31 @@ def test_every_value_beyond_a_joint_limit_is_named_in_one_error(tmp_path):
         load_mood(str(p))
     assert (err.value.key, err.value.line) == ("support.shin.x[2]", 2)  # the first
     assert "also posture.head.x (line 4): 80 deg is beyond the joint limit" in str(err.value)
+
+
+def test_a_misspelt_dof_or_weight_says_what_was_meant(tmp_path):
+    for text, key, hint in (("support:\n  shinn.x: [5, 17, 3, 12]\n", "support.shinn.x", "'shin.x'"),
+                            ("posture:\n  chest.xx: 3\n", "posture.chest.xx", "'chest.x'"),
+                            ("airborne:\n  shin.x: {pasing: 60}\n", "airborne.shin.x.pasing",
+                             "'passing'")):
+        p = write(tmp_path, "typo.yaml", text)
+        with pytest.raises(MoodError, match=f"did you mean {hint}") as err:
+            load_mood(str(p))
+        assert (err.value.key, err.value.line) == (key, 2)
+    with pytest.raises(MoodError, match="blend weight 'abc' is not a number; valid: a number 0..1"):
+        load_mood("tired:abc")
+    p = write(tmp_path, "mine.yaml", "cycle_s: 1.2\n")
+    with pytest.raises(MoodError, match="blend weight 'half' is not a number"):
+        load_mood(f"{p}:half")
+    assert load_mood(f"{p}:0.5").cycle_s == pytest.approx(1.15)
+    with pytest.raises(MoodError, match="unknown mood 'grumpy:0.5'|unknown mood 'grumpy'"):
+        load_mood("grumpy:0.5")
+
+
+def test_a_hand_out_of_reach_is_told_in_arm_lengths(tmp_path):
+    from biped.errors import ReachError
+
+    p = write(tmp_path, "far.yaml", "hands:\n  left: [[0, 0, -1.2], [0, 0, -1], [0, 0, -1], [0, 0, -1]]\n")
+    with pytest.raises(ReachError, match=r"target \(0.000, 0.000, -1.200\) arm lengths is 1.200 "
+                                         r"arm lengths from the shoulder; valid: 0\.\d+\.\.1\.000"):
+        build_walk(str(p))

@@ -60,8 +60,9 @@ _FREE: tuple[tuple[str, str, int], ...] = (
     + tuple(("airborne", "heel.x", k) for k in range(4)))
 _REAR_HIP = _FREE.index(("airborne", "thigh.x", 0))
 _N = len(_FREE)
-# the swing of the left leg (airborne in the first half); the second half mirrors it
-_PHASES = (np.arange(32) + 0.5) / 64.0
+# the swing of the left leg (airborne in the first half; the second half mirrors it), at
+# every 128th of the cycle between the hand-overs, recoil and anticipation included
+_PHASES = np.arange(1, 64) / 128.0
 _MID_SWING = (_PHASES >= 0.125) & (_PHASES <= 0.375)
 
 
