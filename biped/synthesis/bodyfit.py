@@ -285,7 +285,7 @@ def _start(mood: Mood, p: Proportions) -> np.ndarray:
     # other low values (it is the cycle's minimum)
     rear_low = min(mood.support["thigh.x"][3], mood.airborne["thigh.x"][1])
     sup, air = _legs(np.nan_to_num(x0, nan=rear_low - 2 * ORDER_MARGIN_DEG))
-    roots = [r for r in rear_thigh_roots(sup, air, mood, p) if r < rear_low]
+    roots = [r for r in rear_thigh_roots(sup, air, mood, p, bisections=12) if r < rear_low]
     x0[_REAR_HIP] = roots[0] if roots else rear_low - 2 * ORDER_MARGIN_DEG
     return x0
 
@@ -356,12 +356,15 @@ def _fit(mood: Mood, p: Proportions) -> Fit:
             m = _merit(x + t * d, x0, P, poses, p)
             if m < merit:
                 x, merit = x + t * d, m
-                rows = _Linearised.at(x, A, b, poses, p)
                 break
         else:
             trust /= 4.0  # the same rows, a smaller region
             if trust < 1e-3:
                 break
+            continue
+        if t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), mood, p):
+            break  # the rules hold and the values have settled to within half a degree
+        rows = _Linearised.at(x, A, b, poses, p)
     sup, air = _legs(x)
     roots = rear_thigh_roots(sup, air, mood, p)  # both feet exactly down
     if roots:

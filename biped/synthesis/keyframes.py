@@ -118,10 +118,10 @@ def _arms(mood: Mood, p: Proportions, nearest: bool) -> np.ndarray:
 
 
 def rear_thigh_roots(sup: Mapping[str, tuple], air: Mapping[str, tuple], mood: Mood,
-                     p: Proportions) -> list[float]:
+                     p: Proportions, *, bisections: int = 60) -> list[float]:
     """Every airborne (rear) hip angle at extended, between its joint limit and 0, that puts
     the rear toe tip (toe flat) at the height of the front heel: both feet on the ground.
-    Ordered from upright to the limit."""
+    Ordered from upright to the limit; each found to 30 / 120 / 2**bisections deg."""
     lo = skeleton.JOINT_LIMITS["left_thigh.x"][0]
     a2 = dict(air)
     a2["thigh.x"] = (0.0,) + tuple(air["thigh.x"][1:])
@@ -142,7 +142,7 @@ def rear_thigh_roots(sup: Mapping[str, tuple], air: Mapping[str, tuple], mood: M
     roots = []
     for i in reversed(np.nonzero(np.sign(g[:-1]) != np.sign(g[1:]))[0]):
         a, b, ga = grid[i], grid[i + 1], g[i]
-        for _ in range(60):
+        for _ in range(bisections):
             m = 0.5 * (a + b)
             gm = gap(np.array([m]))[0]
             if np.sign(gm) == np.sign(ga):
@@ -200,7 +200,10 @@ class _Derivation:
         """Extended: the rear hip extends as far as the stride needs (the root nearest the
         value given, else nearest upright), and the rear toe lies flat."""
         given = self.air["thigh.x"][0]
-        roots = rear_thigh_roots(self.frozen(self.sup), self.frozen(self.air), mood, p)
+        if given is not None and self._feet_down(given, mood, p):
+            roots = [given]  # a given value that keeps the rule (e.g. one the fit solved)
+        else:
+            roots = rear_thigh_roots(self.frozen(self.sup), self.frozen(self.air), mood, p)
         if not roots:
             self.breaches.append(
                 "thigh.x (airborne leg) at extended (frame 0): no hip extension within its "
@@ -213,6 +216,15 @@ class _Derivation:
         self.set("airborne", "toe.x", 0,
                  foot_pitch(solved, self.air["shin.x"][0], self.air["heel.x"][0]),
                  "toe flat on the rear leg at extended: toe.x = shin.x - thigh.x - heel.x")
+
+    def _feet_down(self, thigh: float, mood: Mood, p: Proportions) -> bool:
+        """The rear toe tip (toe flat) and the front heel at one height, to a nanometre per
+        metre of leg, with the rear hip at ``thigh``."""
+        air = self.frozen(self.air)
+        air["thigh.x"] = (thigh,) + air["thigh.x"][1:]
+        air["toe.x"] = (foot_pitch(thigh, air["shin.x"][0], air["heel.x"][0]),) + air["toe.x"][1:]
+        fp = foot_points(keyframe_table(self.frozen(self.sup), air, mood)[:1], None, p)[0]
+        return abs(fp[1, 2] - fp[2, 2]) < 1e-9 * p.leg_length
 
     @staticmethod
     def frozen(values: Mapping[str, list]) -> dict[str, tuple]:
