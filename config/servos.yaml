@@ -33,7 +33,9 @@ proportions: op3
 # sideways: see the shoulders below).  A slight crouch with the soles flat (ankle
 # dorsiflexion = knee flexion - hip flexion); the arms hang at the sides, rolled 10 deg out
 # with the elbows bent 16 deg toward the body, the shape of a walk's arm (a hand hanging
-# 0.99 arm lengths below the shoulder).
+# 0.99 arm lengths below the shoulder).  For comparison, ROBOTIS's own initial pose
+# (op3_base_module ini_pose.yaml) is a squat (hip 70, knee 140, ankle 70 deg) with the arms
+# rolled 45 out of the T pose and the elbows bent 45 back toward the body.
 rest_pose:
   right_thigh.x: 15.0
   left_thigh.x: 15.0

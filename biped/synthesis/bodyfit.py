@@ -22,9 +22,12 @@ which every rule holds on the body, with margins:
 
 The rules are linear in the leg values except the two ground contacts, which are
 linearised (finite differences of the forward kinematics) and re-linearised at every step
-of a sequential quadratic programme; each step's quadratic programme is solved by ADMM,
-the method of OSQP (Stellato et al., Math. Prog. Comp. 2020).  A mood that already meets the
-rules on the body with those margins is not changed (:func:`meets_margins`).
+of a sequential quadratic programme.  Each step's quadratic programme is solved exactly, as a
+least-distance problem through non-negative least squares (Lawson & Hanson, Solving Least
+Squares Problems, 1974, ch. 23); a step is taken when it lowers a merit (the distance plus a
+heavy price on the ground rules broken), halved up to twice, else the trust region shrinks.
+:func:`biped.synthesis.walk.build_walk` fits only a mood that does not already keep the
+rules on the body with these margins (:func:`meets_margins`).
 """
 
 from __future__ import annotations
@@ -149,6 +152,7 @@ class _Poses:
     pelvis and the posture are linear in them): ``table(x) = T0 + sum_i x_i T_i``."""
 
     def __init__(self, mood: Mood):
+        self.mood = mood
         self.t0 = keyframe_table(*_legs(np.zeros(_N)), mood)
         self.ti = np.array([keyframe_table(*_legs(e), mood) - self.t0 for e in np.eye(_N)])
 
@@ -338,13 +342,13 @@ class _Linearised:
         return None
 
 
-def _fit(mood: Mood, p: Proportions) -> Fit:
-    x0 = _start(mood, p)
-    A, b = _linear_rules(x0)
+def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
+            p: Proportions) -> np.ndarray:
+    """The sequential quadratic programme, from the mood's values ``x0``: until the rules
+    hold and a step moves no value by half a degree (or no step lowers the merit)."""
     weight = np.ones(_N)
     weight[_REAR_HIP] = 0.1  # the stride is free at extended (the paper's section 4)
     P = np.diag(weight ** 2)
-    poses = _Poses(mood)
     x, trust, warm = x0.copy(), 8.0, {}
     merit = _merit(x, x0, P, poses, p)
     rows = _Linearised.at(x, A, b, poses, p)
@@ -362,16 +366,23 @@ def _fit(mood: Mood, p: Proportions) -> Fit:
             if trust < 1e-3:
                 break
             continue
-        if t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), mood, p):
-            break  # the rules hold and the values have settled to within half a degree
+        if t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), poses.mood, p):
+            break
         rows = _Linearised.at(x, A, b, poses, p)
+    return x
+
+
+def _fit(mood: Mood, p: Proportions) -> Fit:
+    x0 = _start(mood, p)
+    A, b = _linear_rules(x0)
+    x = _settle(x0, A, b, _Poses(mood), p)
     sup, air = _legs(x)
     roots = rear_thigh_roots(sup, air, mood, p)  # both feet exactly down
     if roots:
         x[_REAR_HIP] = min(roots, key=lambda r: abs(r - x[_REAR_HIP]))
         sup, air = _legs(x)
-    # the polish may eat a little into the fit's own margins; the rules themselves are
-    # checked by solve_keyframes
+    # the exact rear hip may eat a little into the fit's own margins; the rules themselves
+    # are checked again by solve_keyframes
     ok = (bool(roots) and np.all(A @ x >= b - 0.5 * ORDER_MARGIN_DEG)
           and meets_margins(sup, air, mood, p))
     changes = tuple(
@@ -382,17 +393,18 @@ def _fit(mood: Mood, p: Proportions) -> Fit:
 
 
 def _key(mood: Mood) -> tuple:
-    """What the fit depends on, hashable: the legs, the pelvis and the posture."""
+    """What the fit depends on, hashable: the legs and the pelvis (the feet do not move with
+    the trunk, the head or the arms)."""
     return (tuple(mood.support[d] for d in LEG_DOFS), tuple(mood.airborne[d] for d in LEG_DOFS),
-            tuple(mood.pelvis_y), tuple(mood.pelvis_z), tuple(sorted(mood.posture.items())))
+            tuple(mood.pelvis_y), tuple(mood.pelvis_z))
 
 
 @lru_cache(maxsize=256)
 def _fit_cached(key: tuple, p: Proportions) -> Fit:
-    sup, air, pelvis_y, pelvis_z, posture = key
+    sup, air, pelvis_y, pelvis_z = key
     mood = Mood(name="", description="", cycle_s=1.0, support=dict(zip(LEG_DOFS, sup)),
                 airborne=dict(zip(LEG_DOFS, air)), pelvis_y=pelvis_y, pelvis_z=pelvis_z,
-                hands={}, posture=dict(posture))
+                hands={}, posture={})
     return _fit(mood, p)
 
 

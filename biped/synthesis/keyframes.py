@@ -14,7 +14,7 @@ max at 4; pelvis.y 0 at extended, max at passing; pelvis.z max at extended, 0 at
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
@@ -322,8 +322,6 @@ def solve_keyframes(mood: Mood, p: Proportions, *, nearest: bool = False,
     ``arms=False`` leaves the arms at 0 (for checking the legs only).
     """
     if legs is not None:
-        from dataclasses import replace
-
         mood = replace(mood, support=legs[0], airborne=legs[1])
     sup, air, breaches = derive_legs(mood, p)
     breaches += _leg_breaches(sup, air)

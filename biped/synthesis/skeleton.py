@@ -28,6 +28,10 @@ dof                positive direction
 ``clavicle.y/.z``  elevation / protraction (shoulder forward)
 =================  ===========================================
 
+On a robot's ``pitch-roll`` arm (the OP3's, :class:`biped.synthesis.proportions.ArmKind`)
+``upper_arm.x`` is the shoulder pitch, ``upper_arm.y`` the roll out of hanging and
+``forearm.x`` the elbow's bend toward the body.
+
 World frame: x forward, y left, z up, ground at z = 0.  A dof's letter is the paper's
 anatomical axis: ``.x`` turns about the lateral axis (world y in the rest pose), ``.y``
 about the forward axis (world x), ``.z`` about the long/vertical axis (world z); see
