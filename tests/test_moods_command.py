@@ -7,8 +7,8 @@ from biped.commands.moods import shipped_configs
 
 
 def test_shipped_configs_are_the_op3_and_the_examples():
-    names = [p.name for p in shipped_configs()]
-    assert names[0] == "servos.yaml" and "bioloid-ax12.yaml" in names
+    names = [p.stem for p in shipped_configs()]
+    assert names[0] == "op3" and "bioloid-ax12" in names
 
 
 def test_a_mood_for_the_human_walks_on_every_shipped_body(tmp_path, capsys):
@@ -26,7 +26,7 @@ def test_a_mood_for_the_human_walks_on_every_shipped_body(tmp_path, capsys):
     assert all(" walks: cycle " in line for line in lines[1:])
     assert "fitted to the body" not in lines[1]  # the human values are the mood's own
     assert all("fitted to the body" in line and "no servo clamped" in line for line in lines[2:])
-    assert "ROBOTIS OP3 (config/servos.yaml)" in lines[2]
+    assert "ROBOTIS OP3 (config op3)" in lines[2]
 
 
 def test_a_mood_refused_anywhere_exits_2_and_says_where_and_why(tmp_path, capsys):

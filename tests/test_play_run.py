@@ -543,7 +543,7 @@ def test_torque_off_is_asked_of_the_bus_once_per_play(config, tmp_path, monkeypa
     assert _torque_off_everywhere(emu)
     calls.clear()
     clock = VirtualClock(0.0)
-    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 2.0, "overload"))
     result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
     assert result.exit_code == 3 and len(calls) == 1
     assert _torque_off_everywhere(emu)
@@ -551,7 +551,7 @@ def test_torque_off_is_asked_of_the_bus_once_per_play(config, tmp_path, monkeypa
 
 def test_the_ramp_after_a_fault_reads_nothing(config, tmp_path):
     clock = VirtualClock(0.0)
-    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 0.8, "overload"))
+    emu = _emulated(config, clock, faults=Faults().hardware_error(13, 2.0, "overload"))
     result, emu, _, _ = _play(config, tmp_path, emu=emu, clock=clock, cycles=None)
     assert result.exit_code == 3
     rows = _rows(tmp_path)

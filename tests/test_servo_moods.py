@@ -54,6 +54,6 @@ def test_no_shipped_mood_clamps_on_a_shipped_robot(path):
         start = smap.joint_degrees(angles[:1])[0]  # play ramps to the walk's first frame
         smap.map(angles, rate_hz=RATE, previous_deg=start)
         for joint, report in smap.report.items():
-            assert report.count == 0, (name, str(report))
+            assert report.clamped_frames == 0, (name, str(report))
             # the robot's speed puts the fastest joint exactly at its limit: rounding only
             assert report.largest_lag_deg < 0.01, (name, str(report))

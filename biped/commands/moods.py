@@ -1,5 +1,5 @@
 """``biped moods``: list the shipped moods; ``--check FILE`` tries one mood on every shipped
-body (the human one it is written for, and every robot config shipped in ``config/``)."""
+body (the human one it is written for, and every robot config shipped with biped)."""
 
 from __future__ import annotations
 
@@ -19,16 +19,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "stride and speed")
     parser.add_argument("--check", metavar="MOOD",
                         help="build MOOD (a .yaml file, a name or NAME:W) on every shipped body "
-                             "-- the human one and each robot config in config/ -- and say "
+                             "-- the human one and each packaged robot config -- and say "
                              "how it walks or why it is refused there (exit 2 if refused "
                              "anywhere)")
 
 
 def shipped_configs() -> list[Path]:
-    """The robot configs shipped with biped: ``config/servos.yaml``, then the examples."""
-    root = Path(__file__).resolve().parents[2] / "config"
-    return [p for p in [root / "servos.yaml", *sorted((root / "examples").glob("*.yaml"))]
-            if p.is_file()]
+    """The robot configs shipped with biped (package data): the default OP3 first."""
+    from biped.servo.config import DEFAULT_ROBOT, packaged_config, packaged_config_names
+
+    others = [n for n in packaged_config_names() if n != DEFAULT_ROBOT]
+    return [packaged_config(n) for n in [DEFAULT_ROBOT, *others]]
 
 
 @dataclass(frozen=True)
@@ -45,8 +46,7 @@ def _bodies() -> list[_Body]:
     out = [_Body("human body", load_proportions("human"), None)]
     for path in shipped_configs():
         config = load_config(path)
-        where = path.relative_to(path.parents[1] if path.parent.name == "examples" else path.parent.parent)
-        out.append(_Body(f"{config.name} ({where})", config.proportions, config))
+        out.append(_Body(f"{config.name} (config {path.stem})", config.proportions, config))
     return out
 
 
@@ -97,7 +97,7 @@ def _clamps(walk, config) -> list[str]:
     smap = ServoMap(config)
     angles = walk.sample(np.arange(0.0, 2 * walk.period_s / speed, 1.0 / RATE_HZ) * speed).angles
     smap.map(angles, rate_hz=RATE_HZ, previous_deg=smap.joint_degrees(angles[:1])[0])
-    return [str(r) for r in smap.report.values() if r.count]
+    return [str(r) for r in smap.report.values() if r.clamped_frames]
 
 
 def check(spec: str) -> int:

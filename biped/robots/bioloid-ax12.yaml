@@ -11,9 +11,13 @@
 #  - The ids and joint names follow the Bioloid Premium type A numbering, which the OP3 took
 #    over for its first 18 ids.
 #
-# The signs assume joint axes laid out like the OP3's (see the table in config/servos.yaml).
-# The Bioloid's frames differ from kit to kit: check each joint's direction at low speed
-# before a walk, then fix `sign` and `offset` here (`biped calibrate` rewrites `offset`).
+# The signs assume joint axes laid out like the OP3's (see the table in config/servos.yaml),
+# and the joints chained as on the OP3: hips yaw-roll-pitch, ankles pitch-roll, shoulders
+# pitch-roll with the elbow parallel to the roll.  The arms' zero is taken as hanging (the
+# OP3's is stretched out sideways: if your kit's is too, give sho_roll the OP3's offsets,
+# -90 / +90).  The Bioloid's frames differ from kit to kit: check each joint's direction at
+# low speed before a walk, then fix `sign` and `offset` here (`biped calibrate` rewrites
+# `offset`).
 
 name: Bioloid Premium (AX-12A)
 
@@ -25,6 +29,8 @@ bus:
 # The Bioloid is about 0.40 m tall; lengths in metres, measured joint to joint.
 proportions:
   name: bioloid
+  hip_order: yaw-roll-pitch   # the hip yaw servo at the pelvis, then roll, then pitch
+  arm: pitch-roll             # shoulder pitch, then roll; the elbow parallel to the roll
   thigh: 0.075
   shin: 0.075
   ankle_height: 0.033
@@ -41,7 +47,8 @@ proportions:
   forearm: 0.070
   hand: 0.020
 
-# Skeleton dof -> degrees: a slight crouch with the soles flat, elbows a little bent.
+# Skeleton dof -> degrees: a slight crouch with the soles flat; the arms hang at the sides,
+# rolled 10 deg out, the elbows bent 16 deg toward the body (as on the OP3).
 rest_pose:
   right_thigh.x: 15.0
   left_thigh.x: 15.0
@@ -51,8 +58,8 @@ rest_pose:
   left_heel.x: 15.0
   right_upper_arm.y: 10.0
   left_upper_arm.y: 10.0
-  right_forearm.x: 20.0
-  left_forearm.x: 20.0
+  right_forearm.x: 16.0
+  left_forearm.x: 16.0
 
 not_driven: [
   pelvis.x, pelvis.y, pelvis.z,
@@ -71,15 +78,16 @@ not_driven: [
 ]
 
 # Limits (deg from the servo's zero): kept inside the AX-12A's -150..149.7 and, as on the
-# OP3, short of where the legs meet each other or the frame.  speed_limit in deg/s: the
-# AX-12A turns about 354 deg/s (59 rpm) without load at 12 V; 300 keeps some reserve.
+# OP3, short of where the legs meet each other or the frame; the elbows bend 0..100 toward
+# the body, as the OP3's.  speed_limit in deg/s: the AX-12A turns about 354 deg/s (59 rpm)
+# without load at 12 V; 300 keeps some reserve.
 servos:
   - {joint: r_sho_pitch, id: 1,  model: AX-12A, dof: right_upper_arm.x, sign:  1, offset: 0.0, min:  -60.0, max: 140.0, speed_limit: 300.0}
   - {joint: l_sho_pitch, id: 2,  model: AX-12A, dof: left_upper_arm.x,  sign: -1, offset: 0.0, min: -140.0, max:  60.0, speed_limit: 300.0}
   - {joint: r_sho_roll,  id: 3,  model: AX-12A, dof: right_upper_arm.y, sign:  1, offset: 0.0, min:   -5.0, max: 100.0, speed_limit: 300.0}
   - {joint: l_sho_roll,  id: 4,  model: AX-12A, dof: left_upper_arm.y,  sign: -1, offset: 0.0, min: -100.0, max:   5.0, speed_limit: 300.0}
-  - {joint: r_el,        id: 5,  model: AX-12A, dof: right_forearm.x,   sign:  1, offset: 0.0, min:    0.0, max:  90.0, speed_limit: 300.0}
-  - {joint: l_el,        id: 6,  model: AX-12A, dof: left_forearm.x,    sign: -1, offset: 0.0, min:  -90.0, max:   0.0, speed_limit: 300.0}
+  - {joint: r_el,        id: 5,  model: AX-12A, dof: right_forearm.x,   sign:  1, offset: 0.0, min:    0.0, max: 100.0, speed_limit: 300.0}
+  - {joint: l_el,        id: 6,  model: AX-12A, dof: left_forearm.x,    sign: -1, offset: 0.0, min: -100.0, max:   0.0, speed_limit: 300.0}
   - {joint: r_hip_yaw,   id: 7,  model: AX-12A, dof: right_thigh.z,     sign: -1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 300.0}
   - {joint: l_hip_yaw,   id: 8,  model: AX-12A, dof: left_thigh.z,      sign:  1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 300.0}
   - {joint: r_hip_roll,  id: 9,  model: AX-12A, dof: right_thigh.y,     sign:  1, offset: 0.0, min:  -10.0, max:  30.0, speed_limit: 300.0}

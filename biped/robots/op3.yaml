@@ -18,16 +18,24 @@ bus:
   baudrate: 2000000           # bit/s; one the SDK can open (57600, 115200, 1000000, 2000000, 3000000, 4000000 ...)
   protocol: 2.0               # Dynamixel protocol: 1.0 (AX, MX on 1.0) or 2.0 (X series, MX on 2.0, XL-320)
 
-# Lengths of the legs and arms for the skeleton's kinematics: a name from
-# biped/synthesis/proportions.yaml ("op3", "human") or a mapping of the lengths in metres
-# (thigh, shin, ankle_height, hip_width, heel_back, ball_front, toe, abdomen, chest, neck,
-# head, shoulder_width, upper_arm, forearm, hand).
+# Lengths of the legs and arms for the skeleton's kinematics, and how the hips and arms
+# are jointed: a name from biped/synthesis/proportions.yaml ("op3": the ROBOTIS URDF's
+# numbers; "human") or a mapping of the lengths in metres (thigh, shin, ankle_height,
+# hip_width, heel_back, ball_front, toe, abdomen, chest, neck, head, shoulder_width,
+# upper_arm, forearm, hand; optional: sole_lateral, hip_order, arm), or base: <name> and
+# the lengths that differ.  A mood is fitted to these proportions when a walk is built.
 proportions: op3
 
 # The pose the robot rests in (soft start, end of a walk): skeleton dof -> degrees, clinical
 # signs (flexion, abduction, internal rotation, dorsiflexion, inversion positive; see
-# biped/synthesis/skeleton.py).  Dofs not listed are 0.  A slight crouch with the soles flat
-# (ankle dorsiflexion = knee flexion - hip flexion), arms a little away from the body.
+# biped/synthesis/skeleton.py).  Dofs not listed are 0, which is the skeleton standing
+# straight with the arms hanging (on the OP3 every servo at 2048 is the arms stretched out
+# sideways: see the shoulders below).  A slight crouch with the soles flat (ankle
+# dorsiflexion = knee flexion - hip flexion); the arms hang at the sides, rolled 10 deg out
+# with the elbows bent 16 deg toward the body, the shape of a walk's arm (a hand hanging
+# 0.99 arm lengths below the shoulder).  For comparison, ROBOTIS's own initial pose
+# (op3_base_module ini_pose.yaml) is a squat (hip 70, knee 140, ankle 70 deg) with the arms
+# rolled 45 out of the T pose and the elbows bent 45 back toward the body.
 rest_pose:
   right_thigh.x: 15.0
   left_thigh.x: 15.0
@@ -37,8 +45,8 @@ rest_pose:
   left_heel.x: 15.0
   right_upper_arm.y: 10.0
   left_upper_arm.y: 10.0
-  right_forearm.x: 20.0
-  left_forearm.x: 20.0
+  right_forearm.x: 16.0
+  left_forearm.x: 16.0
 
 # Skeleton dofs the OP3 has no servo for.  Every one of the skeleton's 55 dofs is either
 # followed by a servo below or listed here; nothing is dropped silently.
@@ -78,13 +86,20 @@ not_driven: [
 #                turns at most about 276 deg/s at 12 V without load)
 #
 # Signs: the OP3's joint axes (x forward, y left, z up; positive by the right-hand rule)
-# compared with the skeleton's clinical signs (the same for both sides):
-#   sho_pitch: r -y, l +y. Shoulder flexion swings the arm forward, a turn about -y:
-#              r +1, l -1.
-#   sho_roll:  -x both. Abduction moves the right arm to -y (a turn about -x) and the left to
-#              +y (about +x): r +1, l -1.
-#   el:        +x both. The OP3's elbows bend toward the body: right forearm to +y (about +x),
-#              left to -y (about -x): r +1, l -1.
+# compared with the skeleton's clinical signs (the same for both sides).  Every servo at
+# 2048 (joint angle 0) is the OP3's home pose: standing straight, arms stretched out
+# sideways (a T pose).  The OP3's arm is a "pitch-roll" arm (biped/synthesis/proportions.yaml):
+# upper_arm.x is the shoulder pitch, upper_arm.y the roll out of hanging, forearm.x the elbow.
+#   sho_pitch: r -y, l +y. The pitch swings the arm forward about -y: r +1, l -1.
+#   sho_roll:  -x both. Hanging is r -90 / l +90 (0 is the T pose), so offset -90 / +90;
+#              rolling out of hanging raises the right arm toward -y (about -x) and the
+#              left toward +y (about +x): r +1, l -1.
+#   el:        +x both, parallel to the roll.  With the arm hanging it bends the forearm
+#              toward the body, in the arm's frontal plane (not forward as a human elbow):
+#              the right forearm to +y (about +x), the left to -y: r +1, l -1.  The
+#              skeleton's elbow flexion on this arm is that bend; the arm solver rolls the
+#              upper arm out as far as the bend brings the hand in, so the hand stays under
+#              the shoulder, off the torso and the thighs.
 #   hip_yaw:   -z both. Internal rotation turns the right toes to the left (about +z) and the
 #              left toes to the right (about -z): r -1, l +1.
 #   hip_roll:  -x both. Abduction moves the right foot to -y (about -x), the left to +y:
@@ -100,7 +115,8 @@ not_driven: [
 #              skeleton's head joint is; the OP3's neck is rigid.
 #
 # Limits (deg, in servo angles): conservative, to keep the OP3 out of self-collision with
-# margin, tighter than the servo's range:
+# margin, tighter than the servo's range (distances measured on the collision meshes of the
+# ROBOTIS URDF, as converted by the MuJoCo Menagerie):
 #   hip_yaw   +-30: the feet touch each other beyond about 40 of toe-in.
 #   hip_roll  30 out, 10 in: adducting further crosses the other leg (hips 70 mm apart).
 #   hip_pitch 90 forward, 30 back: the thigh meets the hip bracket and battery beyond.
@@ -108,16 +124,19 @@ not_driven: [
 #   ank_pitch 35 toes-up, 45 toes-down: the shin bracket meets the foot beyond.
 #   ank_roll  25 inversion, 20 eversion: the sole's edge nears the other foot.
 #   sho_pitch 150 forward, 60 back.
-#   sho_roll  120 out, 5 in: the arm rests against the torso at 0.
-#   el        0..90 of flexion: the forearm bends toward the torso and meets it beyond.
+#   sho_roll  3 in of hanging (r -93 / l 93: a hanging forearm is 4 mm from the thigh at 4,
+#             touches it at 6), 120 out of hanging (r 30 / l -30: 30 above the T pose).
+#   el        0..100 toward the body: a hanging arm bent 10 with no roll out touches the
+#             thigh, so the elbow only bends with the roll that keeps the hand under the
+#             shoulder; 100 is the forearm folded back to 80 from the upper arm.
 #   head_pan  +-60, head_tilt 35 down, 25 up: the cables and the head's rim.
 servos:
   - {joint: r_sho_pitch, id: 1,  model: XM430-W350, dof: right_upper_arm.x, sign:  1, offset: 0.0, min:  -60.0, max: 150.0, speed_limit: 240.0}
   - {joint: l_sho_pitch, id: 2,  model: XM430-W350, dof: left_upper_arm.x,  sign: -1, offset: 0.0, min: -150.0, max:  60.0, speed_limit: 240.0}
-  - {joint: r_sho_roll,  id: 3,  model: XM430-W350, dof: right_upper_arm.y, sign:  1, offset: 0.0, min:   -5.0, max: 120.0, speed_limit: 240.0}
-  - {joint: l_sho_roll,  id: 4,  model: XM430-W350, dof: left_upper_arm.y,  sign: -1, offset: 0.0, min: -120.0, max:   5.0, speed_limit: 240.0}
-  - {joint: r_el,        id: 5,  model: XM430-W350, dof: right_forearm.x,   sign:  1, offset: 0.0, min:    0.0, max:  90.0, speed_limit: 240.0}
-  - {joint: l_el,        id: 6,  model: XM430-W350, dof: left_forearm.x,    sign: -1, offset: 0.0, min:  -90.0, max:   0.0, speed_limit: 240.0}
+  - {joint: r_sho_roll,  id: 3,  model: XM430-W350, dof: right_upper_arm.y, sign:  1, offset: -90.0, min:  -93.0, max:  30.0, speed_limit: 240.0}
+  - {joint: l_sho_roll,  id: 4,  model: XM430-W350, dof: left_upper_arm.y,  sign: -1, offset:  90.0, min:  -30.0, max:  93.0, speed_limit: 240.0}
+  - {joint: r_el,        id: 5,  model: XM430-W350, dof: right_forearm.x,   sign:  1, offset: 0.0, min:    0.0, max: 100.0, speed_limit: 240.0}
+  - {joint: l_el,        id: 6,  model: XM430-W350, dof: left_forearm.x,    sign: -1, offset: 0.0, min: -100.0, max:   0.0, speed_limit: 240.0}
   - {joint: r_hip_yaw,   id: 7,  model: XM430-W350, dof: right_thigh.z,     sign: -1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 240.0}
   - {joint: l_hip_yaw,   id: 8,  model: XM430-W350, dof: left_thigh.z,      sign:  1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 240.0}
   - {joint: r_hip_roll,  id: 9,  model: XM430-W350, dof: right_thigh.y,     sign:  1, offset: 0.0, min:  -10.0, max:  30.0, speed_limit: 240.0}
