@@ -105,8 +105,9 @@ def test_status_parsing_raises_only_project_errors(protocol, data):
         _only_biped_errors(P.parse_status, chunk, protocol)
         _only_biped_errors(P.parse_status, chunk, protocol, expect_id=1)
         _only_biped_errors(P.parse_instruction, chunk, protocol)
-        _only_biped_errors(P.parse_fast_status, chunk, [(1, 4), (2, 4)])
-        for status in P.split_status_stream(chunk, protocol):
+        for status in P.PacketParser(protocol, status=True).feed(chunk):
+            if not isinstance(status, P.StatusPacket):
+                continue
             err = status_error(status.error, status.id, status.protocol)
             assert err is None or isinstance(err, BipedError)
             assert isinstance(status.reasons, list)

@@ -85,21 +85,20 @@ def test_status_packets_match_the_emanual(protocol, sid, error, params, wire):
     assert (status.id, status.error, status.params) == (sid, error, h(params))
 
 
-def test_fast_sync_read_answer_parses_and_its_inner_crcs_are_running_crcs():
-    got = P.parse_fast_status(FAST_ANSWER, [(3, 4), (7, 4), (4, 4)])
-    assert {k: int.from_bytes(v[1], "little") for k, v in got.items()} == {3: 166, 7: 2079, 4: 1023}
-    assert all(v[0] == 0 for v in got.values())
-    # each inner CRC is the CRC of everything before it
+def test_fast_sync_read_answer_is_kept_whole_and_its_inner_crcs_are_running_crcs():
+    (got,) = P.PacketParser(2.0, status=True).feed(FAST_ANSWER)
+    assert isinstance(got, P.StatusPacket) and got.id == P.BROADCAST_ID
+    # per servo: error, id, 4 data bytes, CRC of everything before it
+    parts = [got.params[i:i + 8] for i in range(0, len(got.params), 8)]
+    assert [(p[1], int.from_bytes(p[2:6], "little")) for p in parts] == [(3, 166), (7, 2079),
+                                                                         (4, 1023)]
     for end in (14, 22):
         assert P.crc16(FAST_ANSWER[:end]) == FAST_ANSWER[end] | FAST_ANSWER[end + 1] << 8
 
 
-def test_fast_answer_with_wrong_order_or_crc_is_corrupt():
-    with pytest.raises(CorruptPacketError):
-        P.parse_fast_status(FAST_ANSWER, [(7, 4), (3, 4), (4, 4)])
+def test_fast_answer_with_a_wrong_crc_is_damaged():
     bad = FAST_ANSWER[:-1] + bytes((FAST_ANSWER[-1] ^ 1,))
-    with pytest.raises(CorruptPacketError):
-        P.parse_fast_status(bad, [(3, 4), (7, 4), (4, 4)])
+    assert isinstance(P.PacketParser(2.0, status=True).feed(bad)[0], P.Damaged)
 
 
 @settings(max_examples=200, deadline=None)
@@ -188,9 +187,9 @@ def test_stream_parser_reports_damaged_and_resyncs_inside_it():
     assert any(isinstance(i, P.Damaged) and i.id == 5 for i in items)
 
 
-def test_split_status_stream_gives_every_answer_of_a_broadcast_ping():
+def test_the_status_parser_gives_every_answer_of_a_broadcast_ping():
     answers = b"".join(P.build_status(2.0, i, 0, h("FC 03 2D")) for i in (1, 2, 3))
-    got = P.split_status_stream(b"\x01" + answers + b"\xff", 2.0)
+    got = P.PacketParser(2.0, status=True).feed(b"\x01" + answers + b"\xff")
     assert [s.id for s in got] == [1, 2, 3]
     assert all(s.params == h("FC 03 2D") for s in got)
 

@@ -7,15 +7,17 @@ import time
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-from dynamixel_sdk import PacketHandler
 from dynamixel_sdk import robotis_def as rd
 
 from biped.bus.port import packet_timeout_ms
 from biped.errors import CorruptPacketError, ServoMismatchError, ServoTimeoutError
+from biped.protocol.packets import MAX_ID as _MAX_IDS
+from biped.protocol.packets import Damaged, PacketParser, StatusPacket
 from biped.servo.models import model_by_number
 
-MAX_ID = 252
+MAX_ID = _MAX_IDS[2.0]  # the scan covers ids 0..252 on both protocols
 PING_REPLY_BYTES = 14  # a Protocol 2.0 ping status packet
+_PING_LENGTH = PING_REPLY_BYTES - 7  # its length field
 
 
 @dataclass(frozen=True)
@@ -41,36 +43,23 @@ def _model_text(number: int) -> str:
         return f"unknown model {number}"
 
 
-_CRC16 = PacketHandler(2.0).updateCRC
-
-
 def parse_ping_replies(buf: bytearray, found: dict[int, tuple[int, int | None]]) -> int:
     """Take every complete Protocol 2.0 ping status packet off the front of ``buf`` into
     ``found`` (id -> (model number, firmware)); keep an incomplete tail for the next bytes.
 
-    Survives any bytes: noise before a header is dropped, a packet with a bad CRC is skipped
+    The packet parser of :mod:`biped.protocol` does the work (one CRC, one parser for the
+    whole project): noise before a header is dropped, a packet with a bad CRC is skipped
     byte by byte.  Returns how many corrupt packets were skipped.
     """
+    parser = PacketParser(2.0, status=True, lengths=(_PING_LENGTH,))
     corrupt = 0
-    while True:
-        idx = buf.find(b"\xff\xff\xfd\x00")
-        if idx < 0:
-            del buf[: max(0, len(buf) - 3)]
-            return corrupt
-        del buf[:idx]
-        if len(buf) < PING_REPLY_BYTES:
-            return corrupt
-        length = buf[5] | (buf[6] << 8)
-        if length != 7 or buf[7] != rd.INST_STATUS:
-            del buf[0]
-            continue
-        crc = buf[12] | (buf[13] << 8)
-        if _CRC16(0, buf, 12) != crc or buf[4] > MAX_ID:
+    for item in parser.feed(bytes(buf)):
+        if isinstance(item, Damaged):
             corrupt += 1
-            del buf[0]
-            continue
-        found[buf[4]] = (buf[9] | (buf[10] << 8), buf[11])
-        del buf[:PING_REPLY_BYTES]
+        elif isinstance(item, StatusPacket) and len(item.params) == 3 and item.id <= MAX_ID:
+            found[item.id] = (item.params[0] | (item.params[1] << 8), item.params[2])
+    del buf[:len(buf) - parser.pending]
+    return corrupt
 
 
 class ScanMixin:

@@ -21,6 +21,9 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Collection, Mapping
+
 from biped.errors import CorruptPacketError
 
 __all__ = [
@@ -38,9 +41,10 @@ __all__ = [
     "build_status",
     "parse_status",
     "parse_instruction",
-    "parse_fast_status",
-    "split_status_stream",
     "PacketParser",
+    "Damaged",
+    "Error1",
+    "Error2",
     "error_reasons",
     "hardware_error_reasons",
     "ERROR_NUMBERS_2",
@@ -50,7 +54,9 @@ __all__ = [
 ]
 
 BROADCAST_ID = 0xFE
-MAX_ID = 0xFC  # highest unicast id on Protocol 2.0 (1.0 allows 0xFD)
+#: Highest unicast id by protocol: 2.0 reserves 253 (0xFD, it would start a stuffed header)
+#: and 1.0 allows it (e-Manual "Protocol 2.0" / "Protocol 1.0": Packet ID).
+MAX_ID: Mapping[float, int] = MappingProxyType({1.0: 0xFD, 2.0: 0xFC})
 STATUS = 0x55
 ALERT_BIT = 0x80
 HEADER1 = b"\xff\xff"
@@ -79,7 +85,31 @@ class Instruction(enum.IntEnum):
     FAST_BULK_READ = 0x9A
 
 
-#: Protocol 2.0 status error numbers (bits 0..6 of the error byte, a number, not a mask).
+class Error2(enum.IntEnum):
+    """Protocol 2.0 status error numbers (bits 0..6 of the error byte: a number, not a mask)."""
+
+    RESULT_FAIL = 1
+    INSTRUCTION = 2
+    CRC = 3
+    DATA_RANGE = 4
+    DATA_LENGTH = 5
+    DATA_LIMIT = 6
+    ACCESS = 7
+
+
+class Error1(enum.IntFlag):
+    """Protocol 1.0 status error bits (a mask)."""
+
+    VOLTAGE = 0x01
+    ANGLE_LIMIT = 0x02
+    OVERHEATING = 0x04
+    RANGE = 0x08
+    CHECKSUM = 0x10
+    OVERLOAD = 0x20
+    INSTRUCTION = 0x40
+
+
+#: Readable text of each :class:`Error2` number.
 ERROR_NUMBERS_2: dict[int, str] = {
     1: "result fail (the instruction could not be processed)",
     2: "instruction error (undefined instruction, or action without reg write)",
@@ -112,7 +142,7 @@ HARDWARE_ERROR_BITS: dict[int, str] = {
 }
 
 #: Protocol 1.0 error bits that are hardware conditions (the rest are about the packet).
-HARDWARE_BITS_1 = 0x01 | 0x04 | 0x20
+HARDWARE_BITS_1 = int(Error1.VOLTAGE | Error1.OVERHEATING | Error1.OVERLOAD)
 
 
 # --- checksums ---------------------------------------------------------------------------
@@ -208,7 +238,7 @@ class StatusPacket:
 
 
 def _check_id(servo_id: int, protocol: float) -> None:
-    top = 0xFD if protocol == 1.0 else MAX_ID
+    top = MAX_ID[protocol]
     if not (0 <= servo_id <= top or servo_id == BROADCAST_ID):
         raise ValueError(f"id {servo_id} out of range; valid: 0..{top} or {BROADCAST_ID}")
 
@@ -298,47 +328,6 @@ def parse_instruction(data: bytes | bytearray, protocol: float) -> InstructionPa
     return InstructionPacket(protocol, servo_id, inst, params)
 
 
-def parse_fast_status(data: bytes | bytearray, lengths: dict[int, int] | list[tuple[int, int]]
-                      ) -> dict[int, tuple[int, bytes]]:
-    """Parse a Fast Sync/Bulk Read answer: ``lengths`` gives (id, data length) in request
-    order; returns id -> (error byte, data).  Checks the packet CRC (the inner CRCs are for
-    the servos, the e-Manual says a controller checks only the last one)."""
-    data = bytes(data)
-    order = list(lengths.items()) if isinstance(lengths, dict) else list(lengths)
-    if len(data) < 10 or data[:4] != HEADER2:
-        raise CorruptPacketError(None, "not a Protocol 2.0 packet")
-    length = data[5] | (data[6] << 8)
-    if len(data) != length + 7:
-        raise CorruptPacketError(None, f"length field {length} does not match {len(data)} bytes")
-    if crc16(data[:-2]) != (data[-2] | (data[-1] << 8)):
-        raise CorruptPacketError(None, "CRC mismatch")
-    if data[4] != BROADCAST_ID or data[7] != STATUS:
-        raise CorruptPacketError(None, "not a fast read status packet")
-    out: dict[int, tuple[int, bytes]] = {}
-    pos = 8
-    for servo_id, n in order:
-        if pos + 2 + n + 2 > len(data):
-            raise CorruptPacketError(servo_id, "fast read answer too short")
-        if data[pos + 1] != servo_id:
-            raise CorruptPacketError(servo_id, f"fast read segment is from id {data[pos + 1]}")
-        out[servo_id] = (data[pos], data[pos + 2:pos + 2 + n])
-        pos += n + 4
-    if pos != len(data):
-        raise CorruptPacketError(None, "fast read answer has extra bytes")
-    return out
-
-
-def split_status_stream(data: bytes | bytearray, protocol: float) -> list[StatusPacket]:
-    """All valid status packets in a byte stream (e.g. a broadcast ping's answers);
-    garbage and damaged packets are skipped."""
-    parser = PacketParser(protocol, status=True)
-    out = []
-    for item in parser.feed(bytes(data)):
-        if isinstance(item, StatusPacket):
-            out.append(item)
-    return out
-
-
 # --- stream parser -------------------------------------------------------------------------
 
 
@@ -360,13 +349,18 @@ class PacketParser:
     and scanning resumes one byte after its header, so a good packet hidden behind garbage
     that looked like a header is still found.  ``status=True`` parses status packets instead
     of instruction packets.  ``drop_partial()`` forgets an incomplete packet (a servo's
-    receive timeout)."""
+    receive timeout).  ``lengths``: the only length fields taken for a header (a scanner that
+    waits for ping answers passes ``{7}``, so garbage that looks like the start of a long packet
+    does not hold back the answers behind it)."""
 
-    def __init__(self, protocol: float, *, status: bool = False) -> None:
+    def __init__(self, protocol: float, *, status: bool = False,
+                 lengths: Collection[int] | None = None) -> None:
         if protocol not in (1.0, 2.0):
             raise ValueError(f"protocol {protocol!r}; valid: 1.0, 2.0")
         self.protocol = protocol
         self.status = status
+        self._lengths = None if lengths is None else frozenset(lengths)
+        self._max_id = MAX_ID[protocol]
         self._buf = bytearray()
 
     @property
@@ -451,6 +445,8 @@ class PacketParser:
             length = buf[3]
             if length < 2 or length > MAX_LENGTH_1:
                 return None
+            if self._lengths is not None and length not in self._lengths:
+                return None
             return length + 4
         if len(buf) < 7:
             if len(buf) >= 4 and buf[3] != 0x00:
@@ -459,10 +455,12 @@ class PacketParser:
         if buf[3] != 0x00:  # reserved byte (0xFD here would be a stuffed FF FF FD FD)
             return None
         servo_id = buf[4]
-        if servo_id > MAX_ID and servo_id != BROADCAST_ID:
+        if servo_id > self._max_id and servo_id != BROADCAST_ID:
             return None
         length = buf[5] | (buf[6] << 8)
         if length < 3 or length > MAX_LENGTH_2:
+            return None
+        if self._lengths is not None and length not in self._lengths:
             return None
         return length + 7
 
