@@ -106,8 +106,8 @@ def test_writes_the_servo_refuses_get_the_emanual_error_numbers():
 
 def test_status_return_level_0_answers_only_ping():
     bus, port, ph = make(ids=[1])
-    # the new level already governs the answer to its own write
-    assert ph.write1ByteTxRx(port, 1, 68, 0)[0] == sdk.COMM_RX_TIMEOUT
+    # the write is answered at the old level; the new one governs the next instruction
+    assert ph.write1ByteTxRx(port, 1, 68, 0) == (OK, 0)
     assert ph.read1ByteTxRx(port, 1, 68)[1] == sdk.COMM_RX_TIMEOUT
     assert ph.ping(port, 1)[1] == OK
     assert bus.servo(1).status_return_level == 0
@@ -235,10 +235,8 @@ def test_protocol_1_ping_read_write_sync_write():
 def test_protocol_1_error_bits():
     bus, port, ph = make("AX-12A", ids=[1], protocol=1.0, baud=1_000_000)
     ph.write1ByteTxRx(port, 1, 24, 1)
-    assert ph.write1ByteTxRx(port, 1, 3, 9) == (OK, 0x08)  # EEPROM with torque on: range
     assert ph.write2ByteTxRx(port, 1, 30, 2000) == (OK, 0x08)  # beyond 1023: range
-    ph.write1ByteTxRx(port, 1, 24, 0)
-    assert ph.write2ByteTxRx(port, 1, 8, 800) == (OK, 0)  # CCW angle limit
+    assert ph.write2ByteTxRx(port, 1, 8, 800) == (OK, 0)  # CCW angle limit, torque on
     assert ph.write2ByteTxRx(port, 1, 30, 900) == (OK, 0x02)  # beyond it: angle limit
     bad = bytearray(P.build_instruction(1.0, 1, P.Instruction.READ, bytes((36, 2))))
     bad[-1] ^= 0xFF

@@ -1,11 +1,28 @@
-"""One emulated Dynamixel servo: a register file built from the model table, and a motion
-(:mod:`biped.emulator.motion`: an ideal joint, or a simulated robot's) asked lazily at the
-times the packets come (no threads).
+"""One emulated Dynamixel servo: a register file built from the model's whole control
+table, and a motion (:mod:`biped.emulator.motion`: an ideal joint, or a simulated robot's)
+asked lazily at the times the packets come (no threads).
 
 The servo knows nothing about packets; :mod:`biped.emulator.engine.chain` turns packets into
 calls of :meth:`EmulatedServo.read` / :meth:`EmulatedServo.write` and builds the status
-packets.  Both return an *error* value in the protocol's own encoding (2.0: an error number
-0..7, 1.0: a bit mask) so the engine can put it in the status packet as it is.
+packets.  Both return an *error* value in the protocol's own encoding
+(:class:`~biped.protocol.packets.Error2` numbers on 2.0, :class:`~biped.protocol.packets.Error1`
+bits on 1.0) so the engine can put it in the status packet as it is.
+
+What the e-Manual says and the servo does (each model's page, "Control Table" and
+"Protocol 2.0" / "Protocol 1.0" error sections):
+
+- A write to an address no item has, or to a read-only item, is an Access Error (2.0) or a
+  Range Error bit (1.0).  A 2.0 write that covers part of a multi-byte item is a Data Length
+  Error; Protocol 1.0 takes byte writes (its tables list every item as L and H bytes).
+- EEPROM: the X series, the MX on 2.0 and the XL-320 refuse EEPROM writes while torque is
+  on; the Protocol 1.0 models do not, but Lock (47) = 1 locks it until power off.
+- Indirect Data n reads and writes the byte Indirect Address n names (X series, MX on 2.0).
+- Realtime Tick counts milliseconds from power-on, modulo 32768.
+- Operating modes: position (3), extended position (4) and velocity (1) move as the servo
+  does; current (0), current-based position (5) and PWM (16) need a torque model the ideal
+  joint does not have, so they are refused with Data Range Error, as a value the servo does
+  not take.  Wheel mode (1.0: both angle limits 0; XL-320: Control Mode 1) turns at Moving
+  Speed; the MX-64's torque control mode (70) is refused the same way.
 """
 
 from __future__ import annotations
@@ -13,35 +30,32 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from biped.emulator.history import HISTORY_CAPACITY, GoalHistory
 from biped.emulator.motion import Motion, ProfileMotion
-from biped.servo.models import BAUD_CODES, Item, ModelSpec, Register
+from biped.protocol.packets import Error1, Error2
+from biped.servo.models import BAUD_CODES, EepromLock, Item, ModelSpec, Register
 
 __all__ = ["EmulatedServo", "HARDWARE_KINDS"]
 
-# Protocol 2.0 error numbers
-E2_RESULT_FAIL, E2_INSTRUCTION, E2_CRC, E2_RANGE, E2_LENGTH, E2_LIMIT, E2_ACCESS = range(1, 8)
-# Protocol 1.0 error bits
-B1_VOLTAGE, B1_ANGLE, B1_OVERHEAT, B1_RANGE, B1_CHECKSUM, B1_OVERLOAD, B1_INSTRUCTION = (
-    0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40)
-
 #: fault kind -> (2.0 Hardware Error Status bit, 1.0 error bit)
 HARDWARE_KINDS: dict[str, tuple[int, int]] = {
-    "voltage": (0x01, B1_VOLTAGE),
-    "overheating": (0x04, B1_OVERHEAT),
+    "voltage": (0x01, Error1.VOLTAGE),
+    "overheating": (0x04, Error1.OVERHEATING),
     "encoder": (0x08, 0),
     "electrical_shock": (0x10, 0),
-    "overload": (0x20, B1_OVERLOAD),
+    "overload": (0x20, Error1.OVERLOAD),
 }
 
 AMBIENT_C = 30.0
 HEAT_TAU_S = 600.0  # temperature follows load with this time constant ("rises slowly")
 HEAT_RISE_C = 30.0  # equilibrium rise at full load
 
-
-@dataclass(frozen=True)
-class _Slot:
-    item: Item
-    reg: Register
+#: Operating Mode (11) values and what the emulated servo does with them.
+MODE_VELOCITY, MODE_POSITION, MODE_EXTENDED = 1, 3, 4
+EMULATED_MODES = frozenset((MODE_VELOCITY, MODE_POSITION, MODE_EXTENDED))
+EXTENDED_LIMIT = 1_048_575  # extended position mode: Goal Position range (e-Manual)
+INDIRECT_TARGETS = (64, 661)  # what an Indirect Address may name (e-Manual: 64 ~ 661)
+FAR_STEPS = 1e12  # a goal that velocity and wheel mode never reach
 
 
 class _Reg:
@@ -62,53 +76,63 @@ _HOT = ("ID", "BAUD_RATE", "RETURN_DELAY_TIME", "STATUS_RETURN_LEVEL", "TORQUE_E
         "GOAL_POSITION", "PRESENT_POSITION", "PRESENT_VELOCITY", "PRESENT_LOAD",
         "PRESENT_TEMPERATURE", "MOVING", "HOMING_OFFSET", "PROFILE_VELOCITY", "MOVING_SPEED",
         "DRIVE_MODE", "HARDWARE_ERROR_STATUS", "FIRMWARE_VERSION", "MIN_POSITION_LIMIT",
-        "MAX_POSITION_LIMIT")
+        "MAX_POSITION_LIMIT", "REALTIME_TICK", "MOVING_STATUS", "MOVING_THRESHOLD",
+        "OPERATING_MODE", "CONTROL_MODE", "GOAL_VELOCITY", "VELOCITY_LIMIT", "LOCK",
+        "PRESENT_PWM", "PWM_LIMIT", "CURRENT_LIMIT", "VELOCITY_TRAJECTORY",
+        "POSITION_TRAJECTORY", "PROFILE_ACCELERATION", "TORQUE_CONTROL_MODE_ENABLE")
 
 
 class EmulatedServo:
     """A servo of ``model`` with id ``id``.
 
-    Public state for tests: :attr:`history` (list of ``(t, goal)`` for every goal position
-    accepted, ``t`` on the bus clock), :attr:`hardware_error` (2.0 Hardware Error Status or
-    1.0 error bits latched by a fault), :attr:`fast_read` (answers Fast Sync/Bulk Read),
-    :meth:`get` / :meth:`set` of any item by :class:`Item`.
+    Public state for tests: :attr:`history` (the last ``history`` accepted goal positions as
+    ``(t, goal)``, ``t`` on the bus clock; a ring, see :class:`GoalHistory`),
+    :attr:`hardware_error` (2.0 Hardware Error Status or 1.0 error bits latched by a fault),
+    :attr:`fast_read` (answers Fast Sync/Bulk Read), :meth:`get` / :meth:`set` of any item.
     """
 
     def __init__(self, id: int, model: ModelSpec, *, position: int | None = None,
                  fast_read: bool | None = None, ambient_c: float = AMBIENT_C,
-                 motion: Motion | None = None) -> None:
+                 motion: Motion | None = None, history: int = HISTORY_CAPACITY) -> None:
         self.model = model
         self.protocol = float(model.protocol)
+        self._p2 = self.protocol == 2.0
         self.mem = bytearray(model.control_table_size)
-        self._slots: dict[int, _Slot] = {}  # start address -> item (first item at an address)
+        self._slots: dict[int, Register] = {r.address: r for r in model.table}
+        self._items: dict[int, Item] = {}  # start address -> item (the first one there)
+        for item, reg in model.registers.items():
+            self._items.setdefault(reg.address, item)
         self._owner: list[int | None] = [None] * model.control_table_size  # byte -> start
-        for item, reg in sorted(model.registers.items(), key=lambda kv: kv[1].address):
-            if reg.address in self._slots:  # e.g. PRESENT_LOAD / PRESENT_CURRENT share 126
-                continue
-            self._slots[reg.address] = _Slot(item, reg)
+        for reg in model.table:
             for a in range(reg.address, min(reg.address + reg.size, len(self.mem))):
                 self._owner[a] = reg.address
         for name in _HOT:
             reg = model.registers.get(Item[name])
             setattr(self, "_r_" + name.lower(), None if reg is None else _Reg(reg))
-        series = getattr(model, "series", None)
-        self._baud_of_code = {c: b for b, c in BAUD_CODES.get(series, {}).items()}
+        # Indirect Data byte -> the address of the Indirect Address that names its target
+        self._indirect: dict[int, int] = {}
+        for block in model.indirect:
+            for k in range(block.count):
+                self._indirect[block.data + k] = block.address + 2 * k
+        self._indirect_spans = tuple((b.data, b.data + b.count) for b in model.indirect)
+        self._indirect_addresses = tuple((b.address, b.address + 2 * b.count)
+                                         for b in model.indirect)
+        self._baud_of_code = {c: b for b, c in BAUD_CODES.get(model.series, {}).items()}
         ram = [r.address for r in model.registers.values() if not r.eeprom]
         self.ram_start = min(ram) if ram else 0
         self.ambient_c = ambient_c
         self._steps_per_rev = model.resolution * 360.0 / model.range_deg
-        self._unsigned_speed = self.protocol == 1.0 or not (
+        self._unsigned_speed = not self._p2 or not (
             model.has(Item.PRESENT_VELOCITY) and model.reg(Item.PRESENT_VELOCITY).signed)
-        if fast_read is None:  # X430/X540/X330 firmware >= 45 know Fast Sync/Bulk Read
-            fast_read = self.protocol == 2.0 and model.name.upper().startswith("X") \
-                and not model.name.upper().startswith("XL-320")
-        self.fast_read = bool(fast_read)
-        self.history: list[tuple[float, int]] = []
+        self._current_scale = model.has(Item.PRESENT_CURRENT)
+        self.fast_read = model.fast_read if fast_read is None else bool(fast_read)
+        self.history = GoalHistory(history)
         self.hardware_error = 0
         self._shutdown = False  # torque dropped by a hardware error; only a reboot clears it
         self._pending_faults: list[tuple[float, str]] = []
         self.registered: tuple[int, bytes] | None = None
         self._t: float | None = None
+        self._power_on: float | None = None  # bus time of power-on (Realtime Tick's zero)
         self._factory_reset(keep_id=False, keep_baud=False)
         self.set(Item.ID, id)
         start = model.zero_position if position is None else int(position)
@@ -205,7 +229,7 @@ class EmulatedServo:
         if now is not None:
             self.update(now)
         bit2, bit1 = HARDWARE_KINDS[kind]
-        bit = bit1 if self.protocol == 1.0 else bit2
+        bit = int(bit1 if self.protocol == 1.0 else bit2)
         if not bit:
             raise ValueError(f"{self.model.name} has no {kind} error bit")
         self.hardware_error |= bit
@@ -243,7 +267,35 @@ class EmulatedServo:
             value = self._rd(self._r_moving_speed) & 0x3FF
         if value > 0:
             rpm = min(rpm, value * m.velocity_unit_rpm)
+        return self._steps_s(rpm)
+
+    def _steps_s(self, rpm: float) -> float:
         return rpm / 60.0 * self._steps_per_rev
+
+    def _turning(self) -> float | None:
+        """Signed steps/s when the servo turns at a speed rather than to a position
+        (velocity mode, wheel mode), None in a position mode."""
+        m = self.model
+        if self._r_operating_mode is not None:
+            if self._rd(self._r_operating_mode) != MODE_VELOCITY:
+                return None
+            rpm = self._rd(self._r_goal_velocity) * m.velocity_unit_rpm
+        elif self._wheel_mode():
+            raw = self._rd(self._r_moving_speed)
+            # wheel mode: bits 0..9 the output in 0.1 % of the no-load speed, bit 10 = CW
+            rpm = (raw & 0x3FF) / 1023.0 * m.max_velocity_rpm * (-1.0 if raw & 0x400 else 1.0)
+        else:
+            return None
+        rpm = max(-m.max_velocity_rpm, min(m.max_velocity_rpm, rpm))
+        return self._steps_s(rpm)
+
+    def _wheel_mode(self) -> bool:
+        if self._r_control_mode is not None:  # XL-320
+            return self._rd(self._r_control_mode) == 1
+        if not self._p2 and self._r_min_position_limit is not None:
+            return (self._rd(self._r_min_position_limit) == 0
+                    and self._rd(self._r_max_position_limit) == 0)
+        return False
 
     def update(self, now: float) -> None:
         """Advance the motion and temperature to ``now`` (bus clock seconds)."""
@@ -260,12 +312,19 @@ class EmulatedServo:
         t = self._t if now is None else now
         if t is None:
             return
+        turning = self._turning()
+        if turning is not None:
+            goal = self._pos + math.copysign(FAR_STEPS, turning) if turning else self._pos
+            self.motion.command(t, goal, abs(turning), self.torque)
+            return
         speed = self._time_profile or self.speed_steps_s()
         self.motion.command(t, self._goal, speed, self.torque)
 
     def _advance(self, now: float) -> None:
         if self._t is None:
             self._t = now
+            if self._power_on is None:
+                self._power_on = now
             self._command(now)
             return
         dt = now - self._t
@@ -275,7 +334,7 @@ class EmulatedServo:
         state = self.motion.state(now)
         self._pos, self._vel, self._load = state.position, state.velocity, abs(state.load)
         self._load_sign = -1.0 if state.load < 0 else 1.0
-        if self.hardware_error & (0x04 if self.protocol == 2.0 else B1_OVERHEAT):
+        if self.hardware_error & (0x04 if self._p2 else Error1.OVERHEATING):
             return  # stays above the limit until reboot
         target = self.ambient_c + HEAT_RISE_C * self._load
         self._temp += (target - self._temp) * (1.0 - math.exp(-dt / HEAT_TAU_S))
@@ -284,14 +343,42 @@ class EmulatedServo:
         return self._rd(self._r_homing_offset)
 
     def _publish(self) -> None:
-        self._wr(self._r_present_position, int(round(self._pos)) + self._homing())
-        self._wr(self._r_moving, 1 if self._vel else 0)
+        """Write the present values (and the items computed from them) into the table."""
+        position = int(round(self._pos)) + self._homing()
+        self._wr(self._r_present_position, position)
+        self._wr(self._r_position_trajectory, position)  # the ideal joint follows its profile
         rpm = self._vel / self._steps_per_rev * 60.0
-        self._wr(self._r_present_velocity, self._encode(rpm / self.model.velocity_unit_rpm))
+        velocity = self._encode(rpm / self.model.velocity_unit_rpm)
+        self._wr(self._r_present_velocity, velocity)
+        self._wr(self._r_velocity_trajectory, velocity)
+        threshold = self._rd(self._r_moving_threshold)
+        moving = abs(rpm) / self.model.velocity_unit_rpm > threshold if self._vel else False
+        self._wr(self._r_moving, int(moving))
+        self._wr(self._r_moving_status, self._moving_status(moving))
         load = self._load * self._load_sign
-        scale = 1000.0 if self.protocol == 2.0 else 1023.0  # 0.1 % units / 1023 = 100 %
-        self._wr(self._r_present_load, self._encode(load * scale))
+        if self._current_scale:  # Present Current: full load draws the Current Limit
+            self._wr(self._r_present_load, int(round(load * self._rd(self._r_current_limit))))
+        else:  # 2.0: 0.1 % units; 1.0: 1023 = 100 %, bit 10 = direction
+            self._wr(self._r_present_load, self._encode(load * (1000.0 if self._p2 else 1023.0)))
+        self._wr(self._r_present_pwm, int(round(load * self._rd(self._r_pwm_limit))))
         self._wr(self._r_present_temperature, int(round(self._temp)))
+        if self._r_realtime_tick is not None and self._t is not None:
+            self._wr(self._r_realtime_tick,
+                     int((self._t - (self._power_on or 0.0)) * 1000.0) % 32768)
+
+    def _moving_status(self, moving: bool) -> int:
+        """e-Manual "Moving Status(123)": bit 0 in position, bit 1 profile ongoing, bits 4-5
+        the profile (0 none, 1 rectangular: velocity only, 3 trapezoidal: with acceleration)."""
+        if self._r_moving_status is None:
+            return 0
+        status = 0
+        if self._turning() is None and abs(self._goal - self._pos) < 0.5:
+            status |= 0x01
+        if moving:
+            status |= 0x02
+        if self._rd(self._r_profile_velocity):
+            status |= (0x30 if self._rd(self._r_profile_acceleration) else 0x10)
+        return status
 
     def _encode(self, value: float) -> int:
         v = int(round(value))
@@ -303,86 +390,149 @@ class EmulatedServo:
 
     # --- register file as the packets see it ---------------------------------------------
 
+    def _touches_indirect(self, address: int, end: int) -> bool:
+        return any(address < hi and lo < end for lo, hi in self._indirect_spans)
+
+    def _target(self, address: int) -> int:
+        """The byte an Indirect Data byte stands for (itself for any other byte)."""
+        where = self._indirect.get(address)
+        if where is None:
+            return address
+        return self.mem[where] | self.mem[where + 1] << 8
+
     def read(self, address: int, length: int, now: float) -> tuple[int, bytes]:
         """(error, data) of a read; an error returns no data."""
         self.update(now)
         if address < 0 or length < 0 or address + length > len(self.mem):
-            return (E2_ACCESS if self.protocol == 2.0 else B1_RANGE), b""
-        return 0, bytes(self.mem[address:address + length])
+            return (Error2.ACCESS if self._p2 else Error1.RANGE), b""
+        data = bytearray(self.mem[address:address + length])
+        if self._indirect and self._touches_indirect(address, address + length):
+            for i in range(length):
+                target = self._target(address + i)
+                if target != address + i and 0 <= target < len(self.mem):
+                    data[i] = self.mem[target]
+        return 0, bytes(data)
+
+    def _eeprom_locked(self) -> bool:
+        if self.model.eeprom_lock is EepromLock.TORQUE:
+            return self.torque
+        return bool(self._rd(self._r_lock))
 
     def check_write(self, address: int, data: bytes) -> int:
         """The error a write of ``data`` at ``address`` gets, 0 if it would be accepted."""
-        p2 = self.protocol == 2.0
-        access = E2_ACCESS if p2 else B1_RANGE
+        p2 = self._p2
+        access = Error2.ACCESS if p2 else Error1.RANGE
         end = address + len(data)
         if address < 0 or end > len(self.mem) or not data:
-            return access if p2 or data else B1_RANGE
-        torque_on = self.torque
+            return access
+        if address < self.ram_start and self._eeprom_locked():
+            return access  # EEPROM locked (torque on, or Lock = 1)
         starts = []
         for a in range(address, end):
             start = self._owner[a]
-            if start is not None and (not starts or starts[-1] != start):
+            if start is None:
+                return access  # no item at this address
+            if not starts or starts[-1] != start:
                 starts.append(start)
-            if a < self.ram_start and torque_on:
-                return access  # EEPROM is locked while torque is on
         for start in starts:
-            slot = self._slots[start]
-            reg = slot.reg
+            reg = self._slots[start]
             if start < address or start + reg.size > end:
                 if p2:
-                    return E2_LENGTH
-                continue  # 1.0 accepts a part of an item
+                    return Error2.DATA_LENGTH
+                continue  # 1.0 takes a part of an item
             if reg.access != "RW":
                 return access
             raw = int.from_bytes(data[start - address:start - address + reg.size], "little")
             if reg.signed and raw >= 1 << (8 * reg.size - 1):
                 raw -= 1 << (8 * reg.size)
-            err = self._check_value(slot.item, raw)
+            err = self._check_value(start, raw)
             if err:
                 return err
         return 0
 
-    def _check_value(self, item: Item, value: int) -> int:
-        p2 = self.protocol == 2.0
-        bad_range = E2_RANGE if p2 else B1_RANGE
+    def _check_value(self, address: int, value: int) -> int:
+        p2 = self._p2
+        bad_range = Error2.DATA_RANGE if p2 else Error1.RANGE
+        if self._indirect and any(lo <= address < hi for lo, hi in self._indirect_addresses):
+            lo, hi = INDIRECT_TARGETS
+            return 0 if lo <= value <= hi else bad_range
+        item = self._items.get(address)
+        if item is None:
+            return 0
         if item is Item.ID and not (0 <= value <= (252 if p2 else 253)):
             return bad_range
-        if item is Item.TORQUE_ENABLE and value not in (0, 1):
+        if item in (Item.TORQUE_ENABLE, Item.LOCK) and value not in (0, 1):
             return bad_range
+        if item is Item.LOCK and value == 0 and self._rd(self._r_lock):
+            return bad_range  # only a power cycle unlocks
         if item is Item.STATUS_RETURN_LEVEL and value not in (0, 1, 2):
             return bad_range
         if item is Item.RETURN_DELAY_TIME and value > 254:
             return bad_range
         if item is Item.BAUD_RATE:
-            series = getattr(self.model, "series", None)
-            if series in BAUD_CODES and value not in BAUD_CODES[series].values():
+            if self.model.series in BAUD_CODES and value not in BAUD_CODES[self.model.series].values():
                 return bad_range
-        if item is Item.OPERATING_MODE and value not in (0, 1, 3, 4, 5, 16):
+        if item is Item.OPERATING_MODE:
+            if value not in self.model.operating_modes or value not in EMULATED_MODES:
+                return bad_range
+        if item is Item.CONTROL_MODE and value not in (1, 2):
+            return bad_range
+        if item is Item.TORQUE_CONTROL_MODE_ENABLE and value != 0:
+            return bad_range  # not emulated: refused as a value the servo does not take
+        if item is Item.GOAL_VELOCITY:
+            if abs(value) > self._rd(self._r_velocity_limit):
+                return Error2.DATA_LIMIT
+        if item is Item.MOVING_SPEED and value > (2047 if self._wheel_mode() else 1023):
             return bad_range
         if item is Item.GOAL_POSITION:
-            lo, hi = self.model.min_position, self.model.max_position
-            if self._r_min_position_limit is not None:
-                lo_l = self._rd(self._r_min_position_limit)
-                hi_l = self._rd(self._r_max_position_limit)
-                if not (lo_l == 0 and hi_l == 0):  # both 0 is wheel mode on 1.0
-                    lo, hi = max(lo, lo_l), min(hi, hi_l)
-            if not p2 and not (self.model.min_position <= value <= self.model.max_position):
-                return B1_RANGE
-            if not (lo <= value <= hi):
-                return E2_LIMIT if p2 else B1_ANGLE
+            return self._check_goal(value)
+        return 0
+
+    def _check_goal(self, value: int) -> int:
+        p2 = self._p2
+        if self._rd(self._r_operating_mode) == MODE_EXTENDED:
+            return 0 if -EXTENDED_LIMIT <= value <= EXTENDED_LIMIT else Error2.DATA_LIMIT
+        lo, hi = self.model.min_position, self.model.max_position
+        if not p2 and not (lo <= value <= hi):
+            return Error1.RANGE
+        if self._r_min_position_limit is not None and not self._wheel_mode():
+            lo = max(lo, self._rd(self._r_min_position_limit))
+            hi = min(hi, self._rd(self._r_max_position_limit))
+        if not (lo <= value <= hi):
+            return Error2.DATA_LIMIT if p2 else Error1.ANGLE_LIMIT
         return 0
 
     def write(self, address: int, data: bytes, now: float) -> int:
-        """Apply a write if :meth:`check_write` allows it; return the error (0 = done)."""
+        """Apply a write if the servo takes it; return the error (0 = done).  A write that
+        touches Indirect Data goes to the bytes the Indirect Addresses name, each run of
+        consecutive targets checked as a write of its own (all or nothing)."""
         self.update(now)
-        err = self.check_write(address, data)
-        if err:
+        data = bytes(data)
+        end = address + len(data)
+        if not (self._indirect and 0 <= address and end <= len(self.mem)
+                and self._touches_indirect(address, end)):
+            err = self.check_write(address, data)
+            if not err:
+                self._apply(address, data, now)
             return err
-        self._apply(address, bytes(data), now)
+        runs: list[tuple[int, bytearray]] = []
+        for i, byte in enumerate(data):
+            target = self._target(address + i)
+            if runs and runs[-1][0] + len(runs[-1][1]) == target:
+                runs[-1][1].append(byte)
+            else:
+                runs.append((target, bytearray((byte,))))
+        for target, part in runs:
+            err = self.check_write(target, bytes(part))
+            if err:
+                return err
+        for target, part in runs:
+            self._apply(target, bytes(part), now)
         return 0
 
     def _apply(self, address: int, data: bytes, now: float) -> None:
         was_torque = self.torque
+        was_turning = self._turning()
         self.mem[address:address + len(data)] = data
         end = address + len(data)
 
@@ -396,7 +546,7 @@ class EmulatedServo:
                 self._goal = float(self._rd(self._r_goal_position) - self._homing())
         if touched(self._r_goal_position):
             goal = self._rd(self._r_goal_position)
-            self.history.append((now, goal))
+            self.history.append(now, goal)
             self._goal = float(goal - self._homing())
             self._time_profile = None
             profile_ms = self._rd(self._r_profile_velocity)
@@ -404,11 +554,14 @@ class EmulatedServo:
                 # time-based profile: PROFILE_VELOCITY is the time of the move in ms
                 span = abs(self._goal - self._pos)
                 self._time_profile = max(span / (profile_ms / 1000.0), 1e-9)
+        if was_turning is not None and self._turning() is None:
+            self._goal = self._pos  # back to a position mode: hold where it is
+            self._wr(self._r_goal_position, int(round(self._pos)) + self._homing())
         if touched(self._r_hardware_error_status):
             self._wr(self._r_hardware_error_status, self.hardware_error)
         self._command(now)
         if touched(self._r_homing_offset) or touched(self._r_present_position) \
-                or touched(self._r_present_temperature):
+                or touched(self._r_present_temperature) or touched(self._r_moving_threshold):
             self._publish()  # the present values are computed, not stored
 
     # --- instructions that are not reads or writes ---------------------------------------
@@ -426,7 +579,7 @@ class EmulatedServo:
     def action(self, now: float) -> int:
         self.update(now)
         if self.registered is None:
-            return E2_INSTRUCTION if self.protocol == 2.0 else B1_INSTRUCTION
+            return Error2.INSTRUCTION if self._p2 else Error1.INSTRUCTION
         address, data = self.registered
         self.registered = None
         if self.model.has(Item.REGISTERED_INSTRUCTION):
@@ -446,6 +599,7 @@ class EmulatedServo:
         self._factory_reset(keep_id=True, keep_baud=True)
         self.mem[:self.ram_start] = eeprom
         self.registered = None
+        self._power_on = now
         if self.model.has(Item.PRESENT_VOLTAGE):
             self.set(Item.PRESENT_VOLTAGE, self.model.reg(Item.PRESENT_VOLTAGE).default)
         self._temp = min(self._temp, self.ambient_c + HEAT_RISE_C)
@@ -473,8 +627,9 @@ class EmulatedServo:
         old_baud = self.get(Item.BAUD_RATE) if keep_baud and self.model.has(Item.BAUD_RATE) \
             else None
         self.mem[:] = bytes(len(self.mem))
-        for slot in self._slots.values():
-            self.set(slot.item, slot.reg.default)
+        for reg in self.model.table:
+            value = reg.default & ((1 << (8 * reg.size)) - 1)
+            self.mem[reg.address:reg.address + reg.size] = value.to_bytes(reg.size, "little")
         if old_id is not None:
             self.set(Item.ID, old_id)
         if old_baud is not None:

@@ -13,25 +13,19 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
+from biped.emulator.faults import Faults
+from biped.emulator.servo import EmulatedServo
 from biped.protocol.packets import (
     BROADCAST_ID,
     STATUS,
     Damaged,
-    InstructionPacket,
+    Error1,
+    Error2,
     Instruction,
+    InstructionPacket,
     PacketParser,
     build_status,
     crc16,
-)
-from biped.emulator.faults import Faults
-from biped.emulator.servo import (
-    B1_CHECKSUM,
-    B1_INSTRUCTION,
-    E2_CRC,
-    E2_INSTRUCTION,
-    E2_LENGTH,
-    E2_RESULT_FAIL,
-    EmulatedServo,
 )
 
 __all__ = ["EmulatedChain", "Chunk", "RX_TIMEOUT_S"]
@@ -221,55 +215,59 @@ class EmulatedChain:
         out.sort(key=lambda s: s.id)
         return out
 
-    def _status(self, servo: EmulatedServo, error: int, params: bytes = b"") -> bytes:
-        return build_status(self.protocol, servo.id, error | servo.status_error_bits(), params)
+    def _status(self, servo: EmulatedServo, error: int, params: bytes = b"", *,
+                sid: int | None = None) -> bytes:
+        return build_status(self.protocol, servo.id if sid is None else sid,
+                            error | servo.status_error_bits(), params)
 
     def _dispatch(self, pkt, now: float, baud: int) -> list[tuple[EmulatedServo, bytes]]:
         servos = self._answering(now, baud)
-        p2 = self.protocol == 2.0
         if isinstance(pkt, Damaged):
             for s in servos:  # the id byte as received; a status return level 0 stays silent
                 if s.id == pkt.id and s.status_return_level >= 1:
-                    return [(s, self._status(s, E2_CRC if p2 else B1_CHECKSUM))]
+                    return [(s, self._status(s, Error2.CRC if self._p2 else Error1.CHECKSUM))]
             return []
         assert isinstance(pkt, InstructionPacket)
         inst, params, target = pkt.instruction, pkt.params, pkt.id
         if inst == STATUS:
             return []  # another device's answer
         if target == BROADCAST_ID:
-            return self._broadcast(inst, params, servos, now)
+            step = self._BROADCAST.get(inst) or (self._BROADCAST_2.get(inst) if self._p2
+                                                 else None)
+            return [] if step is None else step(self, params, servos, now)  # unknown: silence
         servo = next((s for s in servos if s.id == target), None)
         if servo is None:
             return []
         servo.update(now)
+        # The servo answers from the id it was addressed by and at the status return level it
+        # had when the packet came: a write that changes either takes effect from the next
+        # instruction (how ROBOTIS's tools renumber servos and read the answer).
+        answer_id, level = servo.id, servo.status_return_level
         error, payload = self._unicast(servo, inst, params, now)
-        level = servo.status_return_level
         if inst == Instruction.PING or (inst in _READS and level >= 1) or level >= 2:
             if isinstance(payload, _Prebuilt):
                 return [(servo, bytes(payload))]
-            return [(servo, self._status(servo, error, payload))]
+            return [(servo, self._status(servo, error, payload, sid=answer_id))]
         return []
+
+    @property
+    def _p2(self) -> bool:
+        return self.protocol == 2.0
 
     def _unicast(self, s: EmulatedServo, inst: int, params: bytes, now: float
                  ) -> tuple[int, bytes]:
-        p2 = self.protocol == 2.0
-        bad_inst = E2_INSTRUCTION if p2 else B1_INSTRUCTION
-        bad_len = E2_LENGTH if p2 else B1_INSTRUCTION
+        p2 = self._p2
+        bad_inst = Error2.INSTRUCTION if p2 else Error1.INSTRUCTION
+        bad_len = Error2.DATA_LENGTH if p2 else Error1.INSTRUCTION
         if inst == Instruction.PING:
             if p2:
                 fw = s._rd(s._r_firmware_version)
                 return 0, s.model.number.to_bytes(2, "little") + bytes((fw,))
             return 0, b""
         if inst == Instruction.READ:
-            if p2:
-                if len(params) != 4:
-                    return bad_len, b""
-                address = params[0] | params[1] << 8
-                length = params[2] | params[3] << 8
-            else:
-                if len(params) != 2:
-                    return bad_len, b""
-                address, length = params[0], params[1]
+            if len(params) != (4 if p2 else 2):
+                return bad_len, b""
+            address, length = _address_length(params, p2)
             return s.read(address, length, now)
         if inst in (Instruction.WRITE, Instruction.REG_WRITE):
             head = 2 if p2 else 1
@@ -284,8 +282,7 @@ class EmulatedChain:
             return s.action(now), b""
         if inst == Instruction.FACTORY_RESET:
             option = params[0] if (p2 and params) else 0xFF
-            # answer first (from the old id), then reset
-            status = self._status(s, 0)
+            status = self._status(s, 0)  # answer first (from the old id), then reset
             s.factory_reset(option, now)
             return 0, _Prebuilt(status)
         if inst == Instruction.REBOOT and p2:
@@ -294,86 +291,115 @@ class EmulatedChain:
             return 0, _Prebuilt(status)
         if inst == Instruction.CLEAR and p2:
             if params[:1] == b"\x01" and s._rd(s._r_moving):
-                return E2_RESULT_FAIL, b""
+                return Error2.RESULT_FAIL, b""
             return 0, b""
         return bad_inst, b""
 
-    def _broadcast(self, inst: int, params: bytes, servos: list[EmulatedServo], now: float
-                   ) -> list[tuple[EmulatedServo, bytes]]:
-        p2 = self.protocol == 2.0
-        if inst == Instruction.PING:
-            return [(s, self._status(s, *self._unicast(s, inst, params, now))) for s in servos]
-        if inst in (Instruction.WRITE, Instruction.REG_WRITE, Instruction.ACTION):
-            for s in servos:
-                self._unicast(s, inst, params, now)
+    # --- broadcast instructions: one step each; nobody answers unless it is a read ---------
+
+    def _bc_ping(self, params, servos, now):
+        return [(s, self._status(s, *self._unicast(s, Instruction.PING, params, now)))
+                for s in servos]
+
+    def _bc_each(self, params, servos, now, *, inst):
+        for s in servos:
+            self._unicast(s, inst, params, now)
+        return []
+
+    def _bc_write(self, params, servos, now):
+        return self._bc_each(params, servos, now, inst=Instruction.WRITE)
+
+    def _bc_reg_write(self, params, servos, now):
+        return self._bc_each(params, servos, now, inst=Instruction.REG_WRITE)
+
+    def _bc_action(self, params, servos, now):
+        return self._bc_each(params, servos, now, inst=Instruction.ACTION)
+
+    def _bc_factory_reset(self, params, servos, now):
+        if self._p2 and params[:1] == b"\xff":
+            return []  # the e-Manual: a broadcast "reset all" is not carried out
+        option = params[0] if (self._p2 and params) else 0xFF
+        for s in servos:
+            s.factory_reset(option, now)
+        return []
+
+    def _bc_reboot(self, params, servos, now):
+        for s in servos:
+            s.reboot(now)
+        return []
+
+    def _bc_sync_write(self, params, servos, now):
+        p2 = self._p2
+        head = 4 if p2 else 2
+        if len(params) < head:
             return []
-        if inst == Instruction.FACTORY_RESET:
-            if p2 and params[:1] == b"\xff":
-                return []  # the e-Manual: broadcast "reset all" is not carried out
-            for s in servos:
-                s.factory_reset(params[0] if (p2 and params) else 0xFF, now)
+        address = params[0] | (params[1] << 8 if p2 else 0)
+        length = (params[2] | params[3] << 8) if p2 else params[1]
+        body = params[head:]
+        if length == 0 or len(body) % (length + 1):
+            return []  # malformed: every servo ignores it
+        by_id = _by_id(servos)
+        for i in range(0, len(body), length + 1):
+            s = by_id.get(body[i])
+            if s is not None:
+                s.write(address, body[i + 1:i + 1 + length], now)
+        return []
+
+    def _bc_bulk_write(self, params, servos, now):
+        by_id = _by_id(servos)
+        i = 0
+        while i + 5 <= len(params):
+            address, length = _address_length(params[i + 1:i + 5], True)
+            data = params[i + 5:i + 5 + length]
+            if len(data) != length:
+                break
+            s = by_id.get(params[i])
+            if s is not None:
+                s.write(address, data, now)
+            i += 5 + length
+        return []
+
+    def _bc_sync_read(self, params, servos, now, *, fast=False):
+        if len(params) < 4:
             return []
-        if inst == Instruction.REBOOT and p2:
-            for s in servos:
-                s.reboot(now)
+        address, length = _address_length(params[:4], True)
+        order = [(sid, address, length) for sid in params[4:]]
+        return (self._fast_read if fast else self._reads)(order, _by_id(servos), now)
+
+    def _bc_fast_sync_read(self, params, servos, now):
+        return self._bc_sync_read(params, servos, now, fast=True)
+
+    def _bc_bulk_read(self, params, servos, now, *, fast=False):
+        if self._p2:
+            order = [(params[i], *_address_length(params[i + 1:i + 5], True))
+                     for i in range(0, len(params) - len(params) % 5, 5)]
+            return (self._fast_read if fast else self._reads)(order, _by_id(servos), now)
+        if fast or params[:1] != b"\x00":
             return []
-        by_id = {s.id: s for s in servos}
-        if inst == Instruction.SYNC_WRITE:
-            head = 4 if p2 else 2
-            if len(params) < head:
-                return []
-            address = params[0] | (params[1] << 8 if p2 else 0)
-            length = (params[2] | params[3] << 8) if p2 else params[1]
-            body = params[head:]
-            if length == 0 or len(body) % (length + 1):
-                return []  # malformed: every servo ignores it
-            for i in range(0, len(body), length + 1):
-                s = by_id.get(body[i])
-                if s is not None:
-                    s.write(address, body[i + 1:i + 1 + length], now)
-            return []
-        if inst == Instruction.BULK_WRITE and p2:
-            i = 0
-            while i + 5 <= len(params):
-                sid = params[i]
-                address = params[i + 1] | params[i + 2] << 8
-                length = params[i + 3] | params[i + 4] << 8
-                data = params[i + 5:i + 5 + length]
-                if len(data) != length:
-                    break
-                s = by_id.get(sid)
-                if s is not None:
-                    s.write(address, data, now)
-                i += 5 + length
-            return []
-        if inst in (Instruction.SYNC_READ, Instruction.FAST_SYNC_READ) and p2:
-            if len(params) < 4:
-                return []
-            address = params[0] | params[1] << 8
-            length = params[2] | params[3] << 8
-            order = [(sid, address, length) for sid in params[4:]]
-            if inst == Instruction.SYNC_READ:
-                return self._reads(order, by_id, now)
-            return self._fast_read(order, by_id, now)
-        if inst in (Instruction.BULK_READ, Instruction.FAST_BULK_READ):
-            order = []
-            if p2:
-                for i in range(0, len(params) - len(params) % 5, 5):
-                    order.append((params[i], params[i + 1] | params[i + 2] << 8,
-                                  params[i + 3] | params[i + 4] << 8))
-            elif inst == Instruction.BULK_READ and params[:1] == b"\x00":
-                body = params[1:]
-                for i in range(0, len(body) - len(body) % 3, 3):
-                    order.append((body[i + 1], body[i + 2], body[i]))
-                # only the MX series knows bulk read on Protocol 1.0
-                by_id = {k: v for k, v in by_id.items() if v.model.name.upper().startswith("MX")}
-            else:
-                return []
-            if inst == Instruction.BULK_READ:
-                return self._reads(order, by_id, now)
-            if p2:
-                return self._fast_read(order, by_id, now)
-        return []  # unknown broadcast instruction: nobody answers
+        body = params[1:]  # 1.0: length, id, address per servo
+        order = [(body[i + 1], body[i + 2], body[i])
+                 for i in range(0, len(body) - len(body) % 3, 3)]
+        return self._reads(order, _by_id(s for s in servos if s.model.bulk_read), now)
+
+    def _bc_fast_bulk_read(self, params, servos, now):
+        return self._bc_bulk_read(params, servos, now, fast=True)
+
+    _BROADCAST = {
+        Instruction.PING: _bc_ping,
+        Instruction.WRITE: _bc_write,
+        Instruction.REG_WRITE: _bc_reg_write,
+        Instruction.ACTION: _bc_action,
+        Instruction.FACTORY_RESET: _bc_factory_reset,
+        Instruction.SYNC_WRITE: _bc_sync_write,
+        Instruction.BULK_READ: _bc_bulk_read,
+    }
+    _BROADCAST_2 = {  # Protocol 2.0 only
+        Instruction.REBOOT: _bc_reboot,
+        Instruction.BULK_WRITE: _bc_bulk_write,
+        Instruction.SYNC_READ: _bc_sync_read,
+        Instruction.FAST_SYNC_READ: _bc_fast_sync_read,
+        Instruction.FAST_BULK_READ: _bc_fast_bulk_read,
+    }
 
     def _reads(self, order, by_id, now) -> list[tuple[EmulatedServo, bytes]]:
         out = []
@@ -411,6 +437,16 @@ class EmulatedChain:
         if first is None:
             return []
         return [(first, bytes(buf))]
+
+
+def _address_length(params: bytes, p2: bool) -> tuple[int, int]:
+    if p2:
+        return params[0] | params[1] << 8, params[2] | params[3] << 8
+    return params[0], params[1]
+
+
+def _by_id(servos) -> dict[int, EmulatedServo]:
+    return {s.id: s for s in servos}
 
 
 class _Prebuilt(bytes):
