@@ -1,7 +1,9 @@
 """``biped virtual-bus``: the emulated robot of a config on a pseudo-terminal.
 
-Prints the device path (e.g. ``/dev/pts/5``) on stdout, then serves until SIGINT/SIGTERM;
-``biped play --port /dev/pts/5`` or any Dynamixel program can open that device.
+Prints the device path (e.g. ``/dev/pts/5``) on stdout, then serves until SIGINT (exit 130,
+as ``biped play``) or SIGTERM (exit 0); ``biped play --port /dev/pts/5`` or any Dynamixel
+program can open that device.  Bytes take their time on the wire and each servo answers
+after its Return Delay Time, as on a robot, unless ``--no-wire-timing``.
 """
 
 from __future__ import annotations
@@ -13,13 +15,18 @@ import sys
 NAME = "virtual-bus"
 HELP = "serve the config's robot as emulated servos on a pseudo-terminal, print its path"
 
+EXIT_INTERRUPTED = 130
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", metavar="FILE",
                         help="servo config (default: $BIPED_CONFIG or config/servos.yaml)")
-    parser.add_argument("--wire-timing", action="store_true",
+    timing = parser.add_mutually_exclusive_group()
+    timing.add_argument("--wire-timing", dest="wire_timing", action="store_true", default=True,
                         help="bytes take 10 bits at the baud rate and servos answer after "
-                             "their return delay time, as on a real bus")
+                             "their return delay time, as on a real bus (the default)")
+    timing.add_argument("--no-wire-timing", dest="wire_timing", action="store_false",
+                        help="answer at once, as fast as the machine can")
     parser.add_argument("--pose", choices=("rest", "zero"), default="rest",
                         help="where the servos stand at start (default: rest)")
 
@@ -30,11 +37,19 @@ def run(args: argparse.Namespace) -> int:
     from biped.servo.config import load_config
 
     config = load_config(args.config)
-    bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose)
-    path, stop = serve_pty(bus, thread=False)
+    # nothing reads a goal history here: keep none, so a day of serving keeps its memory
+    bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose,
+                                    history=0)
+
+    def note(text: str) -> None:
+        print(f"biped virtual-bus: note: {text}", file=sys.stderr, flush=True)
+
+    path, stop = serve_pty(bus, thread=False, note=note)
     server = stop.server  # type: ignore[attr-defined]
+    signals: list[int] = []
 
     def on_signal(signum, frame):  # noqa: ARG001
+        signals.append(signum)
         stop()
 
     signal.signal(signal.SIGINT, on_signal)
@@ -44,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     print(path, flush=True)
     print(f"biped virtual-bus: {config.name}: {len(bus.servos)} servo(s) "
           f"({', '.join(models)}), ids {ids}, Protocol {bus.protocol}, {bus.baudrate} baud"
-          f"{', wire timing' if bus.wire_timing else ''}; stop with Ctrl-C",
+          f"{', wire timing' if bus.wire_timing else ', no wire timing'}; stop with Ctrl-C",
           file=sys.stderr, flush=True)
     server.serve()
-    return 0
+    return EXIT_INTERRUPTED if signal.SIGINT in signals else 0

@@ -7,13 +7,24 @@ The server reads what the client writes from the pty master, hands it to the bus
 writes the answers back; with wire timing each answer byte is written only when it would
 have arrived.  It honours the baud rate the client set on its end (read back with
 ``tcgetattr``): a client at the wrong baud rate gets no answers, as on a real bus.
+
+What a pseudo-terminal cannot do that a USB adapter does: a client that flushes its output
+(``tcflush(TCOFLUSH)``: pyserial's ``reset_output_buffer`` / ``flushOutput``) makes Linux
+drop the bytes it wrote that the kernel has not yet moved to the master side, even when the
+server is waiting in ``read`` (the move is done by a kernel worker, tens of microseconds to
+milliseconds later under load); on a U2D2 those bytes are already on the wire.  The master
+runs in packet mode (``TIOCPKT``), so every such flush is seen, counted
+(:attr:`PtyServer.output_flushes`) and reported once through ``note``.  A pty also has no
+DTR/RTS lines: a client that toggles them gets an error from the kernel.
 """
 
 from __future__ import annotations
 
 import errno
+import fcntl
 import os
 import select
+import struct
 import termios
 import threading
 import time
@@ -28,15 +39,36 @@ __all__ = ["PtyServer", "serve_pty"]
 _SPEEDS = {getattr(termios, name): int(name[1:]) for name in dir(termios)
            if name.startswith("B") and name[1:].isdigit()}
 
+# Packet mode (Linux ioctl_tty(2)): every read starts with a control byte, 0 for data, else
+# flags; TIOCPKT_FLUSHWRITE says the slave side flushed its output queue.
+_TIOCPKT = getattr(termios, "TIOCPKT", None)
+_TIOCPKT_DATA = 0x00
+_TIOCPKT_FLUSHWRITE = 0x02
+
+FLUSH_NOTE = ("the client flushed its output (tcflush TCOFLUSH: pyserial reset_output_buffer"
+              " or flushOutput); on a pseudo-terminal Linux drops what the client wrote that"
+              " it has not yet passed on, so a packet written just before may be lost (a USB"
+              " adapter would have sent it); see README, \"The emulated bus\"")
+
 
 class PtyServer:
     """The serving loop; :meth:`serve` runs until :meth:`stop` (any thread) is called."""
 
-    def __init__(self, bus: EmulatedChain) -> None:
+    def __init__(self, bus: EmulatedChain, *, note: Callable[[str], None] | None = None) -> None:
         self.bus = bus
         self.master, self.slave = os.openpty()
         tty.setraw(self.slave)  # no echo, no line discipline until the client sets its own
         self.path = os.ttyname(self.slave)
+        self.packet_mode = False
+        if _TIOCPKT is not None:
+            try:
+                fcntl.ioctl(self.master, _TIOCPKT, struct.pack("i", 1))
+                self.packet_mode = True
+            except OSError:
+                pass
+        self.note = note
+        self.output_flushes = 0  # TCOFLUSH by the client, seen through packet mode
+        self.bytes_in = 0
         self._stop = threading.Event()
         self._wake_r, self._wake_w = os.pipe()
         self._out: deque[list] = deque()  # [chunk, bytes already written]
@@ -92,14 +124,28 @@ class PtyServer:
                         time.sleep(0.01)
                         continue
                     raise
+                data = self._payload(data)
                 if not data:
                     continue
+                self.bytes_in += len(data)
                 if self.bus.port_gone():
                     break  # "unplugged": close the device under the client
                 for chunk in self.bus.transmit(data, baudrate=self.client_baudrate()):
                     self._out.append([chunk, 0])
         finally:
             self.close()
+
+    def _payload(self, data: bytes) -> bytes:
+        """The client's bytes of one read (packet mode: after the control byte)."""
+        if not self.packet_mode or not data:
+            return data
+        if data[0] == _TIOCPKT_DATA:
+            return data[1:]
+        if data[0] & _TIOCPKT_FLUSHWRITE:
+            self.output_flushes += 1
+            if self.output_flushes == 1 and self.note is not None:
+                self.note(FLUSH_NOTE)
+        return b""  # a status byte alone (the client's input flushes are normal: the SDK)
 
     def close(self) -> None:
         if self.closed:
@@ -112,14 +158,15 @@ class PtyServer:
                 pass
 
 
-def serve_pty(bus: EmulatedChain, *, thread: bool = True
-              ) -> tuple[str, Callable[[], None]]:
+def serve_pty(bus: EmulatedChain, *, thread: bool = True,
+              note: Callable[[str], None] | None = None) -> tuple[str, Callable[[], None]]:
     """Start serving ``bus`` on a new pseudo-terminal; return ``(device_path, stop)``.
 
     With ``thread=True`` (default) the loop runs in a daemon thread and ``stop()`` ends it
     and waits for it.  With ``thread=False`` nothing runs yet: call ``stop.server.serve()``
-    yourself (the ``biped virtual-bus`` process does, in its main thread)."""
-    server = PtyServer(bus)
+    yourself (the ``biped virtual-bus`` process does, in its main thread).  ``note`` is
+    called once, with :data:`FLUSH_NOTE`, the first time the client flushes its output."""
+    server = PtyServer(bus, note=note)
     worker: threading.Thread | None = None
 
     def stop() -> None:

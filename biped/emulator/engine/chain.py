@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Callable, Iterable
 
 from biped.emulator.faults import Faults
+from biped.emulator.history import HISTORY_CAPACITY
 from biped.emulator.servo import EmulatedServo
 from biped.protocol.packets import (
     BROADCAST_ID,
@@ -101,14 +102,17 @@ class EmulatedChain:
     # --- construction --------------------------------------------------------------------
 
     @classmethod
-    def from_config(cls, config, *, pose: str = "rest", **kw) -> "EmulatedChain":
+    def from_config(cls, config, *, pose: str = "rest", history: int = HISTORY_CAPACITY,
+                    **kw) -> "EmulatedChain":
         """All servos of a :class:`biped.servo.config.RobotConfig` on the config's protocol
         and baud rate (keywords override, e.g. ``wire_timing``), standing at their rest
-        position (``pose="rest"``) or at the model's zero position (``pose="zero"``)."""
+        position (``pose="rest"``) or at the model's zero position (``pose="zero"``), each
+        keeping its last ``history`` goals (see :class:`~biped.emulator.history.GoalHistory`)."""
         if pose not in ("rest", "zero"):
             raise ValueError(f"pose {pose!r}; valid: rest, zero")
         servos = [EmulatedServo(spec.id, spec.model,
-                                position=spec.rest_position if pose == "rest" else None)
+                                position=spec.rest_position if pose == "rest" else None,
+                                history=history)
                   for spec in config.servos]
         kw.setdefault("protocol", config.bus.protocol)
         kw.setdefault("baudrate", config.bus.baudrate)
