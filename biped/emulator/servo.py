@@ -368,8 +368,9 @@ class EmulatedServo:
 
     def _moving_status(self, moving: bool) -> int:
         """e-Manual "Moving Status(123)": bit 0 in position, bit 1 profile ongoing, bits 4-5
-        the profile (0 none, 1 rectangular: velocity only, 3 trapezoidal: with acceleration)."""
-        if self._r_moving_status is None:
+        the profile (0 none, 1 rectangular: velocity only, 3 trapezoidal: with acceleration);
+        0 with torque off (no controller running)."""
+        if self._r_moving_status is None or not self.torque:
             return 0
         status = 0
         if self._turning() is None and abs(self._goal - self._pos) < 0.5:
