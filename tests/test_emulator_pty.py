@@ -123,3 +123,29 @@ def test_pty_vanishes_under_the_client_after_n_packets():
             pass
     finally:
         stop()
+
+
+@pytest.mark.parametrize("sig,rc", [(signal.SIGINT, 130), (signal.SIGTERM, 0)])
+def test_virtual_bus_stops_on_a_signal_with_plays_exit_codes(sig, rc):
+    env = {k: v for k, v in os.environ.items() if k != "BIPED_CONFIG"}
+    proc = subprocess.Popen([sys.executable, "-m", "biped", "virtual-bus"], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    path = _read_line(proc)
+    port = sdk.PortHandler(path)  # a client still connected does not hold it up
+    assert port.openPort() and port.setBaudRate(2_000_000)
+    assert sdk.PacketHandler(2.0).ping(port, 1)[1] == OK
+    proc.send_signal(sig)
+    assert proc.wait(timeout=5) == rc
+    port.closePort()
+    assert ", wire timing;" in proc.stderr.read()  # the default: a stand-in for a robot
+
+
+def test_virtual_bus_without_wire_timing_says_so():
+    env = {k: v for k, v in os.environ.items() if k != "BIPED_CONFIG"}
+    proc = subprocess.Popen([sys.executable, "-m", "biped", "virtual-bus", "--no-wire-timing"],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    _read_line(proc)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=5) == 0
+    assert ", no wire timing;" in proc.stderr.read()
