@@ -115,8 +115,10 @@ class EmulatedServo:
             for k in range(block.count):
                 self._indirect[block.data + k] = block.address + 2 * k
         self._indirect_spans = tuple((b.data, b.data + b.count) for b in model.indirect)
-        self._indirect_addresses = tuple((b.address, b.address + 2 * b.count)
-                                         for b in model.indirect)
+        self._indirect_addresses = frozenset(b.address + 2 * k for b in model.indirect
+                                             for k in range(b.count))
+        self._indirect_lo = min((b.data for b in model.indirect), default=0)
+        self._indirect_hi = max((b.data + b.count for b in model.indirect), default=0)
         self._baud_of_code = {c: b for b, c in BAUD_CODES.get(model.series, {}).items()}
         ram = [r.address for r in model.registers.values() if not r.eeprom]
         self.ram_start = min(ram) if ram else 0
@@ -132,6 +134,9 @@ class EmulatedServo:
         self._pending_faults: list[tuple[float, str]] = []
         self.registered: tuple[int, bytes] | None = None
         self._t: float | None = None
+        self._stale = False  # present values behind the motion (see _published)
+        self._turn: float | None = None  # velocity / wheel mode speed, as last commanded
+        self._settings_cache: tuple[int, int, int, int, int] | None = None
         self._power_on: float | None = None  # bus time of power-on (Realtime Tick's zero)
         self._factory_reset(keep_id=False, keep_baud=False)
         self.set(Item.ID, id)
@@ -153,6 +158,8 @@ class EmulatedServo:
     def _rd(self, r: _Reg | None, default: int = 0) -> int:
         if r is None:
             return default
+        if r.size == 1:
+            return self.mem[r.address]  # no 1-byte item is signed
         raw = int.from_bytes(self.mem[r.address:r.end], "little")
         if r.signed and raw >= r.half:
             raw -= r.mask + 1
@@ -190,6 +197,7 @@ class EmulatedServo:
     # --- raw register access -------------------------------------------------------------
 
     def get(self, item: Item) -> int:
+        self._published()
         reg = self.model.reg(item)
         raw = int.from_bytes(self.mem[reg.address:reg.address + reg.size], "little")
         if reg.signed and raw >= 1 << (8 * reg.size - 1):
@@ -201,6 +209,7 @@ class EmulatedServo:
         reg = self.model.reg(item)
         value = int(value) & ((1 << (8 * reg.size)) - 1)
         self.mem[reg.address:reg.address + reg.size] = value.to_bytes(reg.size, "little")
+        self._settings_cache = None
 
     @property
     def present_position(self) -> int:
@@ -305,14 +314,19 @@ class EmulatedServo:
             self.raise_hardware_error(kind)
         if self._t is None or now > self._t:
             self._advance(now)
+            self._stale = True  # the present values are written when something reads them
+
+    def _published(self) -> None:
+        if self._stale:
+            self._stale = False
             self._publish()
 
     def _command(self, now: float | None = None) -> None:
         """Tell the motion what the registers now ask for (goal, speed, torque)."""
         t = self._t if now is None else now
+        turning = self._turn = self._turning()
         if t is None:
             return
-        turning = self._turning()
         if turning is not None:
             goal = self._pos + math.copysign(FAR_STEPS, turning) if turning else self._pos
             self.motion.command(t, goal, abs(turning), self.torque)
@@ -344,42 +358,53 @@ class EmulatedServo:
 
     def _publish(self) -> None:
         """Write the present values (and the items computed from them) into the table."""
-        position = int(round(self._pos)) + self._homing()
+        self._stale = False
+        homing, threshold, current_limit, pwm_limit, profile = self._settings()
+        position = int(round(self._pos)) + homing
         self._wr(self._r_present_position, position)
         self._wr(self._r_position_trajectory, position)  # the ideal joint follows its profile
         rpm = self._vel / self._steps_per_rev * 60.0
         velocity = self._encode(rpm / self.model.velocity_unit_rpm)
         self._wr(self._r_present_velocity, velocity)
         self._wr(self._r_velocity_trajectory, velocity)
-        threshold = self._rd(self._r_moving_threshold)
         moving = abs(rpm) / self.model.velocity_unit_rpm > threshold if self._vel else False
         self._wr(self._r_moving, int(moving))
-        self._wr(self._r_moving_status, self._moving_status(moving))
+        self._wr(self._r_moving_status, self._moving_status(moving, profile))
         load = self._load * self._load_sign
         if self._current_scale:  # Present Current: full load draws the Current Limit
-            self._wr(self._r_present_load, int(round(load * self._rd(self._r_current_limit))))
+            self._wr(self._r_present_load, int(round(load * current_limit)))
         else:  # 2.0: 0.1 % units; 1.0: 1023 = 100 %, bit 10 = direction
             self._wr(self._r_present_load, self._encode(load * (1000.0 if self._p2 else 1023.0)))
-        self._wr(self._r_present_pwm, int(round(load * self._rd(self._r_pwm_limit))))
+        self._wr(self._r_present_pwm, int(round(load * pwm_limit)))
         self._wr(self._r_present_temperature, int(round(self._temp)))
         if self._r_realtime_tick is not None and self._t is not None:
             self._wr(self._r_realtime_tick,
                      int((self._t - (self._power_on or 0.0)) * 1000.0) % 32768)
 
-    def _moving_status(self, moving: bool) -> int:
+    def _settings(self) -> tuple[int, int, int, int, int]:
+        """Homing offset, moving threshold, current and PWM limits and the profile bits of
+        Moving Status, read again only after a write that is not just a goal."""
+        if self._settings_cache is None:
+            profile = 0
+            if self._rd(self._r_profile_velocity):
+                profile = 0x30 if self._rd(self._r_profile_acceleration) else 0x10
+            self._settings_cache = (self._homing(), self._rd(self._r_moving_threshold),
+                                    self._rd(self._r_current_limit),
+                                    self._rd(self._r_pwm_limit), profile)
+        return self._settings_cache
+
+    def _moving_status(self, moving: bool, profile: int) -> int:
         """e-Manual "Moving Status(123)": bit 0 in position, bit 1 profile ongoing, bits 4-5
         the profile (0 none, 1 rectangular: velocity only, 3 trapezoidal: with acceleration);
         0 with torque off (no controller running)."""
         if self._r_moving_status is None or not self.torque:
             return 0
         status = 0
-        if self._turning() is None and abs(self._goal - self._pos) < 0.5:
+        if self._turn is None and abs(self._goal - self._pos) < 0.5:
             status |= 0x01
         if moving:
             status |= 0x02
-        if self._rd(self._r_profile_velocity):
-            status |= (0x30 if self._rd(self._r_profile_acceleration) else 0x10)
-        return status
+        return status | profile
 
     def _encode(self, value: float) -> int:
         v = int(round(value))
@@ -392,6 +417,8 @@ class EmulatedServo:
     # --- register file as the packets see it ---------------------------------------------
 
     def _touches_indirect(self, address: int, end: int) -> bool:
+        if end <= self._indirect_lo or address >= self._indirect_hi:
+            return False
         return any(address < hi and lo < end for lo, hi in self._indirect_spans)
 
     def _target(self, address: int) -> int:
@@ -406,6 +433,7 @@ class EmulatedServo:
         self.update(now)
         if address < 0 or length < 0 or address + length > len(self.mem):
             return (Error2.ACCESS if self._p2 else Error1.RANGE), b""
+        self._published()
         data = bytearray(self.mem[address:address + length])
         if self._indirect and self._touches_indirect(address, address + length):
             for i in range(length):
@@ -454,7 +482,7 @@ class EmulatedServo:
     def _check_value(self, address: int, value: int) -> int:
         p2 = self._p2
         bad_range = Error2.DATA_RANGE if p2 else Error1.RANGE
-        if self._indirect and any(lo <= address < hi for lo, hi in self._indirect_addresses):
+        if address in self._indirect_addresses:
             lo, hi = INDIRECT_TARGETS
             return 0 if lo <= value <= hi else bad_range
         item = self._items.get(address)
@@ -533,9 +561,12 @@ class EmulatedServo:
 
     def _apply(self, address: int, data: bytes, now: float) -> None:
         was_torque = self.torque
-        was_turning = self._turning()
+        was_turning = self._turn
         self.mem[address:address + len(data)] = data
         end = address + len(data)
+        goal = self._r_goal_position
+        if goal is None or address != goal.address or end != goal.end:
+            self._settings_cache = None
 
         def touched(r: _Reg | None) -> bool:
             return r is not None and r.address < end and address < r.end
@@ -628,6 +659,7 @@ class EmulatedServo:
         old_baud = self.get(Item.BAUD_RATE) if keep_baud and self.model.has(Item.BAUD_RATE) \
             else None
         self.mem[:] = bytes(len(self.mem))
+        self._settings_cache = None
         for reg in self.model.table:
             value = reg.default & ((1 << (8 * reg.size)) - 1)
             self.mem[reg.address:reg.address + reg.size] = value.to_bytes(reg.size, "little")

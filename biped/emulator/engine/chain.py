@@ -16,6 +16,7 @@ from typing import Callable, Iterable
 from biped.emulator.faults import Faults
 from biped.emulator.history import HISTORY_CAPACITY
 from biped.emulator.servo import EmulatedServo
+from biped.servo.models import Item
 from biped.protocol.packets import (
     BROADCAST_ID,
     STATUS,
@@ -294,7 +295,7 @@ class EmulatedChain:
             s.reboot(now)
             return 0, _Prebuilt(status)
         if inst == Instruction.CLEAR and p2:
-            if params[:1] == b"\x01" and s._rd(s._r_moving):
+            if params[:1] == b"\x01" and s.get(Item.MOVING):
                 return Error2.RESULT_FAIL, b""
             return 0, b""
         return bad_inst, b""
