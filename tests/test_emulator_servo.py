@@ -179,3 +179,38 @@ def test_parser_forgets_a_partial_packet_after_the_receive_timeout():
     clock.t += 0.05
     (chunk,) = bus.transmit(P.build_instruction(2.0, 1, P.Instruction.PING))
     assert P.parse_status(chunk.data, 2.0).id == 1
+
+
+def test_goal_history_is_a_ring_that_reads_like_a_list():
+    from biped.emulator.history import GoalHistory
+
+    h = GoalHistory(3)
+    assert not h and h == []
+    for k in range(5):
+        h.append(float(k), 100 + k)
+    assert len(h) == 3 and h.dropped == 2
+    assert h == [(2.0, 102), (3.0, 103), (4.0, 104)]
+    assert h[0] == (2.0, 102) and h[-1] == (4.0, 104) and h[1:] == [(3.0, 103), (4.0, 104)]
+    assert [g for _, g in h] == [102, 103, 104]
+    with pytest.raises(IndexError):
+        h[3]
+    none = GoalHistory(0)
+    none.append(1.0, 5)
+    assert len(none) == 0 and none.dropped == 1
+
+
+def test_a_servo_keeps_only_its_last_goals():
+    clock, servo, bus = one()
+    servo.history = type(servo.history)(4)
+    for k in range(10):
+        servo.write(116, (2000 + k).to_bytes(4, "little"), clock.t + k)
+    assert [g for _, g in servo.history] == [2006, 2007, 2008, 2009]
+    chain = EmulatedChain.from_config(_op3(), history=0)
+    assert all(s.history.capacity == 0 for s in chain.servos)
+
+
+def _op3():
+    from biped.servo.config import load_config
+    from pathlib import Path
+
+    return load_config(Path(__file__).resolve().parents[1] / "config" / "servos.yaml")

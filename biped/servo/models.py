@@ -1,11 +1,18 @@
 """Dynamixel control tables as data.
 
-Every table below was checked against the model's control table in the ROBOTIS e-Manual
-(emanual.robotis.com, source ROBOTIS-GIT/emanual ``docs/en/dxl/...``): addresses, sizes,
-access and the initial values of the EEPROM area.  Where the e-Manual gives no initial value
-("-": firmware version, goal/present position, voltage, temperature) the default here is an
-idle value for the emulator (centre position, 12 V or the model's nominal voltage, 30 degC),
-marked ``# idle`` in the tables.
+Every table below is the model's whole control table as its ROBOTIS e-Manual page lists it
+(emanual.robotis.com/docs/en/dxl/x/xm430-w350 etc., source ROBOTIS-GIT/emanual
+``docs/en/dxl/...``): every item's address, size, access and initial value, EEPROM and RAM,
+and the indirect addresses.  The pages differ a little between models of one series, and
+the tables follow each page: the XM430-W350 and MX (2.0) pages list Acceleration Limit (40),
+the pages of the XM430-W210, XL430-W250 and XM540-W270 list Startup Configuration (60) and
+Backup Ready (147) instead.  Where the e-Manual gives no initial value ("-": firmware
+version, goal/present position, voltage, temperature) the default here is an idle value for
+the emulator (centre position, 12 V or the model's nominal voltage, 30 degC), marked
+``# idle`` in the tables.  :attr:`ModelSpec.registers` holds the items by name,
+:attr:`ModelSpec.table` every entry in address order; what a model knows beyond the common
+instructions (bulk read, fast read, how its EEPROM locks, its operating modes) are flags on
+the spec, never guessed from its name.
 
 Conventions that differ between the protocols and are hidden behind :class:`Item`:
 
