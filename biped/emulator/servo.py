@@ -532,18 +532,22 @@ class EmulatedServo:
         return 0
 
     def write(self, address: int, data: bytes, now: float) -> int:
-        """Apply a write if the servo takes it; return the error (0 = done).  A write that
-        touches Indirect Data goes to the bytes the Indirect Addresses name, each run of
-        consecutive targets checked as a write of its own (all or nothing)."""
+        """Apply a write if the servo takes it; return the error (0 = done)."""
         self.update(now)
-        data = bytes(data)
+        err, runs = self._plan(address, bytes(data))
+        if not err:
+            for target, part in runs:
+                self._apply(target, part, now)
+        return err
+
+    def _plan(self, address: int, data: bytes) -> tuple[int, list[tuple[int, bytes]]]:
+        """The error of a write, and the writes it makes: itself, or, where it touches
+        Indirect Data, the runs of consecutive bytes the Indirect Addresses name, each
+        checked as a write of its own (all or nothing)."""
         end = address + len(data)
         if not (self._indirect and 0 <= address and end <= len(self.mem)
                 and self._touches_indirect(address, end)):
-            err = self.check_write(address, data)
-            if not err:
-                self._apply(address, data, now)
-            return err
+            return self.check_write(address, data), [(address, data)]
         runs: list[tuple[int, bytearray]] = []
         for i, byte in enumerate(data):
             target = self._target(address + i)
@@ -554,10 +558,8 @@ class EmulatedServo:
         for target, part in runs:
             err = self.check_write(target, bytes(part))
             if err:
-                return err
-        for target, part in runs:
-            self._apply(target, bytes(part), now)
-        return 0
+                return err, []
+        return 0, [(target, bytes(part)) for target, part in runs]
 
     def _apply(self, address: int, data: bytes, now: float) -> None:
         was_torque = self.torque
@@ -600,7 +602,7 @@ class EmulatedServo:
 
     def reg_write(self, address: int, data: bytes, now: float) -> int:
         self.update(now)
-        err = self.check_write(address, data)
+        err, _ = self._plan(address, bytes(data))
         if err:
             return err
         self.registered = (address, bytes(data))
@@ -616,9 +618,10 @@ class EmulatedServo:
         self.registered = None
         if self.model.has(Item.REGISTERED_INSTRUCTION):
             self.set(Item.REGISTERED_INSTRUCTION, 0)
-        err = self.check_write(address, data)
+        err, runs = self._plan(address, data)
         if not err:
-            self._apply(address, data, now)
+            for target, part in runs:
+                self._apply(target, part, now)
         return err
 
     def reboot(self, now: float) -> None:
