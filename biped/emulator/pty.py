@@ -13,8 +13,9 @@ What a pseudo-terminal cannot do that a USB adapter does: a client that flushes 
 drop the bytes it wrote that the kernel has not yet moved to the master side, even when the
 server is waiting in ``read`` (the move is done by a kernel worker, tens of microseconds to
 milliseconds later under load); on a U2D2 those bytes are already on the wire.  The master
-runs in packet mode (``TIOCPKT``), so every such flush is seen, counted
-(:attr:`PtyServer.output_flushes`) and reported once through ``note``.  A pty also has no
+runs in packet mode (``TIOCPKT``), so such flushes are seen, counted
+(:attr:`PtyServer.output_flushes`; two before the server reads count as one) and reported
+once through ``note``.  A pty also has no
 DTR/RTS lines: a client that toggles them gets an error from the kernel.
 """
 
@@ -44,6 +45,8 @@ _SPEEDS = {getattr(termios, name): int(name[1:]) for name in dir(termios)
 _TIOCPKT = getattr(termios, "TIOCPKT", None)
 _TIOCPKT_DATA = 0x00
 _TIOCPKT_FLUSHWRITE = 0x02
+
+DELIVERY_STEP_S = 0.0002
 
 FLUSH_NOTE = ("the client flushed its output (tcflush TCOFLUSH: pyserial reset_output_buffer"
               " or flushOutput); on a pseudo-terminal Linux drops what the client wrote that"
@@ -91,7 +94,10 @@ class PtyServer:
             pass
 
     def _flush_arrived(self) -> float | None:
-        """Write the answer bytes that have arrived; return when the next one arrives."""
+        """Write the answer bytes that have arrived; return when to write again: when the
+        next byte arrives, but in steps of at least :data:`DELIVERY_STEP_S` (a client reads
+        in milliseconds; waking for every 5 us byte at 2 Mbaud only costs CPU), and at the
+        latest when the answer is complete."""
         now = self.bus.now()
         while self._out:
             entry = self._out[0]
@@ -103,7 +109,8 @@ class PtyServer:
             if entry[1] >= len(chunk.data):
                 self._out.popleft()
                 continue
-            return chunk.t0 + (entry[1] + 1) * chunk.byte_time
+            next_byte = chunk.t0 + (entry[1] + 1) * chunk.byte_time
+            return min(chunk.t_end, max(next_byte, now + DELIVERY_STEP_S))
         return None
 
     def serve(self) -> None:
