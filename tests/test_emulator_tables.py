@@ -186,6 +186,10 @@ def test_indirect_data_mirrors_its_targets_both_ways():
     assert write(ph, port, 1, 228, 4, 7) == (OK, Error2.ACCESS)  # Present Position is read-only
     assert write(ph, port, 1, 224, 2, 7) == (OK, Error2.DATA_LENGTH)  # half the goal
     assert write(ph, port, 1, 168, 2, 700) == (OK, Error2.DATA_RANGE)  # beyond 661
+    sync = sdk.GroupSyncRead(port, ph, 224, 8)  # as the OP3 framework reads: one sync read
+    sync.addParam(1)
+    assert sync.txRxPacket() == OK
+    assert (sync.getData(1, 224, 4), sync.getData(1, 228, 4)) == (2500, 2500)
     assert write(ph, port, 1, 578, 2, 65) == (OK, 0)  # the second block: LED through 634
     assert write(ph, port, 1, 634, 1, 1) == (OK, 0)
     assert read(ph, port, 1, 65, 1) == 1
