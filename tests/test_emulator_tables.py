@@ -8,7 +8,7 @@ import pytest
 
 from biped.emulator import EmulatedChain, EmulatedPortHandler, EmulatedServo
 from biped.protocol.packets import Error1, Error2
-from biped.servo.models import MODELS, Item, model_by_name
+from biped.servo.models import MODELS, model_by_name
 
 OK = sdk.COMM_SUCCESS
 

@@ -28,7 +28,6 @@ What the e-Manual says and the servo does (each model's page, "Control Table" an
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from biped.emulator.history import HISTORY_CAPACITY, GoalHistory
 from biped.emulator.motion import Motion, ProfileMotion
