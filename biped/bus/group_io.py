@@ -86,9 +86,9 @@ class GroupIOMixin:
         return self._retry(lambda: self._sync_read(sids, reg, item))
 
     def _bulk_read1_ok(self, sid: int) -> bool:
-        """Only the MX series knows bulk read on Protocol 1.0 (AX servos do not)."""
+        """Whether the servo knows bulk read (on Protocol 1.0 the MX series does, AX does not)."""
         model = self._model(sid)
-        return model is not None and model.name.upper().startswith("MX")
+        return model is not None and model.bulk_read
 
     def _bulk_read1(self, sids: list[int], reg: Register, item: Item) -> dict[int, int]:
         """Protocol 1.0 bulk read, sent with the packet handler's own ``bulkReadTx`` (the

@@ -36,6 +36,7 @@ from typing import Any, Mapping
 
 from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError, UsageError
+from biped.protocol.packets import MAX_ID
 from biped.synthesis.proportions import Proportions, load_proportions
 from biped.servo.models import ModelSpec, model_by_name, model_names
 from biped.yamlio import YamlList, YamlMap, read_yaml
@@ -53,7 +54,6 @@ SDK_BAUDRATES: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200, 230400, 460
 TOP_KEYS = ("name", "bus", "proportions", "rest_pose", "not_driven", "servos")
 BUS_KEYS = ("port", "baudrate", "protocol")
 SERVO_KEYS = ("joint", "id", "model", "dof", "sign", "offset", "min", "max", "speed_limit")
-_MAX_ID = {1.0: 253, 2.0: 252}  # 254 is broadcast; Protocol 2.0 also reserves 253
 _JOINT_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
@@ -429,7 +429,7 @@ def _joint(c: _Ctx, m: _Map, w: str, by_joint: Mapping[str, ServoSpec]) -> str:
 
 def _servo_id(c: _Ctx, m: _Map, w: str, bus: BusConfig, by_id: Mapping[int, ServoSpec]) -> int:
     sid = c.number(m, "id", w, integer=True)
-    top_id = _MAX_ID[bus.protocol]
+    top_id = MAX_ID[bus.protocol]
     if not 0 <= sid <= top_id:
         raise c.err(f"{sid} is out of range for Protocol {bus.protocol:g}; valid: 0..{top_id}",
                     m.lines["id"], f"{w}.id")
