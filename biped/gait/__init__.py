@@ -1,0 +1,1 @@
+"""The gait engine: gait parameters in, a balanced joint trajectory for a robot body out."""

@@ -1,0 +1,90 @@
+"""Footsteps: where each sole is, when it swings, and the ZMP reference that goes with it.
+
+A sole is flat on the ground (z = 0, level, facing forward) except while it swings; a
+swing moves it from one footprint to the next with a minimum-jerk horizontal profile and a
+height profile (:class:`~biped.gait.params.SwingShape`), both with zero velocity and
+acceleration at lift-off and at the strike: the sole lifts and lands flat and softly, and
+a support sole never slips.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from biped.gait.body import Side
+from biped.gait.params import SwingShape
+
+__all__ = ["Swing", "FootTrack", "minimum_jerk", "swing_height", "ZmpKnots"]
+
+
+def minimum_jerk(s: np.ndarray) -> np.ndarray:
+    """10 s^3 - 15 s^4 + 6 s^5: 0 -> 1 with zero velocity and acceleration at both ends."""
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def swing_height(s: np.ndarray, shape: SwingShape) -> np.ndarray:
+    """Height fraction (0 .. 1) over the swing s in [0, 1]."""
+    if shape is SwingShape.BUMP:
+        u = s * (1.0 - s)
+        return 64.0 * u * u * u
+    rise = minimum_jerk(np.clip(3.0 * s, 0.0, 1.0))
+    fall = minimum_jerk(np.clip(3.0 * (1.0 - s), 0.0, 1.0))
+    return np.minimum(rise, fall)
+
+
+@dataclass(frozen=True)
+class Swing:
+    """One swing of a foot: lift-off and strike times (s) and footprints (x, y)."""
+
+    t_lift: float
+    t_land: float
+    start: tuple[float, float]
+    end: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class FootTrack:
+    """A foot's whole timeline: its first footprint and its swings in time order."""
+
+    side: Side
+    start: tuple[float, float]
+    swings: tuple[Swing, ...]
+
+    def at(self, t: np.ndarray, height_m: float,
+           shape: SwingShape) -> tuple[np.ndarray, np.ndarray]:
+        """Sole centre (N, 3) and contact flag (N,) at times ``t``.  At the lift-off and
+        strike instants the foot counts as down."""
+        t = np.asarray(t, dtype=float)
+        pos = np.zeros((len(t), 3))
+        pos[:, :2] = self.start
+        contact = np.ones(len(t), dtype=bool)
+        if not self.swings:
+            return pos, contact
+        lift = np.array([s.t_lift for s in self.swings])
+        land = np.array([s.t_land for s in self.swings])
+        a = np.array([s.start for s in self.swings])
+        b = np.array([s.end for s in self.swings])
+        k = np.searchsorted(lift, t, side="right") - 1
+        on = k >= 0
+        kk = np.maximum(k, 0)
+        s = np.clip((t - lift[kk]) / (land[kk] - lift[kk]), 0.0, 1.0)
+        xy = a[kk] + (b[kk] - a[kk]) * minimum_jerk(s)[:, None]
+        pos[on, :2] = xy[on]
+        pos[on, 2] = height_m * swing_height(s[on], shape)
+        contact[on] = ~((s[on] > 0.0) & (s[on] < 1.0))
+        return pos, contact
+
+
+@dataclass(frozen=True)
+class ZmpKnots:
+    """A piecewise-linear ZMP reference: knot times (K+1,) and points (K+1, 2)."""
+
+    t: np.ndarray
+    p: np.ndarray
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return np.stack([np.interp(t, self.t, self.p[:, 0]),
+                         np.interp(t, self.t, self.p[:, 1])], axis=1)

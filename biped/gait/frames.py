@@ -1,0 +1,103 @@
+"""What a sampled gait gives per frame, and the checks over a whole plan."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["GaitFrames", "GaitChecks", "JointCheck"]
+
+
+@dataclass(frozen=True)
+class GaitFrames:
+    """N frames of a gait (world: x forward, y left, z up, ground z = 0; metres, degrees).
+
+    - ``time_s`` (N,), ``phase`` (N,) in [0, 1) of the cycle (for a start or a stop: the
+      phase of the cycle it blends into or out of).
+    - ``joint_names`` (J,) the body's joint order; ``angles_deg`` (N, J).
+    - ``torso_pos`` (N, 3), ``torso_rpy_deg`` (N, 3) roll, pitch, yaw.
+    - ``com_plan`` (N, 3) the planned centre of mass (x, y from the pendulum, z the model's
+      height of it); ``com`` (N, 3) the whole-body COM of the final joint angles.
+    - ``zmp_plan`` (N, 2) the ZMP reference; ``zmp`` (N, 2) the multi-body ZMP of the final
+      joint trajectory (every link's mass and inertia).
+    - ``foot_pos`` (N, 2, 3) sole centres [left, right] (soles level, facing +x);
+      ``contact`` (N, 2) [left, right] sole on the ground.
+    - ``support`` N polygons (K_i, 2) counter-clockwise: the convex hull of the soles on the
+      ground; ``zmp_margin_m`` (N,) the multi-body ZMP's distance inside it (negative:
+      outside).
+    """
+
+    time_s: np.ndarray
+    phase: np.ndarray
+    joint_names: tuple[str, ...]
+    angles_deg: np.ndarray
+    torso_pos: np.ndarray
+    torso_rpy_deg: np.ndarray
+    com_plan: np.ndarray
+    com: np.ndarray
+    zmp_plan: np.ndarray
+    zmp: np.ndarray
+    foot_pos: np.ndarray
+    contact: np.ndarray
+    support: tuple[np.ndarray, ...]
+    zmp_margin_m: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    def angle(self, joint: str) -> np.ndarray:
+        """(N,) degrees of one joint by name."""
+        return self.angles_deg[:, self.joint_names.index(joint)]
+
+
+@dataclass(frozen=True)
+class JointCheck:
+    """One joint over the plan: range used, fastest speed, excursion beyond its limits."""
+
+    joint: str
+    min_deg: float
+    max_deg: float
+    max_speed_dps: float
+    limit_deg: tuple[float, float] | None
+    excess_deg: float  # 0 when within the limits
+
+    def __str__(self) -> str:
+        lim = "" if self.limit_deg is None else \
+            f" (limits {self.limit_deg[0]:g}..{self.limit_deg[1]:g})"
+        over = f", {self.excess_deg:.2f} deg beyond" if self.excess_deg > 0 else ""
+        return (f"{self.joint}: {self.min_deg:.1f}..{self.max_deg:.1f} deg{lim}{over}, "
+                f"up to {self.max_speed_dps:.0f} deg/s")
+
+
+@dataclass(frozen=True)
+class GaitChecks:
+    """Figures of a plan, on a grid of ``step_s``: the least ZMP margin (m) and where,
+    the largest ZMP tracking error (multi-body vs reference, m), per joint figures."""
+
+    step_s: float
+    min_zmp_margin_m: float
+    min_margin_time_s: float
+    max_zmp_error_m: float
+    joints: tuple[JointCheck, ...]
+    speed_limit_dps: float | None
+
+    @property
+    def max_speed_dps(self) -> float:
+        return max(j.max_speed_dps for j in self.joints)
+
+    @property
+    def within_limits(self) -> bool:
+        return all(j.excess_deg == 0 for j in self.joints)
+
+    @property
+    def within_speed(self) -> bool:
+        return self.speed_limit_dps is None or self.max_speed_dps <= self.speed_limit_dps
+
+    def __str__(self) -> str:
+        lines = [f"least ZMP margin {self.min_zmp_margin_m * 1000:.1f} mm at "
+                 f"{self.min_margin_time_s:.3f} s; ZMP tracking error up to "
+                 f"{self.max_zmp_error_m * 1000:.2f} mm; fastest joint "
+                 f"{self.max_speed_dps:.0f} deg/s"]
+        lines += [f"  {j}" for j in self.joints]
+        return "\n".join(lines)

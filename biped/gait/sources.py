@@ -1,0 +1,151 @@
+"""Sources of a gait's inputs over time (soles, planned COM, ZMP reference, oscillation
+phase and envelope), and the evaluation of frames from them.
+
+A source is any object with ``inputs(t) -> Inputs``; the periodic cycle, a start, a stop
+and a whole walk (start, cycles, stop) are sources.  :func:`evaluate` poses the body for a
+source (the same function at any times: sampling rates only pick points on the curves)
+and computes the multi-body ZMP from central differences ``FD_STEP_S`` apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from biped.gait.body import convex_hull
+from biped.gait.footsteps import FootTrack, ZmpKnots
+from biped.gait.frames import GaitFrames
+from biped.gait.lipm import Lipm
+from biped.gait.rig import SIDES, Pose, Rig
+from biped.gait.rotation import matrix_rpy
+from biped.gait.zmp import multibody_zmp, polygon_margin
+
+__all__ = ["Inputs", "Source", "PeriodicSource", "evaluate", "support_margin", "FD_STEP_S"]
+
+FD_STEP_S = 0.004
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """Per time: soles (N, 2, 3) [left, right], contact (N, 2), planned COM (N, 2), its
+    height, ZMP reference (N, 2), oscillation phase (N,), envelope (N,) of the swings."""
+
+    feet: np.ndarray
+    contact: np.ndarray
+    com_xy: np.ndarray
+    zmp_ref: np.ndarray
+    phase: np.ndarray
+    envelope: np.ndarray
+
+
+class Source(Protocol):
+    double_support: float
+
+    def inputs(self, t: np.ndarray) -> Inputs: ...
+
+
+def _tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
+               ) -> tuple[np.ndarray, np.ndarray]:
+    p = rig.params
+    feet = np.empty((len(t), 2, 3))
+    contact = np.empty((len(t), 2), dtype=bool)
+    for k, tr in enumerate(tracks):
+        feet[:, k], contact[:, k] = tr.at(t, p.step_height_m, p.swing_shape)
+    return feet, contact
+
+
+@dataclass(frozen=True)
+class PeriodicSource:
+    """The periodic walk: one cycle [0, T) in cycle-0 coordinates, advanced by the stride
+    per cycle.  ``lipm`` spans [0, T]."""
+
+    rig: Rig
+    period_s: float
+    stride_m: float
+    double_support: float
+    tracks: tuple[FootTrack, FootTrack]
+    ref: ZmpKnots
+    lipm: Lipm
+
+    def split(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Cycle number and time within the cycle, t = cycle * T + local."""
+        t = np.asarray(t, dtype=float)
+        cycle = np.floor(t / self.period_s)
+        local = t - cycle * self.period_s
+        wrap = local >= self.period_s
+        cycle[wrap] += 1
+        local[wrap] -= self.period_s
+        return cycle, np.maximum(local, 0.0)
+
+    def inputs(self, t: np.ndarray) -> Inputs:
+        cycle, local = self.split(t)
+        shift = cycle * self.stride_m
+        feet, contact = _tracks_at(self.tracks, local, self.rig)
+        feet[:, :, 0] += shift[:, None]
+        com = self.lipm.com(local)[0]
+        com[:, 0] += shift
+        zmp = self.ref.at(local)
+        zmp[:, 0] += shift
+        return Inputs(feet=feet, contact=contact, com_xy=com, zmp_ref=zmp,
+                      phase=local / self.period_s, envelope=np.ones(len(local)))
+
+
+def _support(rig: Rig, feet: np.ndarray, contact: np.ndarray
+             ) -> tuple[list[np.ndarray], dict]:
+    polys = {s: rig.body.legs[s].sole.polygon for s in SIDES}
+    out: list[np.ndarray] = []
+    cache: dict = {}
+    for i in range(len(feet)):
+        down = tuple(k for k in range(2) if contact[i, k])
+        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel())
+        if key not in cache:
+            pts = np.concatenate([polys[SIDES[k]] + feet[i, k, :2] for k in down]) \
+                if down else np.zeros((0, 2))
+            cache[key] = convex_hull(pts) if len(down) > 1 else pts
+        out.append(cache[key])
+    return out, cache
+
+
+def support_margin(rig: Rig, feet: np.ndarray, contact: np.ndarray, points: np.ndarray
+                   ) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
+    """The support polygon of each frame and the signed distance of ``points`` (N, 2)
+    inside it (-inf with no foot down)."""
+    polys, _ = _support(rig, feet, contact)
+    margin = np.full(len(points), -np.inf)
+    for i, poly in enumerate(polys):
+        if len(poly) >= 3:
+            margin[i] = polygon_margin(points[i:i + 1], poly)[0]
+    return tuple(polys), margin
+
+
+def pose(rig: Rig, source: Source, t: np.ndarray) -> tuple[Inputs, Pose]:
+    inp = source.inputs(t)
+    return inp, rig.solve(inp.feet, inp.com_xy, inp.phase, inp.envelope,
+                          source.double_support)
+
+
+def mb_zmp(rig: Rig, source: Source, t: np.ndarray, centre: Pose | None = None) -> np.ndarray:
+    """The multi-body ZMP (N, 2) of the source's joint trajectory at times ``t``."""
+    h = FD_STEP_S
+    _, lo = pose(rig, source, t - h)
+    mid = centre if centre is not None else pose(rig, source, t)[1]
+    _, hi = pose(rig, source, t + h)
+    return multibody_zmp(rig.body, (lo.frames, mid.frames, hi.frames), h)
+
+
+def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = True
+             ) -> GaitFrames:
+    """Frames of ``source`` at ``times`` (any times, any rate)."""
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    inp, ps = pose(rig, source, t)
+    zmp = mb_zmp(rig, source, t, ps) if with_zmp else np.full((len(t), 2), np.nan)
+    support, margin = support_margin(rig, inp.feet, inp.contact, zmp if with_zmp
+                                     else inp.zmp_ref)
+    com_plan = np.column_stack([inp.com_xy, np.full(len(t), rig.com_height_m)])
+    return GaitFrames(time_s=t, phase=inp.phase % 1.0, joint_names=rig.body.joint_names,
+                      angles_deg=np.degrees(ps.q), torso_pos=ps.torso_pos,
+                      torso_rpy_deg=np.degrees(matrix_rpy(ps.torso_rot)), com_plan=com_plan,
+                      com=ps.com, zmp_plan=inp.zmp_ref, zmp=zmp, foot_pos=inp.feet,
+                      contact=inp.contact, support=support, zmp_margin_m=margin)

@@ -1,0 +1,347 @@
+"""Starting from standing still and stopping: boundary-value problems of the pendulum.
+
+A walk of n cycles (n >= 2) in run time u:
+
+- start window [0, U_s]: standing on both feet side by side (COM at rest over the middle
+  of the soles), a double support of ``start_duration_s`` in which the weight shifts onto
+  the right foot, the left foot's first (half-length) step, the right foot's first full
+  step; it ends where the periodic cycle 0 ends (the right foot's strike).
+- the periodic walk (:class:`~biped.gait.planner.RobotGait`) in between;
+- stop window: from the right foot's strike of the last cycle: the left foot's last full
+  step, the right foot's half-length step beside it, a double support of
+  ``stop_duration_s`` in which the COM comes to rest over the middle of the soles, then
+  ``SETTLE_S`` of standing.
+
+In each window the ZMP reference is the nominal one (as in the cycle) except at a few
+free knots: three inside the first double support, and for the stop two inside the last
+single support, its end and two inside the last double support.  Their values are the
+least change from the nominal that makes the pendulum's state (position and velocity, in
+x and in y) at the window's end exactly the periodic orbit's (start) or rest over the
+middle of the feet (stop): so the COM starts at rest and joins the orbit, or leaves it and
+ends at rest, with the ZMP exactly on the (changed) reference.  The free knots' reference
+is then checked against the support polygon with the margin like every other frame.  The
+second stage (multi-body ZMP correction) runs on each window as on the cycle, the
+correction held at the periodic one where a window meets the cycle and at zero at rest.
+The arms' and the pelvis' swings fade in over the start window and out over the stop's
+steps (a minimum-jerk envelope, so the start and the end have zero velocity and
+acceleration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from biped.gait.body import Side
+from biped.gait.errors import GaitPlanError
+from biped.gait.footsteps import FootTrack, Swing, ZmpKnots, minimum_jerk
+from biped.gait.frames import GaitChecks, GaitFrames
+from biped.gait.lipm import Lipm, end_state_map, solve_lipm
+from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
+                                joint_checks, omega, support_point)
+from biped.gait.rig import Rig
+from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp
+
+__all__ = ["WalkRun", "plan_walk", "SETTLE_S"]
+
+SETTLE_S = 0.4
+_MAX_PASSES = 25
+
+
+@dataclass(frozen=True)
+class _Window:
+    """A finite stretch with its own footsteps and a boundary-value pendulum.  Times are
+    window-local; ``x_shift`` moves everything forward; ``rest_after`` / ``rest_before``:
+    outside [0, rest_after] (or before 0) the COM is at rest at ``rest``."""
+
+    rig: Rig
+    double_support: float
+    tracks: tuple[FootTrack, FootTrack]
+    ref: ZmpKnots
+    lipm: Lipm
+    lipm_end: float
+    rest_start: np.ndarray | None
+    rest_end: np.ndarray | None
+    phase0: float
+    period_s: float
+    fade_in: float | None
+    fade_out: float | None
+    x_shift: float = 0.0
+
+    def inputs(self, t: np.ndarray) -> Inputs:
+        t = np.asarray(t, dtype=float)
+        feet, contact = _tracks_at(self.tracks, t, self.rig)
+        com = self.lipm.com(np.clip(t, self.lipm.t[0], self.lipm_end))[0]
+        if self.rest_start is not None:
+            com[t <= 0] = self.rest_start
+        if self.rest_end is not None:
+            com[t >= self.lipm_end] = self.rest_end
+        zmp = self.ref.at(t)
+        if self.fade_in is not None:
+            env = minimum_jerk(np.clip(t / self.fade_in, 0.0, 1.0))
+        else:
+            env = 1.0 - minimum_jerk(np.clip(t / self.fade_out, 0.0, 1.0))  # type: ignore[operator]
+        feet[:, :, 0] += self.x_shift
+        com[:, 0] += self.x_shift
+        zmp[:, 0] += self.x_shift
+        return Inputs(feet=feet, contact=contact, com_xy=com, zmp_ref=zmp,
+                      phase=self.phase0 + t / self.period_s, envelope=env)
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """A window before its pendulum is solved."""
+
+    tracks: tuple[FootTrack, FootTrack]
+    knot_t: np.ndarray
+    knot_p: np.ndarray
+    free: np.ndarray  # indices into knot_t
+    end_t: float  # where the end condition holds
+    duration: float
+    s0: np.ndarray  # (2, 2): [x, v] rows, axes x, y
+    s_end: np.ndarray
+    corr_start: np.ndarray | None  # pinned correction at t = 0 (None: free)
+    corr_end_at: float  # correction pinned from here on
+    corr_end: np.ndarray
+    corr_guess: tuple[np.ndarray, np.ndarray]  # (times, (n, 2) values): the first guess
+    phase0: float
+    fade_in: float | None
+    fade_out: float | None
+    rest_start: np.ndarray | None
+    rest_end: np.ndarray | None
+
+
+def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
+                  ) -> tuple[ZmpKnots, Lipm]:
+    """The free knots (least change) and the pendulum for the current correction."""
+    w = omega(rig)
+    t = np.unique(np.concatenate([spec.knot_t, grid]))
+    t = t[np.concatenate([[True], np.diff(t) > 1e-9])]
+    c = np.column_stack([np.interp(t, grid, corr[:, 0]), np.interp(t, grid, corr[:, 1])])
+    fixed = spec.knot_p.copy()
+    fixed[spec.free] = 0.0
+    base = np.column_stack([np.interp(t, spec.knot_t, fixed[:, k]) for k in range(2)]) + c
+    hats = np.column_stack([np.interp(t, spec.knot_t, np.eye(len(spec.knot_t))[j])
+                            for j in spec.free])  # (K, M)
+    upto = t <= spec.end_t + 1e-12
+    phi, g = end_state_map(w, t[upto])
+    # end conditions as the pendulum's divergent and convergent parts (x +- v / omega),
+    # each row scaled to 1: the raw rows are nearly parallel and reach e^(omega T)
+    modes = np.array([[1.0, 1.0 / w], [1.0, -1.0 / w]])
+    a = modes @ g @ hats[upto]  # (2, M)
+    scale = 1.0 / np.linalg.norm(a, axis=1)
+    a *= scale[:, None]
+    pinv = np.linalg.pinv(a)  # least change of the free knots (minimum norm)
+    values = spec.knot_p.copy()
+    for k in range(2):
+        r = modes @ (spec.s_end[:, k] - phi @ spec.s0[:, k] - g @ base[upto, k]) * scale
+        nom = spec.knot_p[spec.free, k]
+        values[spec.free, k] = nom + pinv @ (r - a @ nom)
+    for _ in range(4):  # iterative refinement against the propagated end state
+        target = base + hats @ values[spec.free]
+        lipm = solve_lipm(w, t[upto], target[upto], spec.s0[0], spec.s0[1])
+        miss = spec.s_end - np.stack([lipm.x[-1], lipm.v[-1]])  # (2, 2)
+        if np.max(np.abs(miss)) < 1e-12:
+            break
+        values[spec.free] += pinv @ ((modes @ miss) * scale[:, None])
+    return ZmpKnots(spec.knot_t, values), lipm
+
+
+def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
+    p = rig.params
+    n = max(16, int(math.ceil(spec.duration / GRID_STEP_S)))
+    grid = np.arange(n + 1) * (spec.duration / n)
+    gt, gv = spec.corr_guess
+    corr = np.column_stack([np.interp(grid, gt, gv[:, 0]), np.interp(grid, gt, gv[:, 1])])
+    pinned = grid >= spec.corr_end_at - 1e-12
+    corr[pinned] = spec.corr_end
+    if spec.corr_start is not None:
+        corr[0] = spec.corr_start
+    free = ~pinned
+    if spec.corr_start is not None:
+        free[0] = False
+    passes = 0
+    for passes in range(1, _MAX_PASSES + 1):
+        ref, lipm = _solve_window(rig, spec, grid, corr)
+        win = _Window(rig=rig, double_support=p.double_support, tracks=spec.tracks, ref=ref,
+                      lipm=lipm, lipm_end=spec.end_t, rest_start=spec.rest_start,
+                      rest_end=spec.rest_end, phase0=spec.phase0, period_s=p.period_s,
+                      fade_in=spec.fade_in, fade_out=spec.fade_out, x_shift=x_shift)
+        zr = ref.at(grid[free])
+        zr[:, 0] += x_shift
+        err = zr - mb_zmp(rig, win, grid[free])
+        if np.max(np.abs(err)) < ZMP_TOL_M:
+            break
+        corr[free] += err
+    return win, passes
+
+
+def _start_spec(gait: RobotGait) -> _Spec:
+    rig, p = gait.rig, gait.params
+    T, S, d = p.period_s, p.stride_m, p.double_support / 2.0
+    L, w = S / 2.0, rig.foot_spacing_m / 2.0
+    ti = p.start_duration_s
+    u0 = ti - d * T  # run time of the cycle's t = 0
+    left = FootTrack(Side.LEFT, (0.0, w), (Swing(u0 + d * T, u0 + 0.5 * T, (0.0, w), (L, w)),))
+    right = FootTrack(Side.RIGHT, (0.0, -w),
+                      (Swing(u0 + (0.5 + d) * T, u0 + T, (0.0, -w), (S, -w)),))
+    rest = np.zeros(2)  # the middle of the two sole centres
+    # free: three knots in the first double support (they steer the pendulum's divergent
+    # part onto the orbit) and one late in the last single support (its convergent part)
+    late = u0 + (0.5 + d) * T + 0.75 * (0.5 - d) * T
+    knots_t = [0.0, 0.25 * ti, 0.5 * ti, 0.75 * ti, ti, u0 + 0.5 * T, u0 + (0.5 + d) * T,
+               late, u0 + T]
+    rs = support_point(rig, Side.RIGHT, 0.0, False)
+    ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
+    knots_p = [rest, rest + 0.25 * (rs - rest), rest + 0.5 * (rs - rest),
+               rest + 0.75 * (rs - rest), rs, support_point(rig, Side.RIGHT, 0.0, True),
+               ls, ls + 0.75 * (le - ls), le]
+    per = gait.source.lipm
+    end = np.stack([per.x[0] + [S, 0.0], per.v[0]])  # the orbit at the cycle's end
+    corr_end = _periodic_correction(gait, np.array([T]))[0]
+    # first guess: the cycle's correction where the feet move as in the cycle, fading in
+    # over the first double support (no swing there)
+    gt = np.linspace(ti, u0 + T, 200)
+    gv = _periodic_correction(gait, gt - u0)
+    guess = (np.concatenate([[0.0], gt]), np.concatenate([np.zeros((1, 2)), gv]))
+    return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
+                 free=np.array([1, 2, 3, 7]), end_t=u0 + T, duration=u0 + T,
+                 s0=np.stack([rest, np.zeros(2)]), s_end=end, corr_start=np.zeros(2),
+                 corr_end_at=u0 + T, corr_end=corr_end, corr_guess=guess, phase0=-u0 / T, fade_in=u0 + T,
+                 fade_out=None, rest_start=rest, rest_end=None)
+
+
+def _stop_spec(gait: RobotGait) -> _Spec:
+    rig, p = gait.rig, gait.params
+    T, S, d = p.period_s, p.stride_m, p.double_support / 2.0
+    L, w = S / 2.0, rig.foot_spacing_m / 2.0
+    tf = p.stop_duration_s
+    left = FootTrack(Side.LEFT, (-L, w), (Swing(d * T, 0.5 * T, (-L, w), (L, w)),))
+    right = FootTrack(Side.RIGHT, (0.0, -w), (Swing((0.5 + d) * T, T, (0.0, -w), (L, -w)),))
+    rest = np.array([L, 0.0])
+    ss0, ss = (0.5 + d) * T, T - (0.5 + d) * T
+    # the nominal ZMP reaches the rest point halfway through the last double support, so
+    # the pendulum's convergent part is nearly at rest by the end by itself
+    # free: the last single support's (divergent part to rest) and one late in the last
+    # double support (convergent part to rest)
+    knots_t = [0.0, d * T, 0.5 * T, ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
+               T + tf / 4, T + tf / 2, T + 3 * tf / 4, T + tf, T + tf + SETTLE_S]
+    ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
+    knots_p = [support_point(rig, Side.LEFT, -L, True), support_point(rig, Side.RIGHT, 0.0, False),
+               support_point(rig, Side.RIGHT, 0.0, True), ls, ls + (le - ls) / 3,
+               ls + 2 * (le - ls) / 3, le, (le + rest) / 2, rest, rest, rest, rest]
+    per = gait.source.lipm
+    corr0 = _periodic_correction(gait, np.array([0.0]))[0]
+    gt = np.linspace(0.0, T, 200)
+    guess = (np.concatenate([gt, [T + tf / 2]]),
+             np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
+    return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
+                 free=np.array([4, 5, 6, 7, 9]), end_t=T + tf, duration=T + tf + SETTLE_S,
+                 s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
+                 corr_start=corr0, corr_end_at=T + tf, corr_end=np.zeros(2),
+                 corr_guess=guess, phase0=0.0,
+                 fade_in=None, fade_out=T + tf, rest_start=None, rest_end=rest)
+
+
+def _periodic_correction(gait: RobotGait, t: np.ndarray) -> np.ndarray:
+    """The periodic plan's ZMP target minus its reference at cycle times ``t``."""
+    src = gait.source
+    return src.lipm.zmp(t) - src.ref.at(t)
+
+
+class WalkRun:
+    """A walk from standing still, ``cycles`` cycles, back to standing still.
+
+    ``sample(times)``: frames at any run times (before 0 and after ``duration_s`` the
+    robot stands in the start / end pose).  ``planned_advance_m``: how far it walks.
+    ``checks``: figures over the start window, one cycle and the stop window."""
+
+    def __init__(self, gait: RobotGait, cycles: int):
+        if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 2:
+            raise GaitPlanError(f"{cycles!r} must be a whole number >= 2", key="cycles")
+        self.gait = gait
+        self.rig = gait.rig
+        self.cycles = cycles
+        p = gait.params
+        T, S = p.period_s, p.stride_m
+        self.double_support = p.double_support
+        start = _start_spec(gait)
+        stop = _stop_spec(gait)
+        self.u0 = start.duration - T  # run time of the periodic t = 0
+        self.start, self.start_passes = _window(self.rig, start, 0.0)
+        self.stop_at = self.u0 + (cycles - 1) * T
+        self.stop, self.stop_passes = _window(self.rig, stop, (cycles - 1) * S)
+        self.start_end = start.duration
+        self.duration_s = self.stop_at + stop.duration
+        self.planned_advance_m = (cycles - 1) * S + S / 2.0
+        self._check_reference()
+        self.checks = self._checks()
+
+    def inputs(self, u: np.ndarray) -> Inputs:
+        u = np.asarray(u, dtype=float)
+        parts = [(u < self.start_end, self.start, u),
+                 ((u >= self.start_end) & (u < self.stop_at), self.gait.source, u - self.u0),
+                 (u >= self.stop_at, self.stop, np.minimum(u - self.stop_at,
+                                                           self.duration_s - self.stop_at))]
+        out: dict[str, np.ndarray] = {}
+        for mask, src, t in parts:
+            if not mask.any():
+                continue
+            inp = src.inputs(np.maximum(t[mask], 0.0) if src is self.start else t[mask])
+            for k in ("feet", "contact", "com_xy", "zmp_ref", "phase", "envelope"):
+                v = getattr(inp, k)
+                if k not in out:
+                    out[k] = np.empty((len(u),) + v.shape[1:], dtype=v.dtype)
+                out[k][mask] = v
+        return Inputs(**out)
+
+    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True) -> GaitFrames:
+        return evaluate(self.rig, self, times_s, with_zmp=with_zmp)
+
+    def _check_reference(self) -> None:
+        """The solved free knots must leave the ZMP reference inside with the margin."""
+        p = self.gait.params
+        for name, t0, t1 in (("start", 0.0, self.start_end),
+                             ("stop", self.stop_at, self.duration_s)):
+            t = np.linspace(t0, t1, int((t1 - t0) / CHECK_STEP_S) + 1)
+            fr = self.sample(t, with_zmp=False)
+            i = int(np.argmin(fr.zmp_margin_m))
+            if fr.zmp_margin_m[i] < p.zmp_margin_m:
+                knob = "start_s" if name == "start" else "stop_s"
+                raise GaitPlanError(
+                    f"the {name}'s ZMP reference comes {fr.zmp_margin_m[i] * 1000:.1f} mm from "
+                    f"the support polygon's edge at t = {t[i]:.3f} s (margin "
+                    f"{p.zmp_margin_m * 1000:.1f} mm); give the {name} more time", key=knob)
+
+    def _checks(self) -> GaitChecks:
+        frames = []
+        for t0, t1 in ((0.0, self.start_end), (self.stop_at, self.duration_s)):
+            n = max(8, int(round((t1 - t0) / CHECK_STEP_S)))
+            frames.append(self.sample(t0 + np.arange(n + 1) * ((t1 - t0) / n)))
+        per = self.gait.checks
+        mins = [(float(f.zmp_margin_m.min()), float(f.time_s[np.argmin(f.zmp_margin_m)]))
+                for f in frames]
+        mins.append((per.min_zmp_margin_m, self.u0 + per.min_margin_time_s + self.gait.period_s))
+        worst = min(mins)
+        speeds = []
+        for f in frames:
+            dt = np.diff(f.time_s)[:, None]
+            speeds.append(np.diff(f.angles_deg, axis=0) / dt)
+        ang = np.concatenate([f.angles_deg for f in frames])
+        sp = np.concatenate(speeds + [np.array([[j.max_speed_dps for j in per.joints]])])
+        joints = joint_checks(self.rig.body.joint_names,
+                              np.concatenate([ang, np.array([[j.min_deg for j in per.joints]]),
+                                              np.array([[j.max_deg for j in per.joints]])]),
+                              sp, self.gait.limits_deg)
+        err = max(float(np.abs(f.zmp - f.zmp_plan).max()) for f in frames)
+        return GaitChecks(step_s=CHECK_STEP_S, min_zmp_margin_m=worst[0],
+                          min_margin_time_s=worst[1],
+                          max_zmp_error_m=max(err, per.max_zmp_error_m), joints=joints,
+                          speed_limit_dps=self.gait.speed_limit_dps)
+
+
+def plan_walk(gait: RobotGait, cycles: int) -> WalkRun:
+    """``cycles`` cycles of ``gait`` from and to standing still (see the module)."""
+    return WalkRun(gait, cycles)
