@@ -21,7 +21,6 @@ import numpy as np
 
 from biped.gait.errors import ModelFileError
 from biped.gait.mjcf import SOLE_CLASSES, ModelSpec, read_mjcf
-from biped.gait.rotation import axis_angle_matrix
 
 __all__ = ["Body", "Frames", "Sole", "LegChain", "ArmChain", "HeadChain", "Side", "load_body",
            "convex_hull"]
@@ -117,6 +116,10 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
+def _cross_matrix(a: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
 def _polygon_centroid(poly: np.ndarray) -> np.ndarray:
     x, y = poly[:, 0], poly[:, 1]
     xn, yn = np.roll(x, -1), np.roll(y, -1)
@@ -152,6 +155,10 @@ class Body:
         self.link_joint[self.joint_link] = np.arange(len(joint_links))
         self.axis_local = np.array([links[i].joint.axis for i in joint_links])  # type: ignore[union-attr]
         self.anchor_local = np.array([links[i].joint.pos for i in joint_links])  # type: ignore[union-attr]
+        # per joint: the cross-product matrix K of the axis and K @ K, for Rodrigues'
+        # R = I + sin(q) K + (1 - cos(q)) K^2
+        self._k1 = np.array([_cross_matrix(a) for a in self.axis_local])
+        self._k2 = self._k1 @ self._k1
         self.range_rad: tuple[tuple[float, float] | None, ...] = tuple(
             links[i].joint.range_rad for i in joint_links)  # type: ignore[union-attr]
         self.children: list[list[int]] = [[] for _ in links]
@@ -198,11 +205,17 @@ class Body:
             if j < 0:
                 pos[:, i], rot[:, i] = o, r_off
                 continue
-            rj = axis_angle_matrix(self.axis_local[j], q[:, j])
+            rj = self.joint_rotation(j, q[:, j])
             a = self.anchor_local[j]
             rot[:, i] = r_off @ rj
             pos[:, i] = o + r_off @ (a - rj @ a) if np.any(a) else o
         return Frames(pos=pos, rot=rot)
+
+    def joint_rotation(self, j: int, angle: np.ndarray) -> np.ndarray:
+        """(N, 3, 3) rotations of joint ``j`` by ``angle`` (N,) radians about its axis."""
+        s = np.sin(angle)[:, None, None]
+        c = np.cos(angle)[:, None, None]
+        return np.eye(3) + s * self._k1[j] + (1.0 - c) * self._k2[j]
 
     def chain_forward(self, links: tuple[int, ...], q_chain: np.ndarray,
                       base_pos: np.ndarray | None = None,
@@ -224,7 +237,7 @@ class Body:
             if j < 0:
                 pos[:, c], rot[:, c] = o, r_off
             else:
-                rj = axis_angle_matrix(self.axis_local[j], q_chain[:, k])
+                rj = self.joint_rotation(j, q_chain[:, k])
                 a = self.anchor_local[j]
                 rot[:, c] = r_off @ rj
                 pos[:, c] = o + r_off @ (a - rj @ a) if np.any(a) else o

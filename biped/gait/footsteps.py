@@ -52,16 +52,18 @@ class FootTrack:
     start: tuple[float, float]
     swings: tuple[Swing, ...]
 
-    def at(self, t: np.ndarray, height_m: float,
-           shape: SwingShape) -> tuple[np.ndarray, np.ndarray]:
-        """Sole centre (N, 3) and contact flag (N,) at times ``t``.  At the lift-off and
-        strike instants the foot counts as down."""
+    def at(self, t: np.ndarray, height_m: float, shape: SwingShape, pitch_rad: float = 0.0
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sole centre (N, 3), sole pitch (N,) radians (toe down positive) and contact flag
+        (N,) at times ``t``.  The pitch follows the height profile, so the sole lifts
+        and lands level.  At the lift-off and strike instants the foot counts as down."""
         t = np.asarray(t, dtype=float)
         pos = np.zeros((len(t), 3))
         pos[:, :2] = self.start
+        pitch = np.zeros(len(t))
         contact = np.ones(len(t), dtype=bool)
         if not self.swings:
-            return pos, contact
+            return pos, pitch, contact
         lift = np.array([s.t_lift for s in self.swings])
         land = np.array([s.t_land for s in self.swings])
         a = np.array([s.start for s in self.swings])
@@ -72,9 +74,11 @@ class FootTrack:
         s = np.clip((t - lift[kk]) / (land[kk] - lift[kk]), 0.0, 1.0)
         xy = a[kk] + (b[kk] - a[kk]) * minimum_jerk(s)[:, None]
         pos[on, :2] = xy[on]
-        pos[on, 2] = height_m * swing_height(s[on], shape)
+        rise = swing_height(s[on], shape)
+        pos[on, 2] = height_m * rise
+        pitch[on] = pitch_rad * rise
         contact[on] = ~((s[on] > 0.0) & (s[on] < 1.0))
-        return pos, contact
+        return pos, pitch, contact
 
 
 @dataclass(frozen=True)

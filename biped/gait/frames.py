@@ -21,11 +21,15 @@ class GaitFrames:
       height of it); ``com`` (N, 3) the whole-body COM of the final joint angles.
     - ``zmp_plan`` (N, 2) the ZMP reference; ``zmp`` (N, 2) the multi-body ZMP of the final
       joint trajectory (every link's mass and inertia).
-    - ``foot_pos`` (N, 2, 3) sole centres [left, right] (soles level, facing +x);
+    - ``foot_pos`` (N, 2, 3) sole centres [left, right], facing +x, ``foot_pitch_deg``
+      (N, 2) the soles' pitch (toe down positive; 0 on the ground);
       ``contact`` (N, 2) [left, right] sole on the ground.
     - ``support`` N polygons (K_i, 2) counter-clockwise: the convex hull of the soles on the
       ground; ``zmp_margin_m`` (N,) the multi-body ZMP's distance inside it (negative:
       outside).
+    - ``torque_nm`` (N, J), ``command_deg`` (N, J): with a servo model only (else None):
+      the joint torques of the motion and the position commands that make such a servo
+      (stiffness, damping, rotor inertia) hold the planned angles.
     """
 
     time_s: np.ndarray
@@ -39,9 +43,12 @@ class GaitFrames:
     zmp_plan: np.ndarray
     zmp: np.ndarray
     foot_pos: np.ndarray
+    foot_pitch_deg: np.ndarray
     contact: np.ndarray
     support: tuple[np.ndarray, ...]
     zmp_margin_m: np.ndarray
+    torque_nm: np.ndarray | None = None
+    command_deg: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.time_s)

@@ -58,7 +58,9 @@ class GaitParams:
     - ``zmp_roll_m``: how far the ZMP travels forward under the support sole during single
       support (heel to toe, centred on the sole centre); ``zmp_inset_m``: the single
       support ZMP this much inward of the sole centre (less sideways sway, less margin).
-    - ``swing_shape``: the swing foot's height profile.
+    - ``swing_shape``: the swing foot's height profile; ``swing_pitch_deg``: the swing
+      sole's toe-down pitch at its highest (0: level all the way; it lifts and lands level
+      either way), which spares the ankle's dorsiflexion early in the swing.
     - ``start_s``/``stop_s``: the weight shift from standing into the first step and the
       settling after the last one (None: one period, at least 0.6 s).
     """
@@ -82,6 +84,7 @@ class GaitParams:
     zmp_roll_m: float = 0.0
     zmp_inset_m: float = 0.0
     swing_shape: SwingShape = SwingShape.BUMP
+    swing_pitch_deg: float = 0.0
     start_s: float | None = None
     stop_s: float | None = None
 

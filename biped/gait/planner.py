@@ -31,6 +31,7 @@ from biped.gait.footsteps import FootTrack, Swing, ZmpKnots
 from biped.gait.frames import GaitChecks, GaitFrames, JointCheck
 from biped.gait.lipm import GRAVITY, periodic_lipm
 from biped.gait.params import GaitParams
+from biped.gait.servo import ServoModel
 from biped.gait.rig import SIDES, Rig
 from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
 
@@ -146,10 +147,12 @@ class RobotGait:
         self.joint_names = rig.body.joint_names
         self.checks = self._checks()
 
-    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True) -> GaitFrames:
+    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True,
+               servo: ServoModel | None = None) -> GaitFrames:
         """Frames at ``times_s`` (seconds; any rate).  ``with_zmp=False`` skips the
-        multi-body ZMP (3x faster; ``zmp`` is NaN, the margin is the reference's)."""
-        return evaluate(self.rig, self.source, times_s, with_zmp=with_zmp)
+        multi-body ZMP (3x faster; ``zmp`` is NaN, the margin is the reference's).
+        ``servo``: add the joint torques and the commands for such servos."""
+        return evaluate(self.rig, self.source, times_s, with_zmp=with_zmp, servo=servo)
 
     def _checks(self) -> GaitChecks:
         n = max(8, int(round(self.period_s / CHECK_STEP_S)))
@@ -181,6 +184,19 @@ class RobotGait:
                 f"COM height {self.rig.com_height_m:.3f} m; {self.checks}")
 
 
+def _check_toe_clearance(body: Body, params: GaitParams) -> None:
+    """A pitched swing sole turns about its centre: the toe stays above the ground while
+    height * b >= reach * sin(pitch * b) for the profile b in (0, 1], i.e. when
+    pitch <= height / reach (reach: the sole's farthest corner ahead or behind)."""
+    reach = max(float(np.abs(body.legs[s].sole.polygon[:, 0]).max()) for s in SIDES)
+    pitch = abs(math.radians(params.swing_pitch_deg))
+    if pitch * reach > params.step_height_m + 1e-12:
+        top = math.degrees(params.step_height_m / reach)
+        raise GaitPlanError(f"{params.swing_pitch_deg:g} deg would put the swing sole's edge "
+                            f"into the ground; at step_height_m {params.step_height_m:g} the "
+                            f"most is {top:.1f} deg", key="swing_pitch_deg")
+
+
 def plan_gait(body: Body, params: GaitParams, *,
               limits_deg: Mapping[str, tuple[float, float]] | None = None,
               speed_limit_dps: float | None = None, strict: bool = True) -> RobotGait:
@@ -191,6 +207,7 @@ def plan_gait(body: Body, params: GaitParams, *,
     :class:`GaitPlanError` when the multi-body ZMP leaves the margin anywhere on the check
     grid (else the figures are in ``checks``)."""
     limits = body_limits_deg(body, limits_deg)
+    _check_toe_clearance(body, params)
     rig = Rig(body, params)
     layout = cycle_layout(rig)
     T = params.period_s

@@ -112,12 +112,14 @@ class Rig:
     # ------------------------------------------------------------------ the solve
 
     def _legs(self, torso_pos: np.ndarray, torso_rot: np.ndarray, feet: np.ndarray,
-              q_warm: dict[Side, np.ndarray]) -> dict[Side, np.ndarray]:
+              q_warm: dict[Side, np.ndarray], foot_rot: np.ndarray | None = None
+              ) -> dict[Side, np.ndarray]:
         rt = np.swapaxes(torso_rot, -1, -2)
         out = {}
         for k, s in enumerate(SIDES):
             rel = np.einsum("nab,nb->na", rt, feet[:, k] - torso_pos)
-            res = self.ik[s].solve(rel, rt, q0=q_warm[s])
+            res = self.ik[s].solve(rel, rt if foot_rot is None else rt @ foot_rot[:, k],
+                                   q0=q_warm[s])
             if not res.converged.all():
                 i = int(np.argmax(res.position_error_m))
                 raise GaitPlanError(f"the {s.name.lower()} sole is out of the leg's reach "
@@ -128,10 +130,16 @@ class Rig:
         return out
 
     def solve(self, feet: np.ndarray, com_xy: np.ndarray, phase: np.ndarray,
-              envelope: np.ndarray, double_support: float) -> Pose:
-        """Poses with the soles' centres at ``feet`` (N, 2, 3) [left, right] (level,
-        facing +x) and the whole-body COM at ``com_xy`` (N, 2)."""
+              envelope: np.ndarray, double_support: float,
+              foot_pitch: np.ndarray | None = None) -> Pose:
+        """Poses with the soles' centres at ``feet`` (N, 2, 3) [left, right] (facing +x,
+        pitched toe down by ``foot_pitch`` (N, 2) radians, default level) and the
+        whole-body COM at ``com_xy`` (N, 2)."""
         n = len(phase)
+        foot_rot = None
+        if foot_pitch is not None and np.any(foot_pitch):
+            zero = np.zeros_like(foot_pitch)
+            foot_rot = rpy_matrix(zero, foot_pitch, zero)
         q = self.upper_body(phase, envelope)
         rot = self.torso_rotation(phase, envelope, double_support)
         torso = np.zeros((n, 3))
@@ -139,7 +147,7 @@ class Rig:
         torso[:, :2] = com_xy - (self.nominal.com[0, :2] - self.nominal.torso_pos[0, :2])
         warm = {s: np.broadcast_to(self._q_leg0[s], (n, 6)) for s in SIDES}
         for _ in range(60):
-            legs = self._legs(torso, rot, feet, warm)
+            legs = self._legs(torso, rot, feet, warm, foot_rot)
             for s in SIDES:
                 q[:, list(self.body.legs[s].joints)] = legs[s]
             frames = self.body.forward(q, torso, rot)

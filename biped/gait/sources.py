@@ -20,6 +20,7 @@ from biped.gait.frames import GaitFrames
 from biped.gait.lipm import Lipm
 from biped.gait.rig import SIDES, Pose, Rig
 from biped.gait.rotation import matrix_rpy
+from biped.gait.servo import ServoModel, joint_torques
 from biped.gait.zmp import multibody_zmp, polygon_margin
 
 __all__ = ["Inputs", "Source", "PeriodicSource", "evaluate", "support_margin", "FD_STEP_S"]
@@ -29,10 +30,12 @@ FD_STEP_S = 0.004
 
 @dataclass(frozen=True)
 class Inputs:
-    """Per time: soles (N, 2, 3) [left, right], contact (N, 2), planned COM (N, 2), its
-    height, ZMP reference (N, 2), oscillation phase (N,), envelope (N,) of the swings."""
+    """Per time: soles (N, 2, 3) [left, right], their pitch (N, 2) radians (toe down),
+    contact (N, 2), planned COM (N, 2), ZMP reference (N, 2), oscillation phase (N,),
+    envelope (N,) of the swings."""
 
     feet: np.ndarray
+    foot_pitch: np.ndarray
     contact: np.ndarray
     com_xy: np.ndarray
     zmp_ref: np.ndarray
@@ -47,13 +50,15 @@ class Source(Protocol):
 
 
 def _tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
-               ) -> tuple[np.ndarray, np.ndarray]:
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = rig.params
     feet = np.empty((len(t), 2, 3))
+    pitch = np.empty((len(t), 2))
     contact = np.empty((len(t), 2), dtype=bool)
     for k, tr in enumerate(tracks):
-        feet[:, k], contact[:, k] = tr.at(t, p.step_height_m, p.swing_shape)
-    return feet, contact
+        feet[:, k], pitch[:, k], contact[:, k] = tr.at(t, p.step_height_m, p.swing_shape,
+                                                        np.radians(p.swing_pitch_deg))
+    return feet, pitch, contact
 
 
 @dataclass(frozen=True)
@@ -82,13 +87,13 @@ class PeriodicSource:
     def inputs(self, t: np.ndarray) -> Inputs:
         cycle, local = self.split(t)
         shift = cycle * self.stride_m
-        feet, contact = _tracks_at(self.tracks, local, self.rig)
+        feet, pitch, contact = _tracks_at(self.tracks, local, self.rig)
         feet[:, :, 0] += shift[:, None]
         com = self.lipm.com(local)[0]
         com[:, 0] += shift
         zmp = self.ref.at(local)
         zmp[:, 0] += shift
-        return Inputs(feet=feet, contact=contact, com_xy=com, zmp_ref=zmp,
+        return Inputs(feet=feet, foot_pitch=pitch, contact=contact, com_xy=com, zmp_ref=zmp,
                       phase=local / self.period_s, envelope=np.ones(len(local)))
 
 
@@ -123,7 +128,7 @@ def support_margin(rig: Rig, feet: np.ndarray, contact: np.ndarray, points: np.n
 def pose(rig: Rig, source: Source, t: np.ndarray) -> tuple[Inputs, Pose]:
     inp = source.inputs(t)
     return inp, rig.solve(inp.feet, inp.com_xy, inp.phase, inp.envelope,
-                          source.double_support)
+                          source.double_support, inp.foot_pitch)
 
 
 def mb_zmp(rig: Rig, source: Source, t: np.ndarray, centre: Pose | None = None) -> np.ndarray:
@@ -135,17 +140,34 @@ def mb_zmp(rig: Rig, source: Source, t: np.ndarray, centre: Pose | None = None) 
     return multibody_zmp(rig.body, (lo.frames, mid.frames, hi.frames), h)
 
 
-def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = True
-             ) -> GaitFrames:
-    """Frames of ``source`` at ``times`` (any times, any rate)."""
+def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = True,
+             servo: ServoModel | None = None) -> GaitFrames:
+    """Frames of ``source`` at ``times`` (any times, any rate).  ``servo``: also the joint
+    torques and the commands that make such a servo hold the plan (needs the ZMP)."""
     t = np.atleast_1d(np.asarray(times, dtype=float))
     inp, ps = pose(rig, source, t)
-    zmp = mb_zmp(rig, source, t, ps) if with_zmp else np.full((len(t), 2), np.nan)
-    support, margin = support_margin(rig, inp.feet, inp.contact, zmp if with_zmp
-                                     else inp.zmp_ref)
+    torque = command = None
+    if with_zmp or servo is not None:
+        h = FD_STEP_S
+        _, lo = pose(rig, source, t - h)
+        _, hi = pose(rig, source, t + h)
+        trio = (lo.frames, ps.frames, hi.frames)
+        zmp = multibody_zmp(rig.body, trio, h)
+        if servo is not None:
+            tau = joint_torques(rig.body, trio, h, inp.feet, inp.contact, zmp)
+            qd = (hi.q - lo.q) / (2 * h)
+            qdd = (hi.q - 2 * ps.q + lo.q) / (h * h)
+            torque = tau
+            command = np.degrees(servo.command(ps.q, qd, qdd, tau))
+    else:
+        zmp = np.full((len(t), 2), np.nan)
+    support, margin = support_margin(rig, inp.feet, inp.contact,
+                                     inp.zmp_ref if np.isnan(zmp).any() else zmp)
     com_plan = np.column_stack([inp.com_xy, np.full(len(t), rig.com_height_m)])
     return GaitFrames(time_s=t, phase=inp.phase % 1.0, joint_names=rig.body.joint_names,
                       angles_deg=np.degrees(ps.q), torso_pos=ps.torso_pos,
                       torso_rpy_deg=np.degrees(matrix_rpy(ps.torso_rot)), com_plan=com_plan,
                       com=ps.com, zmp_plan=inp.zmp_ref, zmp=zmp, foot_pos=inp.feet,
-                      contact=inp.contact, support=support, zmp_margin_m=margin)
+                      foot_pitch_deg=np.degrees(inp.foot_pitch),
+                      contact=inp.contact, support=support, zmp_margin_m=margin,
+                      torque_nm=torque, command_deg=command)

@@ -41,6 +41,7 @@ from biped.gait.frames import GaitChecks, GaitFrames
 from biped.gait.lipm import Lipm, end_state_map, solve_lipm
 from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
                                 joint_checks, omega, support_point)
+from biped.gait.servo import ServoModel
 from biped.gait.rig import Rig
 from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp
 
@@ -72,7 +73,7 @@ class _Window:
 
     def inputs(self, t: np.ndarray) -> Inputs:
         t = np.asarray(t, dtype=float)
-        feet, contact = _tracks_at(self.tracks, t, self.rig)
+        feet, pitch, contact = _tracks_at(self.tracks, t, self.rig)
         com = self.lipm.com(np.clip(t, self.lipm.t[0], self.lipm_end))[0]
         if self.rest_start is not None:
             com[t <= 0] = self.rest_start
@@ -86,7 +87,7 @@ class _Window:
         feet[:, :, 0] += self.x_shift
         com[:, 0] += self.x_shift
         zmp[:, 0] += self.x_shift
-        return Inputs(feet=feet, contact=contact, com_xy=com, zmp_ref=zmp,
+        return Inputs(feet=feet, foot_pitch=pitch, contact=contact, com_xy=com, zmp_ref=zmp,
                       phase=self.phase0 + t / self.period_s, envelope=env)
 
 
@@ -290,15 +291,17 @@ class WalkRun:
             if not mask.any():
                 continue
             inp = src.inputs(np.maximum(t[mask], 0.0) if src is self.start else t[mask])
-            for k in ("feet", "contact", "com_xy", "zmp_ref", "phase", "envelope"):
+            for k in ("feet", "foot_pitch", "contact", "com_xy", "zmp_ref", "phase", "envelope"):
                 v = getattr(inp, k)
                 if k not in out:
                     out[k] = np.empty((len(u),) + v.shape[1:], dtype=v.dtype)
                 out[k][mask] = v
         return Inputs(**out)
 
-    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True) -> GaitFrames:
-        return evaluate(self.rig, self, times_s, with_zmp=with_zmp)
+    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True,
+               servo: ServoModel | None = None) -> GaitFrames:
+        """Frames at run times ``times_s`` (see :meth:`RobotGait.sample`)."""
+        return evaluate(self.rig, self, times_s, with_zmp=with_zmp, servo=servo)
 
     def _check_reference(self) -> None:
         """The solved free knots must leave the ZMP reference inside with the margin."""

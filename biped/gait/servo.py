@@ -1,0 +1,110 @@
+"""Joint torques of a planned motion, and the position commands that make a compliant
+position servo hold it.
+
+A position servo with stiffness k (N*m/rad) ends where its torque k (u - q) balances the
+load, so it sags by load / k.  With the load known from the mass model, the command
+u = q + (tau + b q' + J_a q'') / k puts the joint where the plan wants it (tau: the rigid
+bodies' torque; b: the servo's viscous damping; J_a: its reflected rotor inertia).
+
+tau comes from the motion itself (Newton-Euler on every link's COM acceleration and rate
+of angular momentum, from the same central differences as the ZMP) and the ground's
+reaction: the whole weight and inertia force at the ZMP (with the moment about the
+vertical there) in single support, split between the soles in double support in
+proportion to where the ZMP lies between them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from biped.gait.body import Body, Frames
+from biped.gait.lipm import GRAVITY
+from biped.gait.zmp import _half_step
+
+__all__ = ["ServoModel", "joint_torques"]
+
+
+@dataclass(frozen=True)
+class ServoModel:
+    """A position servo: ``stiffness_nm_per_rad`` (P gain as torque per error),
+    ``damping_nms_per_rad`` (torque per speed), ``armature_kgm2`` (reflected inertia).
+    The MuJoCo Menagerie's OP3 uses 21.1, 1.084, 0.045 for its XM430-W350 servos."""
+
+    stiffness_nm_per_rad: float
+    damping_nms_per_rad: float = 0.0
+    armature_kgm2: float = 0.0
+
+    def command(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                tau: np.ndarray) -> np.ndarray:
+        """Commands (radians) for angles q, speeds qd, accelerations qdd, torques tau."""
+        return q + (tau + self.damping_nms_per_rad * qd + self.armature_kgm2 * qdd) \
+            / self.stiffness_nm_per_rad
+
+
+def _subtree_masks(body: Body) -> np.ndarray:
+    """(J, L): link l is the joint's link or below it."""
+    mask = np.zeros((body.n_joints, body.n_links), dtype=bool)
+    for j, link in enumerate(body.joint_link):
+        members = {int(link)}
+        for i in range(int(link) + 1, body.n_links):  # depth-first: a subtree is contiguous
+            if int(body.parent[i]) in members:
+                members.add(i)
+        mask[j, sorted(members)] = True
+    return mask
+
+
+def joint_torques(body: Body, frames: tuple[Frames, Frames, Frames], h: float,
+                  feet: np.ndarray, contact: np.ndarray, zmp: np.ndarray) -> np.ndarray:
+    """(N, J) torques (N*m, about each joint's axis, on the link below it) for the motion
+    sampled h apart (``frames`` at t-h, t, t+h), the soles at ``feet`` (N, 2, 3)
+    [left, right] with ``contact`` (N, 2) and the ground reaction's centre at ``zmp``
+    (N, 2)."""
+    from biped.gait.rig import SIDES
+
+    com = np.stack([body.link_com(f) for f in frames])
+    c = com[1]
+    acc = (com[0] - 2.0 * com[1] + com[2]) / (h * h)
+    force = body.mass[None, :, None] * (acc + np.array([0.0, 0.0, GRAVITY]))  # (N, L, 3)
+    ldot = (_half_step(frames[1].rot, frames[2].rot, body.inertia_local, h)
+            - _half_step(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
+    moment = np.cross(c, force) + ldot  # about the world origin
+    mask = _subtree_masks(body).astype(float)
+    sub_m = np.einsum("jl,nla->nja", mask, moment)
+    sub_f = np.einsum("jl,nla->nja", mask, force)
+    total = force.sum(axis=1)  # (N, 3): what the ground must give
+    # split between the soles on the ground: the ZMP's place along the line of the
+    # sole centres (single support: all on the one foot)
+    n = len(c)
+    share = np.zeros((n, 2))
+    both = contact.all(axis=1)
+    one = contact.any(axis=1) & ~both
+    share[one] = contact[one].astype(float)
+    a, b = feet[both, 0, :2], feet[both, 1, :2]
+    seg = b - a
+    lam = np.clip(np.einsum("na,na->n", zmp[both] - a, seg) / np.einsum("na,na->n", seg, seg),
+                  0.0, 1.0)
+    share[both, 0], share[both, 1] = 1.0 - lam, lam
+    # each sole's centre of pressure: its centre shifted with the ZMP's offset from the
+    # line, so that the two together act at the ZMP
+    offset = np.zeros((n, 2))
+    offset[both] = zmp[both] - (a + lam[:, None] * seg)
+    # the ground's moment about the vertical at the ZMP (no horizontal part there by the
+    # ZMP's definition), shared like the force
+    p3 = np.column_stack([zmp, np.zeros(n)])
+    free_z = (moment.sum(axis=1) - np.cross(p3, total))[:, 2]
+    axes, anchors = body.joint_axes(frames[1])
+    ext = np.zeros_like(sub_m)
+    for k, side in enumerate(SIDES):
+        foot_link = body.legs[side].sole.link
+        holds = mask[:, foot_link] > 0  # joints whose subtree holds this foot
+        cop = np.zeros((n, 3))
+        cop[:, :2] = np.where(one[:, None], zmp, feet[:, k, :2] + offset)
+        f = share[:, k:k + 1] * total
+        m_k = np.cross(cop, f)
+        m_k[:, 2] += share[:, k] * free_z
+        ext[:, holds] += m_k[:, None, :]
+        sub_f[:, holds] -= f[:, None, :]
+    tau_vec = sub_m - ext - np.cross(anchors, sub_f)
+    return np.einsum("nja,nja->nj", tau_vec, axes)

@@ -1,0 +1,134 @@
+"""biped.gait.servo: joint torques of a motion (checked against MuJoCo's inverse dynamics)
+and the commands that make a compliant position servo hold a plan."""
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biped.gait.body import load_body
+from biped.gait.rig import SIDES
+from biped.gait.servo import ServoModel, joint_torques
+from biped.gait.zmp import multibody_zmp
+
+REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
+                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
+                 / "mujoco_op3")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    mujoco = pytest.importorskip("mujoco")
+    path = REFERENCE / "op3.xml"
+    if not path.exists():
+        pytest.skip(f"reference model absent: {path}")
+    m = mujoco.MjModel.from_xml_path(str(path))
+    m.dof_damping[:] = 0.0
+    m.dof_armature[:] = 0.0
+    m.dof_frictionloss[:] = 0.0
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    return mujoco, m, load_body(path)
+
+
+def _motion(body, seed):
+    rng = np.random.default_rng(seed)
+    amp = rng.uniform(0.1, 0.4, body.n_joints)
+    freq = rng.uniform(0.5, 1.5, body.n_joints) * 2 * math.pi
+    ph = rng.uniform(0, 2 * math.pi, body.n_joints)
+
+    def at(t):
+        q = amp * np.sin(freq * t + ph)
+        v = amp * freq * np.cos(freq * t + ph)
+        a = -amp * freq * freq * np.sin(freq * t + ph)
+        root = np.array([0.1 * math.sin(2 * t), 0.05 * math.cos(3 * t), 0.3])
+        vroot = np.array([0.2 * math.cos(2 * t), -0.15 * math.sin(3 * t), 0.0])
+        aroot = np.array([-0.4 * math.sin(2 * t), -0.45 * math.cos(3 * t), 0.0])
+        return q, v, a, root, vroot, aroot
+    return at
+
+
+@pytest.mark.parametrize("contact", [(False, False), (True, False), (False, True), (True, True)])
+def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup, contact):
+    """For a whole-body motion with the ground reaction our model assumes applied to the
+    soles as external forces, MuJoCo's mj_inverse needs exactly our joint torques and no
+    wrench at the free root (the reaction balances the motion: the ZMP's definition)."""
+    mujoco, m, body = setup
+    d = mujoco.MjData(m)
+    qadr = [m.jnt_qposadr[m.joint(n).id] for n in body.joint_names]
+    vadr = [m.jnt_dofadr[m.joint(n).id] for n in body.joint_names]
+    at = _motion(body, 4)
+    h = 1e-3
+    contact = np.array([contact])
+    for t in (0.2, 0.9):
+        frames = []
+        for dt in (-h, 0.0, h):
+            q, _, _, root, _, _ = at(t + dt)
+            frames.append(body.forward(q[None], root[None]))
+        feet = np.stack([body.sole_pose(frames[1], body.legs[s].sole)[0][0] for s in SIDES])[None]
+        feet[..., 2] = 0.0
+        zmp = multibody_zmp(body, tuple(frames), h)
+        tau = joint_torques(body, tuple(frames), h, feet, contact, zmp)[0]
+        # the ground reaction our model puts on each sole, from the same formulas
+        q, v, a, root, vroot, aroot = at(t)
+        d.qpos[:] = 0
+        d.qpos[:3], d.qpos[3] = root, 1.0
+        d.qpos[qadr] = q
+        d.qvel[:] = 0
+        d.qvel[:3] = vroot
+        d.qvel[vadr] = v
+        d.qacc[:] = 0
+        d.qacc[:3] = aroot
+        d.qacc[vadr] = a
+        mujoco.mj_inverse(m, d)
+        need = d.qfrc_inverse.copy()
+        applied = np.zeros(m.nv)
+        wrench = _ground_wrench(body, frames, h, feet[0], contact[0], zmp[0])
+        for k, side in enumerate(SIDES):
+            f, torque_origin = wrench[k]
+            if not contact[0, k]:
+                continue
+            bid = m.body(body.link_names[body.legs[side].sole.link]).id
+            # a wrench given about the world origin: the force applied at that point
+            mujoco.mj_applyFT(m, d, f, torque_origin, np.zeros(3), bid, applied)
+        rest = need - applied
+        if contact.any():
+            assert np.abs(rest[:6]).max() < 2e-4
+        ours = tau
+        theirs = rest[vadr]
+        assert np.abs(ours - theirs).max() < 2e-4, (ours - theirs)
+
+
+def _ground_wrench(body, frames, h, feet, contact, zmp):
+    """Force and moment about the world origin on each sole, as joint_torques splits it."""
+    from biped.gait.lipm import GRAVITY
+    from biped.gait.zmp import _half_step
+
+    com = np.stack([body.link_com(f) for f in frames])
+    acc = (com[0] - 2 * com[1] + com[2]) / (h * h)
+    force = body.mass[None, :, None] * (acc + [0, 0, GRAVITY])
+    ldot = (_half_step(frames[1].rot, frames[2].rot, body.inertia_local, h)
+            - _half_step(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
+    total = force.sum(axis=1)[0]
+    moment = (np.cross(com[1], force) + ldot).sum(axis=1)[0]
+    p3 = np.array([zmp[0], zmp[1], 0.0])
+    free_z = (moment - np.cross(p3, total))[2]
+    if contact.all():
+        seg = feet[1, :2] - feet[0, :2]
+        lam = np.clip((zmp - feet[0, :2]) @ seg / (seg @ seg), 0, 1)
+        share = np.array([1 - lam, lam])
+        off = zmp - (feet[0, :2] + lam * seg)
+        cops = [np.r_[feet[k, :2] + off, 0.0] for k in range(2)]
+    else:
+        share = contact.astype(float)
+        cops = [p3, p3]
+    return [(share[k] * total, np.cross(cops[k], share[k] * total) + [0, 0, share[k] * free_z])
+            for k in range(2)]
+
+
+def test_the_servo_command_adds_sag_lag_and_inertia():
+    s = ServoModel(20.0, 1.0, 0.05)
+    q, qd, qdd, tau = (np.array([0.1]),) * 4
+    assert s.command(q, qd, qdd, tau) == pytest.approx(0.1 + (0.1 + 0.1 + 0.005) / 20.0)
+    assert ServoModel(20.0).command(q, 0 * q, 0 * q, tau) == pytest.approx(0.1 + 0.1 / 20.0)
