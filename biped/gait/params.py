@@ -67,9 +67,9 @@ class GaitParams:
 
     period_s: float = 1.2
     stride_m: float = 0.08
-    step_height_m: float = 0.03
+    step_height_m: float = 0.02
     double_support: float = 0.2
-    crouch_m: float = 0.03
+    crouch_m: float = 0.02
     foot_spacing_m: float | None = None
     torso_pitch_deg: float = 0.0
     torso_roll_deg: float = 0.0
@@ -82,9 +82,9 @@ class GaitParams:
     head_tilt_deg: float = 0.0
     zmp_margin_m: float = 0.01
     zmp_roll_m: float = 0.0
-    zmp_inset_m: float = 0.0
+    zmp_inset_m: float = 0.01
     swing_shape: SwingShape = SwingShape.BUMP
-    swing_pitch_deg: float = 0.0
+    swing_pitch_deg: float = 10.0
     start_s: float | None = None
     stop_s: float | None = None
 

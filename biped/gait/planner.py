@@ -37,8 +37,8 @@ from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
 
 __all__ = ["RobotGait", "plan_gait", "ZMP_TOL_M", "CHECK_STEP_S", "GRID_STEP_S"]
 
-ZMP_TOL_M = 2e-5
-GRID_STEP_S = 0.01  # the second stage's correction grid
+ZMP_TOL_M = 5e-5
+GRID_STEP_S = 0.02  # the second stage's correction grid
 CHECK_STEP_S = 0.004
 _MAX_PASSES = 25
 
@@ -216,9 +216,11 @@ def plan_gait(body: Body, params: GaitParams, *,
     corr = np.zeros((g + 1, 2))
     ref = layout.ref.at(grid[:-1])
     passes = 0
+    warm = None
     for passes in range(1, _MAX_PASSES + 1):
         source = _periodic_source(rig, layout, grid, corr)
-        err = ref - mb_zmp(rig, source, grid[:-1])
+        zmp, warm = mb_zmp(rig, source, grid[:-1], warm)
+        err = ref - zmp
         if np.max(np.abs(err)) < ZMP_TOL_M:
             break
         corr[:-1] += err

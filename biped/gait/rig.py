@@ -73,8 +73,9 @@ class Rig:
             js = arm.joints
             if arm.pitch is not None:
                 j = js[arm.pitch]
-                # forward for the hand hanging below the joint: a turn about -y
-                forward = np.radians(p.arm_pitch_deg) - side.sign * swing
+                # forward for the hand hanging below the joint: a turn about -y; the left
+                # hand is forward when the right foot strikes (phase 0)
+                forward = np.radians(p.arm_pitch_deg) + side.sign * swing
                 q[:, j] = -forward * np.sign(body.zero_axis(j)[1])
             if arm.roll is not None:
                 j = js[arm.roll]
@@ -131,10 +132,11 @@ class Rig:
 
     def solve(self, feet: np.ndarray, com_xy: np.ndarray, phase: np.ndarray,
               envelope: np.ndarray, double_support: float,
-              foot_pitch: np.ndarray | None = None) -> Pose:
+              foot_pitch: np.ndarray | None = None, warm: Pose | None = None) -> Pose:
         """Poses with the soles' centres at ``feet`` (N, 2, 3) [left, right] (facing +x,
         pitched toe down by ``foot_pitch`` (N, 2) radians, default level) and the
-        whole-body COM at ``com_xy`` (N, 2)."""
+        whole-body COM at ``com_xy`` (N, 2).  ``warm``: a solution for nearly the same
+        inputs (the previous pass of the planner) to start from."""
         n = len(phase)
         foot_rot = None
         if foot_pitch is not None and np.any(foot_pitch):
@@ -144,23 +146,38 @@ class Rig:
         rot = self.torso_rotation(phase, envelope, double_support)
         torso = np.zeros((n, 3))
         torso[:, 2] = self.torso_height_m
-        torso[:, :2] = com_xy - (self.nominal.com[0, :2] - self.nominal.torso_pos[0, :2])
-        warm = {s: np.broadcast_to(self._q_leg0[s], (n, 6)) for s in SIDES}
+        leg_joints = {s: list(self.body.legs[s].joints) for s in SIDES}
+        if warm is not None:
+            torso[:, :2] = warm.torso_pos[:, :2] + (com_xy - warm.com[:, :2]) @ self._gain.T
+            legs = {s: warm.q[:, leg_joints[s]] for s in SIDES}
+        else:
+            torso[:, :2] = com_xy - (self.nominal.com[0, :2] - self.nominal.torso_pos[0, :2])
+            legs = {s: np.broadcast_to(self._q_leg0[s], (n, 6)).copy() for s in SIDES}
+        pos = np.empty((n, self.body.n_links, 3))
+        lrot = np.empty((n, self.body.n_links, 3, 3))
+        com = np.empty((n, 3))
+        idx = np.arange(n)  # frames still iterating
         for _ in range(60):
-            legs = self._legs(torso, rot, feet, warm, foot_rot)
+            fr = foot_rot[idx] if foot_rot is not None else None
+            sub = self._legs(torso[idx], rot[idx], feet[idx], {s: legs[s][idx] for s in SIDES},
+                             fr)
             for s in SIDES:
-                q[:, list(self.body.legs[s].joints)] = legs[s]
-            frames = self.body.forward(q, torso, rot)
-            com = self.body.com(frames)
-            err = com_xy - com[:, :2]
-            if np.max(np.abs(err)) < _TOL_M:
+                legs[s][idx] = sub[s]
+                q[np.ix_(idx, leg_joints[s])] = sub[s]
+            frames = self.body.forward(q[idx], torso[idx], rot[idx])
+            pos[idx], lrot[idx] = frames.pos, frames.rot
+            com[idx] = self.body.com(frames)
+            err = com_xy[idx] - com[idx, :2]
+            done = np.max(np.abs(err), axis=1) < _TOL_M
+            torso[idx[~done], :2] += err[~done] @ self._gain.T
+            idx = idx[~done]
+            if len(idx) == 0:
                 break
-            torso[:, :2] += err @ self._gain.T
-            warm = legs
         else:
             raise GaitPlanError("the torso cannot be placed under the planned centre of mass "
                                 f"({np.max(np.abs(err)) * 1000:.3f} mm off)", key="crouch_m")
-        return Pose(q=q, torso_pos=torso, torso_rot=rot, frames=frames, com=com)
+        return Pose(q=q, torso_pos=torso, torso_rot=rot, frames=Frames(pos=pos, rot=lrot),
+                    com=com)
 
     # ------------------------------------------------------------------ set-up
 

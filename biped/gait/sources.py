@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from biped.gait.body import convex_hull
+from biped.gait.body import Frames, convex_hull
 from biped.gait.footsteps import FootTrack, ZmpKnots
 from biped.gait.frames import GaitFrames
 from biped.gait.lipm import Lipm
@@ -125,19 +125,36 @@ def support_margin(rig: Rig, feet: np.ndarray, contact: np.ndarray, points: np.n
     return tuple(polys), margin
 
 
-def pose(rig: Rig, source: Source, t: np.ndarray) -> tuple[Inputs, Pose]:
+def pose(rig: Rig, source: Source, t: np.ndarray, warm: Pose | None = None
+         ) -> tuple[Inputs, Pose]:
     inp = source.inputs(t)
     return inp, rig.solve(inp.feet, inp.com_xy, inp.phase, inp.envelope,
-                          source.double_support, inp.foot_pitch)
+                          source.double_support, inp.foot_pitch, warm)
 
 
-def mb_zmp(rig: Rig, source: Source, t: np.ndarray, centre: Pose | None = None) -> np.ndarray:
-    """The multi-body ZMP (N, 2) of the source's joint trajectory at times ``t``."""
+def _split(ps: Pose, n: int, k: int) -> Pose:
+    sl = slice(k * n, (k + 1) * n)
+    return Pose(q=ps.q[sl], torso_pos=ps.torso_pos[sl], torso_rot=ps.torso_rot[sl],
+                frames=Frames(pos=ps.frames.pos[sl], rot=ps.frames.rot[sl]), com=ps.com[sl])
+
+
+def trio(rig: Rig, source: Source, t: np.ndarray, warm: Pose | None = None
+         ) -> tuple[Inputs, Pose, Pose, Pose, Pose]:
+    """Poses at t - h, t, t + h (h = FD_STEP_S), solved as one batch (returned too, to
+    warm-start the next call at the same times); the inputs at t."""
     h = FD_STEP_S
-    _, lo = pose(rig, source, t - h)
-    mid = centre if centre is not None else pose(rig, source, t)[1]
-    _, hi = pose(rig, source, t + h)
-    return multibody_zmp(rig.body, (lo.frames, mid.frames, hi.frames), h)
+    n = len(t)
+    inp_all, ps = pose(rig, source, np.concatenate([t - h, t, t + h]), warm)
+    inp = Inputs(**{k: getattr(inp_all, k)[n:2 * n] for k in Inputs.__dataclass_fields__})
+    return inp, _split(ps, n, 0), _split(ps, n, 1), _split(ps, n, 2), ps
+
+
+def mb_zmp(rig: Rig, source: Source, t: np.ndarray, warm: Pose | None = None
+           ) -> tuple[np.ndarray, Pose]:
+    """The multi-body ZMP (N, 2) of the source's joint trajectory at times ``t``, and the
+    batch of poses (for ``warm`` in the next call at the same times)."""
+    _, lo, mid, hi, batch = trio(rig, source, np.asarray(t, dtype=float), warm)
+    return multibody_zmp(rig.body, (lo.frames, mid.frames, hi.frames), FD_STEP_S), batch
 
 
 def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = True,
@@ -145,21 +162,19 @@ def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = Tr
     """Frames of ``source`` at ``times`` (any times, any rate).  ``servo``: also the joint
     torques and the commands that make such a servo hold the plan (needs the ZMP)."""
     t = np.atleast_1d(np.asarray(times, dtype=float))
-    inp, ps = pose(rig, source, t)
     torque = command = None
     if with_zmp or servo is not None:
         h = FD_STEP_S
-        _, lo = pose(rig, source, t - h)
-        _, hi = pose(rig, source, t + h)
-        trio = (lo.frames, ps.frames, hi.frames)
-        zmp = multibody_zmp(rig.body, trio, h)
+        inp, lo, ps, hi, _ = trio(rig, source, t)
+        frames3 = (lo.frames, ps.frames, hi.frames)
+        zmp = multibody_zmp(rig.body, frames3, h)
         if servo is not None:
-            tau = joint_torques(rig.body, trio, h, inp.feet, inp.contact, zmp)
+            torque = joint_torques(rig.body, frames3, h, inp.feet, inp.contact, zmp)
             qd = (hi.q - lo.q) / (2 * h)
             qdd = (hi.q - 2 * ps.q + lo.q) / (h * h)
-            torque = tau
-            command = np.degrees(servo.command(ps.q, qd, qdd, tau))
+            command = np.degrees(servo.command(ps.q, qd, qdd, torque))
     else:
+        inp, ps = pose(rig, source, t)
         zmp = np.full((len(t), 2), np.nan)
     support, margin = support_margin(rig, inp.feet, inp.contact,
                                      inp.zmp_ref if np.isnan(zmp).any() else zmp)

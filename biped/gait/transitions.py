@@ -43,11 +43,12 @@ from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
                                 joint_checks, omega, support_point)
 from biped.gait.servo import ServoModel
 from biped.gait.rig import Rig
-from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp
+from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp, support_margin
 
 __all__ = ["WalkRun", "plan_walk", "SETTLE_S"]
 
 SETTLE_S = 0.4
+APA_S = 0.5  # the start's weight shift before the first lift-off (at most)
 _MAX_PASSES = 25
 
 
@@ -99,10 +100,13 @@ class _Spec:
     knot_t: np.ndarray
     knot_p: np.ndarray
     free: np.ndarray  # indices into knot_t
+    free_scale: np.ndarray  # how freely each may move (its change is costed / scale^2)
     end_t: float  # where the end condition holds
     duration: float
     s0: np.ndarray  # (2, 2): [x, v] rows, axes x, y
     s_end: np.ndarray
+    mid_t: float | None  # the convergent part is also held here (None: not)
+    s_mid: np.ndarray | None
     corr_start: np.ndarray | None  # pinned correction at t = 0 (None: free)
     corr_end_at: float  # correction pinned from here on
     corr_end: np.ndarray
@@ -116,7 +120,12 @@ class _Spec:
 
 def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
                   ) -> tuple[ZmpKnots, Lipm]:
-    """The free knots (least change) and the pendulum for the current correction."""
+    """The free knots (least weighted change) and the pendulum for the current correction.
+
+    Conditions are on the pendulum's divergent and convergent parts (x +- v / omega): at
+    the window's end both (the orbit's or rest), and optionally the convergent part at
+    ``spec.mid_t`` (the orbit's there).  Each condition's row is scaled to 1: raw rows
+    reach e^(omega T) and are nearly parallel."""
     w = omega(rig)
     t = np.unique(np.concatenate([spec.knot_t, grid]))
     t = t[np.concatenate([[True], np.diff(t) > 1e-9])]
@@ -126,27 +135,40 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
     base = np.column_stack([np.interp(t, spec.knot_t, fixed[:, k]) for k in range(2)]) + c
     hats = np.column_stack([np.interp(t, spec.knot_t, np.eye(len(spec.knot_t))[j])
                             for j in spec.free])  # (K, M)
-    upto = t <= spec.end_t + 1e-12
-    phi, g = end_state_map(w, t[upto])
-    # end conditions as the pendulum's divergent and convergent parts (x +- v / omega),
-    # each row scaled to 1: the raw rows are nearly parallel and reach e^(omega T)
-    modes = np.array([[1.0, 1.0 / w], [1.0, -1.0 / w]])
-    a = modes @ g @ hats[upto]  # (2, M)
-    scale = 1.0 / np.linalg.norm(a, axis=1)
-    a *= scale[:, None]
-    pinv = np.linalg.pinv(a)  # least change of the free knots (minimum norm)
+    div, conv = np.array([1.0, 1.0 / w]), np.array([1.0, -1.0 / w])
+    end_i = int(np.argmin(np.abs(t - spec.end_t)))
     values = spec.knot_p.copy()
+    solvers = []
     for k in range(2):
-        r = modes @ (spec.s_end[:, k] - phi @ spec.s0[:, k] - g @ base[upto, k]) * scale
+        conds = [(end_i, div, div @ spec.s_end[:, k]), (end_i, conv, conv @ spec.s_end[:, k])]
+        if spec.mid_t is not None and k == 1:  # sideways only: see _start_spec
+            conds.append((int(np.argmin(np.abs(t - spec.mid_t))), conv,
+                          conv @ spec.s_mid[:, k]))
+        rows, r = [], []
+        for i, m, goal in conds:
+            phi, g = end_state_map(w, t[:i + 1])
+            rows.append(m @ g @ hats[:i + 1])
+            r.append(goal - m @ phi @ spec.s0[:, k] - m @ g @ base[:i + 1, k])
+        a = np.array(rows) * spec.free_scale
+        scale = 1.0 / np.linalg.norm(a, axis=1)
+        a *= scale[:, None]
+        # least weighted change of the free knots: minimum norm in units of free_scale
+        pinv = np.linalg.pinv(a) * spec.free_scale[:, None]
         nom = spec.knot_p[spec.free, k]
-        values[spec.free, k] = nom + pinv @ (r - a @ nom)
-    for _ in range(4):  # iterative refinement against the propagated end state
+        values[spec.free, k] = nom + pinv @ (np.array(r) * scale - a @ (nom / spec.free_scale))
+        solvers.append((conds, pinv, scale))
+    upto = t <= spec.end_t + 1e-12
+    for _ in range(4):  # iterative refinement against the propagated states
         target = base + hats @ values[spec.free]
         lipm = solve_lipm(w, t[upto], target[upto], spec.s0[0], spec.s0[1])
-        miss = spec.s_end - np.stack([lipm.x[-1], lipm.v[-1]])  # (2, 2)
-        if np.max(np.abs(miss)) < 1e-12:
+        worst = 0.0
+        for k, (conds, pinv, scale) in enumerate(solvers):
+            miss = np.array([goal - m @ np.array([lipm.x[i, k], lipm.v[i, k]])
+                             for i, m, goal in conds])
+            worst = max(worst, float(np.max(np.abs(miss))))
+            values[spec.free, k] += pinv @ (miss * scale)
+        if worst < 1e-12:
             break
-        values[spec.free] += pinv @ ((modes @ miss) * scale[:, None])
     return ZmpKnots(spec.knot_t, values), lipm
 
 
@@ -164,6 +186,7 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
     if spec.corr_start is not None:
         free[0] = False
     passes = 0
+    warm = None
     for passes in range(1, _MAX_PASSES + 1):
         ref, lipm = _solve_window(rig, spec, grid, corr)
         win = _Window(rig=rig, double_support=p.double_support, tracks=spec.tracks, ref=ref,
@@ -172,7 +195,8 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
                       fade_in=spec.fade_in, fade_out=spec.fade_out, x_shift=x_shift)
         zr = ref.at(grid[free])
         zr[:, 0] += x_shift
-        err = zr - mb_zmp(rig, win, grid[free])
+        zmp, warm = mb_zmp(rig, win, grid[free], warm)
+        err = zr - zmp
         if np.max(np.abs(err)) < ZMP_TOL_M:
             break
         corr[free] += err
@@ -192,15 +216,21 @@ def _start_spec(gait: RobotGait) -> _Spec:
     # free: three knots in the first double support (they steer the pendulum's divergent
     # part onto the orbit) and one late in the last single support (its convergent part)
     late = u0 + (0.5 + d) * T + 0.75 * (0.5 - d) * T
-    knots_t = [0.0, 0.25 * ti, 0.5 * ti, 0.75 * ti, ti, u0 + 0.5 * T, u0 + (0.5 + d) * T,
-               late, u0 + T]
+    shift = min(ti, APA_S)  # the weight shift: the last part of the first double support
+    t_a = ti - shift
+    knots_t = [0.0, t_a, t_a + 0.25 * shift, t_a + 0.5 * shift, t_a + 0.75 * shift, ti,
+               u0 + 0.5 * T, u0 + (0.5 + d) * T, late, u0 + T]
     rs = support_point(rig, Side.RIGHT, 0.0, False)
     ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
-    knots_p = [rest, rest + 0.25 * (rs - rest), rest + 0.5 * (rs - rest),
+    knots_p = [rest, rest, rest + 0.25 * (rs - rest), rest + 0.5 * (rs - rest),
                rest + 0.75 * (rs - rest), rs, support_point(rig, Side.RIGHT, 0.0, True),
                ls, ls + 0.75 * (le - ls), le]
     per = gait.source.lipm
     end = np.stack([per.x[0] + [S, 0.0], per.v[0]])  # the orbit at the cycle's end
+    # at the first lift-off the pendulum's convergent part is the orbit's there, so the
+    # first step leaves as a walking step does (not from a static lean over the foot)
+    x_lo, v_lo, _ = per.com(np.array([d * T]))
+    mid = np.stack([x_lo[0], v_lo[0]])
     corr_end = _periodic_correction(gait, np.array([T]))[0]
     # first guess: the cycle's correction where the feet move as in the cycle, fading in
     # over the first double support (no swing there)
@@ -208,8 +238,10 @@ def _start_spec(gait: RobotGait) -> _Spec:
     gv = _periodic_correction(gait, gt - u0)
     guess = (np.concatenate([[0.0], gt]), np.concatenate([np.zeros((1, 2)), gv]))
     return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
-                 free=np.array([1, 2, 3, 7]), end_t=u0 + T, duration=u0 + T,
-                 s0=np.stack([rest, np.zeros(2)]), s_end=end, corr_start=np.zeros(2),
+                 free=np.array([2, 3, 4, 8]), free_scale=np.array([1.0, 1.0, 1.0, 0.1]),
+                 end_t=u0 + T, duration=u0 + T,
+                 s0=np.stack([rest, np.zeros(2)]), s_end=end, mid_t=ti, s_mid=mid,
+                 corr_start=np.zeros(2),
                  corr_end_at=u0 + T, corr_end=corr_end, corr_guess=guess, phase0=-u0 / T, fade_in=u0 + T,
                  fade_out=None, rest_start=rest, rest_end=None)
 
@@ -239,8 +271,10 @@ def _stop_spec(gait: RobotGait) -> _Spec:
     guess = (np.concatenate([gt, [T + tf / 2]]),
              np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
     return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
-                 free=np.array([4, 5, 6, 7, 9]), end_t=T + tf, duration=T + tf + SETTLE_S,
+                 free=np.array([4, 5, 6, 7, 9]),
+                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), end_t=T + tf, duration=T + tf + SETTLE_S,
                  s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
+                 mid_t=None, s_mid=None,
                  corr_start=corr0, corr_end_at=T + tf, corr_end=np.zeros(2),
                  corr_guess=guess, phase0=0.0,
                  fade_in=None, fade_out=T + tf, rest_start=None, rest_end=rest)
@@ -309,12 +343,13 @@ class WalkRun:
         for name, t0, t1 in (("start", 0.0, self.start_end),
                              ("stop", self.stop_at, self.duration_s)):
             t = np.linspace(t0, t1, int((t1 - t0) / CHECK_STEP_S) + 1)
-            fr = self.sample(t, with_zmp=False)
-            i = int(np.argmin(fr.zmp_margin_m))
-            if fr.zmp_margin_m[i] < p.zmp_margin_m:
+            inp = self.inputs(t)
+            _, margin = support_margin(self.rig, inp.feet, inp.contact, inp.zmp_ref)
+            i = int(np.argmin(margin))
+            if margin[i] < p.zmp_margin_m:
                 knob = "start_s" if name == "start" else "stop_s"
                 raise GaitPlanError(
-                    f"the {name}'s ZMP reference comes {fr.zmp_margin_m[i] * 1000:.1f} mm from "
+                    f"the {name}'s ZMP reference comes {margin[i] * 1000:.1f} mm from "
                     f"the support polygon's edge at t = {t[i]:.3f} s (margin "
                     f"{p.zmp_margin_m * 1000:.1f} mm); give the {name} more time", key=knob)
 
