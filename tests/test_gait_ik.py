@@ -10,16 +10,22 @@ from biped.gait.body import Side, load_body
 from biped.gait.ik import LegIK, crouch_angles
 from biped.gait.rotation import rotation_vector, rpy_matrix
 
+ROOT = Path(__file__).resolve().parent.parent
 REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
-                 / "mujoco_op3")
+                 ROOT.parent / "shared" / "reference" / "mujoco_op3")
+
+
+def op3_path() -> Path:
+    """biped's own OP3 file when the package has it, else the MuJoCo Menagerie's."""
+    own = ROOT / "biped" / "robots" / "op3.xml"
+    return own if own.exists() else REFERENCE / "op3.xml"
 
 
 @pytest.fixture(scope="module")
 def op3():
-    path = REFERENCE / "op3.xml"
+    path = op3_path()
     if not path.exists():
-        pytest.skip(f"reference model absent: {path}")
+        pytest.skip(f"no OP3 model: {path}")
     return load_body(path)
 
 

@@ -6,7 +6,6 @@ flat, double support as long as asked, the multi-body ZMP inside the support pol
 the margin in every frame, periodic, within the OP3's limits, starting and ending at rest.
 """
 
-import math
 import os
 from pathlib import Path
 
@@ -20,9 +19,15 @@ from biped.gait.planner import plan_gait
 from biped.gait.rig import SIDES
 from biped.gait.rotation import rpy_matrix
 
+ROOT = Path(__file__).resolve().parent.parent
 REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
-                 / "mujoco_op3")
+                 ROOT.parent / "shared" / "reference" / "mujoco_op3")
+
+
+def op3_path() -> Path:
+    """biped's own OP3 file when the package has it, else the MuJoCo Menagerie's."""
+    own = ROOT / "biped" / "robots" / "op3.xml"
+    return own if own.exists() else REFERENCE / "op3.xml"
 
 # The OP3's servo limits (degrees, servo angles; ROBOTIS OP3 e-Manual joint ranges, kept
 # conservative against self-collision) and the XM430-W350's speed held well under.
@@ -48,9 +53,9 @@ PARAMS = {
 
 @pytest.fixture(scope="module")
 def op3():
-    path = REFERENCE / "op3.xml"
+    path = op3_path()
     if not path.exists():
-        pytest.skip(f"reference model absent: {path}")
+        pytest.skip(f"no OP3 model: {path}")
     return load_body(path)
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped.gait.body import Frames, load_body
+from biped.gait.body import load_body
 from biped.gait.lipm import GRAVITY
 from biped.gait.rotation import axis_angle_matrix
 from biped.gait.zmp import multibody_zmp, polygon_margin, zmp_from_links
@@ -81,7 +81,8 @@ def test_it_matches_the_zmp_from_mujocos_momentum(op3):
     def state(t):
         q = amp * np.sin(freq * t + phase)
         v = amp * freq * np.cos(freq * t + phase)
-        root = np.array([0.1 * math.sin(2 * t), 0.05 * math.cos(3 * t), 0.3 + 0.02 * math.sin(5 * t)])
+        root = np.array([0.1 * math.sin(2 * t), 0.05 * math.cos(3 * t),
+                         0.3 + 0.02 * math.sin(5 * t)])
         vroot = np.array([0.2 * math.cos(2 * t), -0.15 * math.sin(3 * t), 0.1 * math.cos(5 * t)])
         return q, v, root, vroot
 

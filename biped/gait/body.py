@@ -146,21 +146,22 @@ class Body:
         if self.total_mass <= 0:
             raise ModelFileError("the robot has no mass", file=self.file)
         joint_links = [i for i, l in enumerate(links) if l.joint is not None]
-        self.joint_names: tuple[str, ...] = tuple(links[i].joint.name for i in joint_links)  # type: ignore[union-attr]
+        joints = [links[i].joint for i in joint_links]
+        self.joint_names: tuple[str, ...] = tuple(j.name for j in joints if j is not None)
         if len(set(self.joint_names)) != len(self.joint_names):
             raise ModelFileError("joint names must be unique", file=self.file)
         self.joint_index = {n: j for j, n in enumerate(self.joint_names)}
         self.joint_link = np.array(joint_links, dtype=np.int64)
         self.link_joint = np.full(len(links), -1, dtype=np.int64)
         self.link_joint[self.joint_link] = np.arange(len(joint_links))
-        self.axis_local = np.array([links[i].joint.axis for i in joint_links])  # type: ignore[union-attr]
-        self.anchor_local = np.array([links[i].joint.pos for i in joint_links])  # type: ignore[union-attr]
+        self.axis_local = np.array([j.axis for j in joints if j is not None])
+        self.anchor_local = np.array([j.pos for j in joints if j is not None])
         # per joint: the cross-product matrix K of the axis and K @ K, for Rodrigues'
         # R = I + sin(q) K + (1 - cos(q)) K^2
         self._k1 = np.array([_cross_matrix(a) for a in self.axis_local])
         self._k2 = self._k1 @ self._k1
         self.range_rad: tuple[tuple[float, float] | None, ...] = tuple(
-            links[i].joint.range_rad for i in joint_links)  # type: ignore[union-attr]
+            j.range_rad for j in joints if j is not None)
         self.children: list[list[int]] = [[] for _ in links]
         for i, p in enumerate(self.parent):
             if p >= 0:

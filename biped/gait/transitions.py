@@ -241,9 +241,9 @@ def _start_spec(gait: RobotGait) -> _Spec:
                  free=np.array([2, 3, 4, 8]), free_scale=np.array([1.0, 1.0, 1.0, 0.1]),
                  end_t=u0 + T, duration=u0 + T,
                  s0=np.stack([rest, np.zeros(2)]), s_end=end, mid_t=ti, s_mid=mid,
-                 corr_start=np.zeros(2),
-                 corr_end_at=u0 + T, corr_end=corr_end, corr_guess=guess, phase0=-u0 / T, fade_in=u0 + T,
-                 fade_out=None, rest_start=rest, rest_end=None)
+                 corr_start=np.zeros(2), corr_end_at=u0 + T, corr_end=corr_end,
+                 corr_guess=guess, phase0=-u0 / T, fade_in=u0 + T, fade_out=None,
+                 rest_start=rest, rest_end=None)
 
 
 def _stop_spec(gait: RobotGait) -> _Spec:
@@ -272,7 +272,8 @@ def _stop_spec(gait: RobotGait) -> _Spec:
              np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
     return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
                  free=np.array([4, 5, 6, 7, 9]),
-                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), end_t=T + tf, duration=T + tf + SETTLE_S,
+                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), end_t=T + tf,
+                 duration=T + tf + SETTLE_S,
                  s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
                  mid_t=None, s_mid=None,
                  corr_start=corr0, corr_end_at=T + tf, corr_end=np.zeros(2),
