@@ -42,7 +42,8 @@ from biped.gait.lipm import Lipm, end_state_map, solve_lipm
 from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
                                 joint_checks, omega, support_point)
 from biped.gait.servo import ServoModel
-from biped.gait.rig import Rig
+from biped.gait.rig import SIDES, Rig
+from biped.gait.zmp import polygon_margin
 from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp, support_margin
 
 __all__ = ["WalkRun", "plan_walk", "SETTLE_S"]
@@ -96,18 +97,23 @@ class _Window:
 class _Spec:
     """A window before its pendulum is solved."""
 
+    name: str  # "start" or "stop"
+    knob: str  # the parameter that gives it more time
     tracks: tuple[FootTrack, FootTrack]
     knot_t: np.ndarray
     knot_p: np.ndarray
     free: np.ndarray  # indices into knot_t
     free_scale: np.ndarray  # how freely each may move (its change is costed / scale^2)
+    free_lo: np.ndarray  # (M, 2) bounds of the free knots: inside the support polygon
+    free_hi: np.ndarray
     end_t: float  # where the end condition holds
     duration: float
     s0: np.ndarray  # (2, 2): [x, v] rows, axes x, y
     s_end: np.ndarray
     mid_t: float | None  # the convergent part is also held here (None: not)
     s_mid: np.ndarray | None
-    corr_start: np.ndarray | None  # pinned correction at t = 0 (None: free)
+    corr_start: np.ndarray  # the correction pinned up to corr_start_until
+    corr_start_until: float
     corr_end_at: float  # correction pinned from here on
     corr_end: np.ndarray
     corr_guess: tuple[np.ndarray, np.ndarray]  # (times, (n, 2) values): the first guess
@@ -118,9 +124,35 @@ class _Spec:
     rest_end: np.ndarray | None
 
 
+def _least_change(a: np.ndarray, r: np.ndarray, nom: np.ndarray, sigma: np.ndarray,
+                  lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """x with a @ x = r and lo <= x <= hi changing least from ``nom`` (each change costed
+    by 1 / sigma^2): weighted minimum norm, the worst knot beyond its bound held at the
+    bound and the rest solved again (an active set).  Returns x, the mask of the knots
+    still free, and whether the conditions hold exactly."""
+    m = len(nom)
+    x = nom.astype(float).copy()
+    held = np.zeros(m, dtype=bool)
+    for _ in range(m + 1):
+        f = ~held
+        af = a[:, f] * sigma[f]
+        rest = r - a[:, held] @ x[held] - a[:, f] @ nom[f]
+        x[f] = nom[f] + sigma[f] * (np.linalg.pinv(af) @ rest)
+        over = np.maximum(lo - x, x - hi)
+        over[held] = -np.inf
+        j = int(np.argmax(over))
+        exact = bool(np.abs(a @ x - r).max() < 1e-9 * max(1.0, float(np.abs(r).max())))
+        if over[j] <= 1e-12 or f.sum() <= 1:
+            return x, f, exact
+        x[j] = min(max(x[j], lo[j]), hi[j])
+        held[j] = True
+    return x, ~held, False
+
+
 def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
-                  ) -> tuple[ZmpKnots, Lipm]:
-    """The free knots (least weighted change) and the pendulum for the current correction.
+                  ) -> tuple[ZmpKnots, Lipm, bool]:
+    """The free knots (least weighted change within their bounds) and the pendulum for
+    the current correction; False when the bounds leave the conditions unmet.
 
     Conditions are on the pendulum's divergent and convergent parts (x +- v / omega): at
     the window's end both (the orbit's or rest), and optionally the convergent part at
@@ -139,6 +171,7 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
     end_i = int(np.argmin(np.abs(t - spec.end_t)))
     values = spec.knot_p.copy()
     solvers = []
+    ok = True
     for k in range(2):
         conds = [(end_i, div, div @ spec.s_end[:, k]), (end_i, conv, conv @ spec.s_end[:, k])]
         if spec.mid_t is not None and k == 1:  # sideways only: see _start_spec
@@ -149,13 +182,17 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
             phi, g = end_state_map(w, t[:i + 1])
             rows.append(m @ g @ hats[:i + 1])
             r.append(goal - m @ phi @ spec.s0[:, k] - m @ g @ base[:i + 1, k])
-        a = np.array(rows) * spec.free_scale
-        scale = 1.0 / np.linalg.norm(a, axis=1)
+        a = np.array(rows)
+        scale = 1.0 / np.linalg.norm(a * spec.free_scale, axis=1)
         a *= scale[:, None]
-        # least weighted change of the free knots: minimum norm in units of free_scale
-        pinv = np.linalg.pinv(a) * spec.free_scale[:, None]
-        nom = spec.knot_p[spec.free, k]
-        values[spec.free, k] = nom + pinv @ (np.array(r) * scale - a @ (nom / spec.free_scale))
+        x, free, exact = _least_change(a, np.array(r) * scale, spec.knot_p[spec.free, k],
+                                       spec.free_scale, spec.free_lo[:, k],
+                                       spec.free_hi[:, k])
+        values[spec.free, k] = x
+        ok = ok and exact
+        pinv = np.zeros((len(x), len(conds)))
+        pinv[free] = np.linalg.pinv(a[:, free] * spec.free_scale[free]) \
+            * spec.free_scale[free][:, None]
         solvers.append((conds, pinv, scale))
     upto = t <= spec.end_t + 1e-12
     for _ in range(4):  # iterative refinement against the propagated states
@@ -167,9 +204,9 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
                              for i, m, goal in conds])
             worst = max(worst, float(np.max(np.abs(miss))))
             values[spec.free, k] += pinv @ (miss * scale)
-        if worst < 1e-12:
+        if worst < 1e-12 or not ok:
             break
-    return ZmpKnots(spec.knot_t, values), lipm
+    return ZmpKnots(spec.knot_t, values), lipm, ok
 
 
 def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
@@ -178,17 +215,19 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
     grid = np.arange(n + 1) * (spec.duration / n)
     gt, gv = spec.corr_guess
     corr = np.column_stack([np.interp(grid, gt, gv[:, 0]), np.interp(grid, gt, gv[:, 1])])
-    pinned = grid >= spec.corr_end_at - 1e-12
-    corr[pinned] = spec.corr_end
-    if spec.corr_start is not None:
-        corr[0] = spec.corr_start
-    free = ~pinned
-    if spec.corr_start is not None:
-        free[0] = False
+    head = grid <= spec.corr_start_until + 1e-12
+    tail = grid >= spec.corr_end_at - 1e-12
+    corr[head] = spec.corr_start
+    corr[tail] = spec.corr_end
+    free = ~(head | tail)
     passes = 0
     warm = None
     for passes in range(1, _MAX_PASSES + 1):
-        ref, lipm = _solve_window(rig, spec, grid, corr)
+        ref, lipm, ok = _solve_window(rig, spec, grid, corr)
+        if not ok:
+            raise GaitPlanError(f"the {spec.name} needs a ZMP beyond the support polygon's "
+                                f"margin; give it more time ({spec.knob}), or a slower "
+                                "cadence or a shorter stride", key=spec.knob)
         win = _Window(rig=rig, double_support=p.double_support, tracks=spec.tracks, ref=ref,
                       lipm=lipm, lipm_end=spec.end_t, rest_start=spec.rest_start,
                       rest_end=spec.rest_end, phase0=spec.phase0, period_s=p.period_s,
@@ -203,6 +242,26 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
     return win, passes
 
 
+def _sole_box(rig: Rig) -> np.ndarray:
+    """Half sizes (x, y) of the largest box of the soles' proportions centred on each sole
+    centre that keeps ``zmp_margin_m`` inside both soles: where a free ZMP knot may go."""
+    m = rig.params.zmp_margin_m + 1e-6
+    half = np.inf * np.ones(2)
+    for s in SIDES:
+        poly = rig.body.legs[s].sole.polygon
+        full = np.maximum(np.abs(poly).max(axis=0) - m, 0.0)
+        corners = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]], float)
+        k = 1.0
+        while k > 0 and polygon_margin(corners * full * k, poly).min() < m:
+            k -= 0.01
+        half = np.minimum(half, full * max(k, 0.0))
+    return half
+
+
+def _box(centre: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return centre - half, centre + half
+
+
 def _start_spec(gait: RobotGait) -> _Spec:
     rig, p = gait.rig, gait.params
     T, S, d = p.period_s, p.stride_m, p.double_support / 2.0
@@ -213,10 +272,11 @@ def _start_spec(gait: RobotGait) -> _Spec:
     right = FootTrack(Side.RIGHT, (0.0, -w),
                       (Swing(u0 + (0.5 + d) * T, u0 + T, (0.0, -w), (S, -w)),))
     rest = np.zeros(2)  # the middle of the two sole centres
-    # free: three knots in the first double support (they steer the pendulum's divergent
-    # part onto the orbit) and one late in the last single support (its convergent part)
+    # free: three knots in the weight shift at the end of the first double support (they
+    # steer the pendulum's divergent part onto the orbit) and one late in the last single
+    # support (its convergent part)
     late = u0 + (0.5 + d) * T + 0.75 * (0.5 - d) * T
-    shift = min(ti, APA_S)  # the weight shift: the last part of the first double support
+    shift = min(ti, APA_S)
     t_a = ti - shift
     knots_t = [0.0, t_a, t_a + 0.25 * shift, t_a + 0.5 * shift, t_a + 0.75 * shift, ti,
                u0 + 0.5 * T, u0 + (0.5 + d) * T, late, u0 + T]
@@ -225,25 +285,32 @@ def _start_spec(gait: RobotGait) -> _Spec:
     knots_p = [rest, rest, rest + 0.25 * (rs - rest), rest + 0.5 * (rs - rest),
                rest + 0.75 * (rs - rest), rs, support_point(rig, Side.RIGHT, 0.0, True),
                ls, ls + 0.75 * (le - ls), le]
+    half = _sole_box(rig)
+    both = _box(rest, half + [0.0, w])  # between the two soles side by side
+    on_left = _box(np.array([L, w]), half)
+    lo = np.array([both[0]] * 3 + [on_left[0]])
+    hi = np.array([both[1]] * 3 + [on_left[1]])
     per = gait.source.lipm
     end = np.stack([per.x[0] + [S, 0.0], per.v[0]])  # the orbit at the cycle's end
     # at the first lift-off the pendulum's convergent part is the orbit's there, so the
     # first step leaves as a walking step does (not from a static lean over the foot)
     x_lo, v_lo, _ = per.com(np.array([d * T]))
     mid = np.stack([x_lo[0], v_lo[0]])
-    corr_end = _periodic_correction(gait, np.array([T]))[0]
     # first guess: the cycle's correction where the feet move as in the cycle, fading in
-    # over the first double support (no swing there)
+    # over the weight shift.  Before the weight shift the robot stands still: no
+    # correction there (any would push the pendulum off rest long before a knot is free)
     gt = np.linspace(ti, u0 + T, 200)
     gv = _periodic_correction(gait, gt - u0)
-    guess = (np.concatenate([[0.0], gt]), np.concatenate([np.zeros((1, 2)), gv]))
-    return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
+    guess = (np.concatenate([[0.0, t_a], gt]), np.concatenate([np.zeros((2, 2)), gv]))
+    return _Spec(name="start", knob="start_s", tracks=(left, right),
+                 knot_t=np.array(knots_t), knot_p=np.array(knots_p),
                  free=np.array([2, 3, 4, 8]), free_scale=np.array([1.0, 1.0, 1.0, 0.1]),
-                 end_t=u0 + T, duration=u0 + T,
+                 free_lo=lo, free_hi=hi, end_t=u0 + T, duration=u0 + T,
                  s0=np.stack([rest, np.zeros(2)]), s_end=end, mid_t=ti, s_mid=mid,
-                 corr_start=np.zeros(2), corr_end_at=u0 + T, corr_end=corr_end,
-                 corr_guess=guess, phase0=-u0 / T, fade_in=u0 + T, fade_out=None,
-                 rest_start=rest, rest_end=None)
+                 corr_start=np.zeros(2), corr_start_until=t_a, corr_end_at=u0 + T,
+                 corr_end=_periodic_correction(gait, np.array([T]))[0], corr_guess=guess,
+                 phase0=-u0 / T, fade_in=u0 + T, fade_out=None, rest_start=rest,
+                 rest_end=None)
 
 
 def _stop_spec(gait: RobotGait) -> _Spec:
@@ -255,30 +322,36 @@ def _stop_spec(gait: RobotGait) -> _Spec:
     right = FootTrack(Side.RIGHT, (0.0, -w), (Swing((0.5 + d) * T, T, (0.0, -w), (L, -w)),))
     rest = np.array([L, 0.0])
     ss0, ss = (0.5 + d) * T, T - (0.5 + d) * T
-    # the nominal ZMP reaches the rest point halfway through the last double support, so
-    # the pendulum's convergent part is nearly at rest by the end by itself
-    # free: the last single support's (divergent part to rest) and one late in the last
-    # double support (convergent part to rest)
+    # The nominal ZMP reaches the rest point halfway through the last double support, so
+    # the pendulum's convergent part is nearly at rest by the end by itself.  Free: three
+    # knots of the last single support (the divergent part to rest), one early and one
+    # late in the last double support (the convergent part to rest).
     knots_t = [0.0, d * T, 0.5 * T, ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
                T + tf / 4, T + tf / 2, T + 3 * tf / 4, T + tf, T + tf + SETTLE_S]
     ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
-    knots_p = [support_point(rig, Side.LEFT, -L, True), support_point(rig, Side.RIGHT, 0.0, False),
+    knots_p = [support_point(rig, Side.LEFT, -L, True),
+               support_point(rig, Side.RIGHT, 0.0, False),
                support_point(rig, Side.RIGHT, 0.0, True), ls, ls + (le - ls) / 3,
                ls + 2 * (le - ls) / 3, le, (le + rest) / 2, rest, rest, rest, rest]
+    half = _sole_box(rig)
+    on_left = _box(np.array([L, w]), half)
+    both = _box(rest, half + [0.0, w])
+    lo = np.array([on_left[0]] * 3 + [both[0]] * 2)
+    hi = np.array([on_left[1]] * 3 + [both[1]] * 2)
     per = gait.source.lipm
-    corr0 = _periodic_correction(gait, np.array([0.0]))[0]
     gt = np.linspace(0.0, T, 200)
     guess = (np.concatenate([gt, [T + tf / 2]]),
              np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
-    return _Spec(tracks=(left, right), knot_t=np.array(knots_t), knot_p=np.array(knots_p),
+    return _Spec(name="stop", knob="stop_s", tracks=(left, right),
+                 knot_t=np.array(knots_t), knot_p=np.array(knots_p),
                  free=np.array([4, 5, 6, 7, 9]),
-                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), end_t=T + tf,
-                 duration=T + tf + SETTLE_S,
+                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), free_lo=lo, free_hi=hi,
+                 end_t=T + tf, duration=T + tf + SETTLE_S,
                  s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
-                 mid_t=None, s_mid=None,
-                 corr_start=corr0, corr_end_at=T + tf, corr_end=np.zeros(2),
-                 corr_guess=guess, phase0=0.0,
-                 fade_in=None, fade_out=T + tf, rest_start=None, rest_end=rest)
+                 mid_t=None, s_mid=None, corr_start=_periodic_correction(gait, np.zeros(1))[0],
+                 corr_start_until=0.0, corr_end_at=T + tf, corr_end=np.zeros(2),
+                 corr_guess=guess, phase0=0.0, fade_in=None, fade_out=T + tf,
+                 rest_start=None, rest_end=rest)
 
 
 def _periodic_correction(gait: RobotGait, t: np.ndarray) -> np.ndarray:
