@@ -6,6 +6,7 @@ flat, double support as long as asked, the multi-body ZMP inside the support pol
 the margin in every frame, periodic, within the OP3's limits, starting and ending at rest.
 """
 
+import math
 import os
 from pathlib import Path
 
@@ -18,6 +19,8 @@ from biped.gait.params import GaitParams, SwingShape
 from biped.gait.planner import plan_gait
 from biped.gait.rig import SIDES
 from biped.gait.rotation import rpy_matrix
+from biped.gait.servo import ServoModel
+from biped.gait.sources import FD_STEP_S
 
 ROOT = Path(__file__).resolve().parent.parent
 REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
@@ -260,3 +263,39 @@ def test_plans_that_cannot_be_balanced_or_reached_are_refused(op3, gaits):
         plan_gait(op3, GaitParams(zmp_margin_m=0.05))
     with pytest.raises(GaitPlanError, match="cycles"):
         gaits["normal"].walk(1)
+
+
+def test_sample_rate_yields_the_same_frames_in_chunks(gaits, run):
+    g = gaits["normal"]
+    chunks = list(g.sample_rate(125.0, cycles=1.0, chunk=64, with_zmp=False))
+    assert [len(c) for c in chunks] == [64, 64, 22]
+    t = np.concatenate([c.time_s for c in chunks])
+    assert np.array_equal(t, np.arange(150) / 125.0)
+    whole = g.sample(t, with_zmp=False)
+    assert np.array_equal(np.concatenate([c.angles_deg for c in chunks]), whole.angles_deg)
+    frames = list(run.sample_rate(50.0, chunk=1000, with_zmp=False))
+    assert frames[0].time_s[-1] == pytest.approx(math.floor(run.duration_s * 50) / 50)
+    assert np.array_equal(frames[0].angles_deg[0], run.start_pose_deg)
+    assert np.abs(run.start_pose_deg - run.end_pose_deg).max() < 1e-6
+
+
+def test_servo_commands_add_the_sag_and_lag_of_the_planned_load(gaits):
+    """With a servo model the frames carry the joint torques of the motion and commands
+    u = q + (tau + b q' + J q'') / k; a stiffer servo needs less correction."""
+    g = gaits["normal"]
+    t = np.linspace(0.1, 1.0, 10)
+    h = FD_STEP_S  # the planner's own central differences
+    soft = ServoModel(21.1, 1.084, 0.045)
+    fr = g.sample(t, servo=soft)
+    lo = g.sample(t - h, with_zmp=False).angles_deg
+    hi = g.sample(t + h, with_zmp=False).angles_deg
+    qd = np.radians(hi - lo) / (2 * h)
+    qdd = np.radians(hi - 2 * fr.angles_deg + lo) / (h * h)
+    expect = fr.angles_deg + np.degrees((fr.torque_nm + 1.084 * qd + 0.045 * qdd) / 21.1)
+    assert np.abs(fr.command_deg - expect).max() < 1e-6
+    # the support knee carries the body: a torque of the order of m g times a lever
+    knee = fr.joint_names.index("r_knee")
+    assert 0.3 < np.abs(fr.torque_nm[:, knee]).max() < 4.1
+    stiff = g.sample(t, servo=ServoModel(2100.0))
+    assert np.abs(stiff.command_deg - stiff.angles_deg).max() < 0.05
+    assert g.sample(t, with_zmp=False).command_deg is None

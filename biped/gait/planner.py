@@ -21,21 +21,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Iterator, Mapping
 
 import numpy as np
 
 from biped.gait.body import Body, Side
-from biped.gait.errors import GaitPlanError
+from biped.gait.errors import GaitParamError, GaitPlanError
 from biped.gait.footsteps import FootTrack, Swing, ZmpKnots
 from biped.gait.frames import GaitChecks, GaitFrames, JointCheck
 from biped.gait.lipm import GRAVITY, periodic_lipm
 from biped.gait.params import GaitParams
-from biped.gait.servo import ServoModel
 from biped.gait.rig import SIDES, Rig
+from biped.gait.servo import ServoModel
 from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
+from biped.validate import positive
 
-__all__ = ["RobotGait", "plan_gait", "ZMP_TOL_M", "CHECK_STEP_S", "GRID_STEP_S"]
+__all__ = ["RobotGait", "plan_gait", "sample_chunks", "ZMP_TOL_M", "CHECK_STEP_S",
+           "GRID_STEP_S"]
 
 ZMP_TOL_M = 5e-5
 GRID_STEP_S = 0.02  # the second stage's correction grid
@@ -168,9 +170,12 @@ class RobotGait:
                                               self.limits_deg),
                           speed_limit_dps=self.speed_limit_dps)
 
-    def start_pose_deg(self) -> np.ndarray:
-        """(J,) the standing pose a walk starts from and ends in (degrees)."""
-        return self.walk(2).sample(np.zeros(1), with_zmp=False).angles_deg[0]
+    def sample_rate(self, rate_hz: float, *, cycles: float = 1.0, chunk: int = 4096,
+                    with_zmp: bool = True, servo: ServoModel | None = None
+                    ) -> Iterator[GaitFrames]:
+        """Frames at t = k / rate_hz for t < cycles * period, in chunks of ``chunk``."""
+        return sample_chunks(self.sample, rate_hz, positive(cycles, "cycles") * self.period_s,
+                       chunk, with_zmp, servo)
 
     def walk(self, cycles: int):  # -> WalkRun (import cycle avoided)
         from biped.gait.transitions import plan_walk
@@ -182,6 +187,17 @@ class RobotGait:
         return (f"{self.body.name}: cycle {p.period_s:.3f} s, stride {p.stride_m:.3f} m "
                 f"({self.speed_mps:.3f} m/s), double support {p.double_support:.2f}, "
                 f"COM height {self.rig.com_height_m:.3f} m; {self.checks}")
+
+
+def sample_chunks(sample, rate_hz: float, duration_s: float, chunk: int, with_zmp: bool,
+            servo: ServoModel | None) -> Iterator[GaitFrames]:
+    rate = positive(rate_hz, "rate")
+    if chunk <= 0:
+        raise GaitParamError(f"chunk {chunk} must be positive", key="chunk")
+    n = max(1, math.ceil(duration_s * rate - 1e-9))
+    for start in range(0, n, chunk):
+        k = np.arange(start, min(start + chunk, n))
+        yield sample(k / rate, with_zmp=with_zmp, servo=servo)
 
 
 def _check_toe_clearance(body: Body, params: GaitParams) -> None:

@@ -23,7 +23,8 @@ from biped.gait.rotation import matrix_rpy
 from biped.gait.servo import ServoModel, joint_torques
 from biped.gait.zmp import multibody_zmp, polygon_margin
 
-__all__ = ["Inputs", "Source", "PeriodicSource", "evaluate", "support_margin", "FD_STEP_S"]
+__all__ = ["Inputs", "Source", "PeriodicSource", "evaluate", "support_margin", "tracks_at",
+           "pose", "trio", "mb_zmp", "FD_STEP_S"]
 
 FD_STEP_S = 0.004
 
@@ -49,7 +50,7 @@ class Source(Protocol):
     def inputs(self, t: np.ndarray) -> Inputs: ...
 
 
-def _tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
+def tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = rig.params
     feet = np.empty((len(t), 2, 3))
@@ -87,7 +88,7 @@ class PeriodicSource:
     def inputs(self, t: np.ndarray) -> Inputs:
         cycle, local = self.split(t)
         shift = cycle * self.stride_m
-        feet, pitch, contact = _tracks_at(self.tracks, local, self.rig)
+        feet, pitch, contact = tracks_at(self.tracks, local, self.rig)
         feet[:, :, 0] += shift[:, None]
         com = self.lipm.com(local)[0]
         com[:, 0] += shift

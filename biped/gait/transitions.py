@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Iterator
 
 import numpy as np
 
@@ -39,12 +40,13 @@ from biped.gait.errors import GaitPlanError
 from biped.gait.footsteps import FootTrack, Swing, ZmpKnots, minimum_jerk
 from biped.gait.frames import GaitChecks, GaitFrames
 from biped.gait.lipm import Lipm, end_state_map, solve_lipm
-from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
-                                joint_checks, omega, support_point)
-from biped.gait.servo import ServoModel
+from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait, joint_checks,
+                                omega, sample_chunks, support_point)
 from biped.gait.rig import SIDES, Rig
+from biped.gait.servo import ServoModel
+from biped.gait.sources import Inputs, evaluate, mb_zmp, support_margin, tracks_at
 from biped.gait.zmp import polygon_margin
-from biped.gait.sources import Inputs, _tracks_at, evaluate, mb_zmp, support_margin
+from biped.validate import positive
 
 __all__ = ["WalkRun", "plan_walk", "SETTLE_S"]
 
@@ -75,7 +77,7 @@ class _Window:
 
     def inputs(self, t: np.ndarray) -> Inputs:
         t = np.asarray(t, dtype=float)
-        feet, pitch, contact = _tracks_at(self.tracks, t, self.rig)
+        feet, pitch, contact = tracks_at(self.tracks, t, self.rig)
         com = self.lipm.com(np.clip(t, self.lipm.t[0], self.lipm_end))[0]
         if self.rest_start is not None:
             com[t <= 0] = self.rest_start
@@ -410,6 +412,23 @@ class WalkRun:
                servo: ServoModel | None = None) -> GaitFrames:
         """Frames at run times ``times_s`` (see :meth:`RobotGait.sample`)."""
         return evaluate(self.rig, self, times_s, with_zmp=with_zmp, servo=servo)
+
+    def sample_rate(self, rate_hz: float, *, chunk: int = 4096, with_zmp: bool = True,
+                    servo: ServoModel | None = None) -> Iterator[GaitFrames]:
+        """Frames at t = k / rate_hz for t <= duration_s (the end pose included), in
+        chunks of ``chunk``."""
+        return sample_chunks(self.sample, rate_hz, self.duration_s + 0.5 / positive(rate_hz, "rate"),
+                       chunk, with_zmp, servo)
+
+    @property
+    def start_pose_deg(self) -> np.ndarray:
+        """(J,) the standing pose the walk starts from (degrees)."""
+        return self.sample(np.zeros(1), with_zmp=False).angles_deg[0]
+
+    @property
+    def end_pose_deg(self) -> np.ndarray:
+        """(J,) the standing pose the walk ends in (degrees)."""
+        return self.sample(np.array([self.duration_s]), with_zmp=False).angles_deg[0]
 
     def _check_reference(self) -> None:
         """The solved free knots must leave the ZMP reference inside with the margin."""
