@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterator, Mapping
+from typing import TYPE_CHECKING, Callable, Iterator, Mapping
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from biped.gait.servo import ServoModel
 from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
 from biped.validate import positive
 
+if TYPE_CHECKING:
+    from biped.gait.transitions import WalkRun
+
 __all__ = ["RobotGait", "plan_gait", "sample_chunks", "ZMP_TOL_M", "CHECK_STEP_S",
            "GRID_STEP_S"]
 
@@ -46,6 +49,7 @@ _MAX_PASSES = 25
 
 
 def _merge(*times: np.ndarray) -> np.ndarray:
+    """The sorted union of knot times, those closer than 1 ns taken once."""
     t = np.unique(np.concatenate(times))
     keep = np.concatenate([[True], np.diff(t) > 1e-9])
     return t[keep]
@@ -174,11 +178,13 @@ class RobotGait:
                     with_zmp: bool = True, servo: ServoModel | None = None
                     ) -> Iterator[GaitFrames]:
         """Frames at t = k / rate_hz for t < cycles * period, in chunks of ``chunk``."""
-        return sample_chunks(self.sample, rate_hz, positive(cycles, "cycles") * self.period_s,
-                       chunk, with_zmp, servo)
+        return sample_chunks(self.sample, rate_hz,
+                             positive(cycles, "cycles") * self.period_s, chunk, with_zmp,
+                             servo)
 
-    def walk(self, cycles: int):  # -> WalkRun (import cycle avoided)
-        from biped.gait.transitions import plan_walk
+    def walk(self, cycles: int) -> WalkRun:
+        """``cycles`` (>= 2) cycles from standing still back to standing still."""
+        from biped.gait.transitions import plan_walk  # it builds on this module
 
         return plan_walk(self, cycles)
 
@@ -189,8 +195,10 @@ class RobotGait:
                 f"COM height {self.rig.com_height_m:.3f} m; {self.checks}")
 
 
-def sample_chunks(sample, rate_hz: float, duration_s: float, chunk: int, with_zmp: bool,
-            servo: ServoModel | None) -> Iterator[GaitFrames]:
+def sample_chunks(sample: Callable[..., GaitFrames], rate_hz: float, duration_s: float,
+                  chunk: int, with_zmp: bool, servo: ServoModel | None
+                  ) -> Iterator[GaitFrames]:
+    """``sample`` at t = k / rate_hz for t < duration_s, ``chunk`` frames at a time."""
     rate = positive(rate_hz, "rate")
     if chunk <= 0:
         raise GaitParamError(f"chunk {chunk} must be positive", key="chunk")

@@ -2,10 +2,11 @@
 
 A walk of n cycles (n >= 2) in run time u:
 
-- start window [0, U_s]: standing on both feet side by side (COM at rest over the middle
-  of the soles), a double support of ``start_duration_s`` in which the weight shifts onto
-  the right foot, the left foot's first (half-length) step, the right foot's first full
-  step; it ends where the periodic cycle 0 ends (the right foot's strike).
+- start window [0, U_s]: standing on both feet side by side (the COM at rest over the
+  middle of the sole centres), a double support of ``start_duration_s`` whose last
+  ``APA_S`` shift the weight (as a person's anticipatory postural adjustment), the left
+  foot's first (half-length) step, the right foot's first full step; it ends where the
+  periodic cycle 0 ends (the right foot's strike).
 - the periodic walk (:class:`~biped.gait.planner.RobotGait`) in between;
 - stop window: from the right foot's strike of the last cycle: the left foot's last full
   step, the right foot's half-length step beside it, a double support of
@@ -13,18 +14,21 @@ A walk of n cycles (n >= 2) in run time u:
   ``SETTLE_S`` of standing.
 
 In each window the ZMP reference is the nominal one (as in the cycle) except at a few
-free knots: three inside the first double support, and for the stop two inside the last
-single support, its end and two inside the last double support.  Their values are the
-least change from the nominal that makes the pendulum's state (position and velocity, in
-x and in y) at the window's end exactly the periodic orbit's (start) or rest over the
-middle of the feet (stop): so the COM starts at rest and joins the orbit, or leaves it and
-ends at rest, with the ZMP exactly on the (changed) reference.  The free knots' reference
-is then checked against the support polygon with the margin like every other frame.  The
-second stage (multi-body ZMP correction) runs on each window as on the cycle, the
-correction held at the periodic one where a window meets the cycle and at zero at rest.
-The arms' and the pelvis' swings fade in over the start window and out over the stop's
-steps (a minimum-jerk envelope, so the start and the end have zero velocity and
-acceleration).
+free knots (start: three in the weight shift, one late in the last single support; stop:
+three in the last single support, two in the last double support).  Their values change
+least from the nominal, within boxes that keep them ``zmp_margin_m`` inside the support
+polygon, such that the pendulum meets exact conditions on its divergent and convergent
+parts (x +- v / omega): at the window's end the orbit's state (start) or rest over the
+middle of the feet (stop), and for the start also the orbit's sideways convergent part at
+the first lift-off (so the first step leaves swinging as a walking step does, not from a
+static lean).  So the COM leaves rest and joins the orbit, or leaves it and ends at rest,
+with the ZMP exactly on the (changed) reference; a window whose conditions cannot be met
+within the boxes is refused (more ``start_s`` / ``stop_s``, a slower cadence or a shorter
+stride).  The second stage (multi-body ZMP correction) runs on each window as on the
+cycle, the correction held at the periodic one where a window meets the cycle and at zero
+while standing.  The arms' and the pelvis' swings fade in over the start window and out
+over the stop's steps (a minimum-jerk envelope: zero velocity and acceleration at both
+ends).
 """
 
 from __future__ import annotations
@@ -58,8 +62,8 @@ _MAX_PASSES = 25
 @dataclass(frozen=True)
 class _Window:
     """A finite stretch with its own footsteps and a boundary-value pendulum.  Times are
-    window-local; ``x_shift`` moves everything forward; ``rest_after`` / ``rest_before``:
-    outside [0, rest_after] (or before 0) the COM is at rest at ``rest``."""
+    window-local; ``x_shift`` moves everything forward; before 0 the COM rests at
+    ``rest_start`` (if given), from ``lipm_end`` on at ``rest_end`` (if given)."""
 
     rig: Rig
     double_support: float
@@ -417,8 +421,8 @@ class WalkRun:
                     servo: ServoModel | None = None) -> Iterator[GaitFrames]:
         """Frames at t = k / rate_hz for t <= duration_s (the end pose included), in
         chunks of ``chunk``."""
-        return sample_chunks(self.sample, rate_hz, self.duration_s + 0.5 / positive(rate_hz, "rate"),
-                       chunk, with_zmp, servo)
+        end = self.duration_s + 0.5 / positive(rate_hz, "rate")
+        return sample_chunks(self.sample, rate_hz, end, chunk, with_zmp, servo)
 
     @property
     def start_pose_deg(self) -> np.ndarray:
