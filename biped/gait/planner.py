@@ -39,13 +39,39 @@ from biped.validate import positive
 if TYPE_CHECKING:
     from biped.gait.transitions import WalkRun
 
-__all__ = ["RobotGait", "plan_gait", "sample_chunks", "ZMP_TOL_M", "CHECK_STEP_S",
+__all__ = ["RobotGait", "plan_gait", "sample_chunks", "Anderson", "ZMP_TOL_M", "CHECK_STEP_S",
            "GRID_STEP_S"]
 
 ZMP_TOL_M = 5e-5
 GRID_STEP_S = 0.02  # the second stage's correction grid
 CHECK_STEP_S = 0.004
 _MAX_PASSES = 25
+
+
+class Anderson:
+    """Anderson mixing for the second stage's fixed point c = c + (reference - ZMP(c)):
+    the next correction combines the last few so that their residuals cancel best (the
+    plain update converges by a factor of about 0.3 to 0.6 per pass; this, in fewer)."""
+
+    def __init__(self, depth: int = 3):
+        self.depth = depth
+        self.xs: list[np.ndarray] = []
+        self.fs: list[np.ndarray] = []
+
+    def step(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """The next iterate from the current ``x`` and its residual ``f`` (same shape)."""
+        self.xs.append(x.ravel().copy())
+        self.fs.append(f.ravel().copy())
+        if len(self.xs) > self.depth + 1:
+            self.xs.pop(0)
+            self.fs.pop(0)
+        nxt = x.ravel() + f.ravel()
+        if len(self.xs) > 1:
+            df = np.diff(np.array(self.fs), axis=0).T
+            dx = np.diff(np.array(self.xs), axis=0).T
+            gamma = np.linalg.lstsq(df, f.ravel(), rcond=None)[0]
+            nxt = nxt - (dx + df) @ gamma
+        return nxt.reshape(x.shape)
 
 
 def _merge(*times: np.ndarray) -> np.ndarray:
@@ -241,13 +267,14 @@ def plan_gait(body: Body, params: GaitParams, *,
     ref = layout.ref.at(grid[:-1])
     passes = 0
     warm = None
+    mixer = Anderson()
     for passes in range(1, _MAX_PASSES + 1):
         source = _periodic_source(rig, layout, grid, corr)
         zmp, warm = mb_zmp(rig, source, grid[:-1], warm)
         err = ref - zmp
         if np.max(np.abs(err)) < ZMP_TOL_M:
             break
-        corr[:-1] += err
+        corr[:-1] = mixer.step(corr[:-1], err)
         corr[-1] = corr[0]
     gait = RobotGait(rig, source, passes, limits, speed_limit_dps)
     if strict and gait.checks.min_zmp_margin_m < params.zmp_margin_m:

@@ -44,8 +44,8 @@ from biped.gait.errors import GaitPlanError
 from biped.gait.footsteps import FootTrack, Swing, ZmpKnots, minimum_jerk
 from biped.gait.frames import GaitChecks, GaitFrames
 from biped.gait.lipm import Lipm, end_state_map, solve_lipm
-from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait, joint_checks,
-                                omega, sample_chunks, support_point)
+from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
+                                joint_checks, omega, sample_chunks, support_point)
 from biped.gait.rig import SIDES, Rig
 from biped.gait.servo import ServoModel
 from biped.gait.sources import Inputs, evaluate, mb_zmp, support_margin, tracks_at
@@ -75,8 +75,7 @@ class _Window:
     rest_end: np.ndarray | None
     phase0: float
     period_s: float
-    fade_in: float | None
-    fade_out: float | None
+    fade: tuple[float, float, bool]  # the swings' envelope: from t0 to t1, rising or not
     x_shift: float = 0.0
 
     def inputs(self, t: np.ndarray) -> Inputs:
@@ -88,10 +87,10 @@ class _Window:
         if self.rest_end is not None:
             com[t >= self.lipm_end] = self.rest_end
         zmp = self.ref.at(t)
-        if self.fade_in is not None:
-            env = minimum_jerk(np.clip(t / self.fade_in, 0.0, 1.0))
-        else:
-            env = 1.0 - minimum_jerk(np.clip(t / self.fade_out, 0.0, 1.0))  # type: ignore[operator]
+        t0, t1, rising = self.fade
+        env = minimum_jerk(np.clip((t - t0) / (t1 - t0), 0.0, 1.0))
+        if not rising:
+            env = 1.0 - env
         feet[:, :, 0] += self.x_shift
         com[:, 0] += self.x_shift
         zmp[:, 0] += self.x_shift
@@ -112,20 +111,19 @@ class _Spec:
     free_scale: np.ndarray  # how freely each may move (its change is costed / scale^2)
     free_lo: np.ndarray  # (M, 2) bounds of the free knots: inside the support polygon
     free_hi: np.ndarray
+    spare: np.ndarray  # (M,) bool: knots kept nominal unless the others cannot do it
     end_t: float  # where the end condition holds
     duration: float
     s0: np.ndarray  # (2, 2): [x, v] rows, axes x, y
     s_end: np.ndarray
     mid_t: float | None  # the convergent part is also held here (None: not)
     s_mid: np.ndarray | None
-    corr_start: np.ndarray  # the correction pinned up to corr_start_until
-    corr_start_until: float
+    corr_start_until: float  # the correction held at the guess up to here
     corr_end_at: float  # correction pinned from here on
     corr_end: np.ndarray
     corr_guess: tuple[np.ndarray, np.ndarray]  # (times, (n, 2) values): the first guess
     phase0: float
-    fade_in: float | None
-    fade_out: float | None
+    fade: tuple[float, float, bool]
     rest_start: np.ndarray | None
     rest_end: np.ndarray | None
 
@@ -191,9 +189,15 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
         a = np.array(rows)
         scale = 1.0 / np.linalg.norm(a * spec.free_scale, axis=1)
         a *= scale[:, None]
-        x, free, exact = _least_change(a, np.array(r) * scale, spec.knot_p[spec.free, k],
-                                       spec.free_scale, spec.free_lo[:, k],
-                                       spec.free_hi[:, k])
+        nom = spec.knot_p[spec.free, k]
+        # the spare knots only when the others cannot meet the conditions in their bounds
+        spare = spec.spare
+        x, free, exact = _least_change(a, np.array(r) * scale, nom, spec.free_scale,
+                                       np.where(spare, nom, spec.free_lo[:, k]),
+                                       np.where(spare, nom, spec.free_hi[:, k]))
+        if not exact and spare.any():
+            x, free, exact = _least_change(a, np.array(r) * scale, nom, spec.free_scale,
+                                           spec.free_lo[:, k], spec.free_hi[:, k])
         values[spec.free, k] = x
         ok = ok and exact
         pinv = np.zeros((len(x), len(conds)))
@@ -223,7 +227,6 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
     corr = np.column_stack([np.interp(grid, gt, gv[:, 0]), np.interp(grid, gt, gv[:, 1])])
     head = grid <= spec.corr_start_until + 1e-12
     tail = grid >= spec.corr_end_at - 1e-12
-    corr[head] = spec.corr_start
     corr[tail] = spec.corr_end
     free = ~(head | tail)
     passes = 0
@@ -237,7 +240,7 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
         win = _Window(rig=rig, double_support=p.double_support, tracks=spec.tracks, ref=ref,
                       lipm=lipm, lipm_end=spec.end_t, rest_start=spec.rest_start,
                       rest_end=spec.rest_end, phase0=spec.phase0, period_s=p.period_s,
-                      fade_in=spec.fade_in, fade_out=spec.fade_out, x_shift=x_shift)
+                      fade=spec.fade, x_shift=x_shift)
         zr = ref.at(grid[free])
         zr[:, 0] += x_shift
         zmp, warm = mb_zmp(rig, win, grid[free], warm)
@@ -311,11 +314,11 @@ def _start_spec(gait: RobotGait) -> _Spec:
     return _Spec(name="start", knob="start_s", tracks=(left, right),
                  knot_t=np.array(knots_t), knot_p=np.array(knots_p),
                  free=np.array([2, 3, 4, 8]), free_scale=np.array([1.0, 1.0, 1.0, 0.1]),
-                 free_lo=lo, free_hi=hi, end_t=u0 + T, duration=u0 + T,
+                 free_lo=lo, free_hi=hi, spare=np.zeros(4, dtype=bool), end_t=u0 + T, duration=u0 + T,
                  s0=np.stack([rest, np.zeros(2)]), s_end=end, mid_t=ti, s_mid=mid,
-                 corr_start=np.zeros(2), corr_start_until=t_a, corr_end_at=u0 + T,
+                 corr_start_until=t_a, corr_end_at=u0 + T,
                  corr_end=_periodic_correction(gait, np.array([T]))[0], corr_guess=guess,
-                 phase0=-u0 / T, fade_in=u0 + T, fade_out=None, rest_start=rest,
+                 phase0=-u0 / T, fade=(t_a, u0 + T, True), rest_start=rest,
                  rest_end=None)
 
 
@@ -327,36 +330,44 @@ def _stop_spec(gait: RobotGait) -> _Spec:
     left = FootTrack(Side.LEFT, (-L, w), (Swing(d * T, 0.5 * T, (-L, w), (L, w)),))
     right = FootTrack(Side.RIGHT, (0.0, -w), (Swing((0.5 + d) * T, T, (0.0, -w), (L, -w)),))
     rest = np.array([L, 0.0])
-    ss0, ss = (0.5 + d) * T, T - (0.5 + d) * T
-    # The nominal ZMP reaches the rest point halfway through the last double support, so
-    # the pendulum's convergent part is nearly at rest by the end by itself.  Free: three
-    # knots of the last single support (the divergent part to rest), one early and one
-    # late in the last double support (the convergent part to rest).
+    # The time reverse of the start: in the first APA_S of the last double support three
+    # free knots take the COM's sway and speed (the pendulum's divergent part to rest),
+    # one late knot the rest (its convergent part); the nominal ZMP goes from the left
+    # sole to the middle of the feet in that time and stays there.  Two knots of the last
+    # single support are spares, used (at a higher cost) only when the double support
+    # alone cannot stop the COM within the margin (a fast or long step: braking on the
+    # left sole).
+    shift = min(0.8 * tf, APA_S)
+    late = T + shift + 0.5 * (tf - shift)
+    ss0, ss = (0.5 + d) * T, (0.5 - d) * T
     knots_t = [0.0, d * T, 0.5 * T, ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
-               T + tf / 4, T + tf / 2, T + 3 * tf / 4, T + tf, T + tf + SETTLE_S]
+               T + 0.25 * shift, T + 0.5 * shift, T + 0.75 * shift, T + shift, late, T + tf,
+               T + tf + SETTLE_S]
     ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
     knots_p = [support_point(rig, Side.LEFT, -L, True),
                support_point(rig, Side.RIGHT, 0.0, False),
                support_point(rig, Side.RIGHT, 0.0, True), ls, ls + (le - ls) / 3,
-               ls + 2 * (le - ls) / 3, le, (le + rest) / 2, rest, rest, rest, rest]
+               ls + 2 * (le - ls) / 3, le, le + 0.25 * (rest - le), le + 0.5 * (rest - le),
+               le + 0.75 * (rest - le), rest, rest, rest, rest]
     half = _sole_box(rig)
     on_left = _box(np.array([L, w]), half)
     both = _box(rest, half + [0.0, w])
-    lo = np.array([on_left[0]] * 3 + [both[0]] * 2)
-    hi = np.array([on_left[1]] * 3 + [both[1]] * 2)
+    lo = np.array([on_left[0]] * 2 + [both[0]] * 4)
+    hi = np.array([on_left[1]] * 2 + [both[1]] * 4)
     per = gait.source.lipm
     gt = np.linspace(0.0, T, 200)
     guess = (np.concatenate([gt, [T + tf / 2]]),
              np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
     return _Spec(name="stop", knob="stop_s", tracks=(left, right),
                  knot_t=np.array(knots_t), knot_p=np.array(knots_p),
-                 free=np.array([4, 5, 6, 7, 9]),
-                 free_scale=np.array([1.0, 1.0, 1.0, 1.0, 0.1]), free_lo=lo, free_hi=hi,
+                 free=np.array([4, 5, 7, 8, 9, 11]),
+                 free_scale=np.array([0.03, 0.03, 1.0, 1.0, 1.0, 0.1]), free_lo=lo, free_hi=hi,
+                 spare=np.array([True, True, False, False, False, False]),
                  end_t=T + tf, duration=T + tf + SETTLE_S,
                  s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
-                 mid_t=None, s_mid=None, corr_start=_periodic_correction(gait, np.zeros(1))[0],
-                 corr_start_until=0.0, corr_end_at=T + tf, corr_end=np.zeros(2),
-                 corr_guess=guess, phase0=0.0, fade_in=None, fade_out=T + tf,
+                 mid_t=None, s_mid=None, corr_start_until=ss0, corr_end_at=T + tf,
+                 corr_end=np.zeros(2), corr_guess=guess, phase0=0.0,
+                 fade=(ss0, T + tf, False),
                  rest_start=None, rest_end=rest)
 
 
