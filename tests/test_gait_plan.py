@@ -40,16 +40,16 @@ OP3_LIMITS = {"r_hip_yaw": (-30, 30), "l_hip_yaw": (-30, 30), "r_hip_roll": (-10
               "l_ank_pitch": (-45, 35), "r_ank_roll": (-20, 25), "l_ank_roll": (-25, 20)}
 
 PARAMS = {
-    "normal": GaitParams(period_s=1.2, stride_m=0.08, step_height_m=0.02, crouch_m=0.02,
-                         double_support=0.2, swing_pitch_deg=10, torso_pitch_deg=3,
+    "normal": GaitParams(period_s=1.2, stride_m=0.08, step_height_m=0.012, crouch_m=0.02,
+                         double_support=0.2, swing_pitch_deg=8, torso_pitch_deg=3,
                          torso_roll_deg=1, torso_yaw_deg=3, arm_swing_deg=12,
                          zmp_inset_m=0.015),
-    "tired": GaitParams(period_s=1.6, stride_m=0.04, step_height_m=0.015, crouch_m=0.02,
-                        double_support=0.4, swing_pitch_deg=8, torso_pitch_deg=10,
+    "tired": GaitParams(period_s=1.6, stride_m=0.04, step_height_m=0.01, crouch_m=0.02,
+                        double_support=0.4, swing_pitch_deg=5, torso_pitch_deg=10,
                         head_tilt_deg=15, arm_swing_deg=4, zmp_roll_m=0.01,
                         zmp_inset_m=0.015, swing_shape=SwingShape.PLATEAU),
-    "brisk": GaitParams(period_s=1.0, stride_m=0.10, step_height_m=0.02, crouch_m=0.02,
-                        double_support=0.15, swing_pitch_deg=12, arm_swing_deg=20,
+    "brisk": GaitParams(period_s=1.0, stride_m=0.09, step_height_m=0.012, crouch_m=0.02,
+                        double_support=0.15, swing_pitch_deg=6, arm_swing_deg=20,
                         elbow_deg=20, zmp_inset_m=0.01),
 }
 
@@ -111,8 +111,9 @@ def test_support_soles_are_flat_and_still_swing_soles_above_the_ground(op3, gait
             while e + 1 < len(t) and d[e + 1]:
                 e += 1
             assert np.ptp(pos[s0:e + 1, k, :2], axis=0).max() < 1e-9
-    # the swing reaches the step height
-    assert pos[:, :, 2].max() == pytest.approx(g.params.step_height_m, abs=2e-4)
+    # the swing sole's lowest point (the toe when pitched toe down) rises to the step height
+    lowest = low.min(axis=2)
+    assert lowest.max() == pytest.approx(g.params.step_height_m, abs=2e-4)
 
 
 @pytest.mark.parametrize("name", list(PARAMS))
@@ -255,8 +256,6 @@ def test_bad_parameters_are_one_line_naming_the_key(key, value, rule):
 
 
 def test_plans_that_cannot_be_balanced_or_reached_are_refused(op3, gaits):
-    with pytest.raises(GaitPlanError, match="swing_pitch_deg"):
-        plan_gait(op3, GaitParams(step_height_m=0.01, swing_pitch_deg=20))
     with pytest.raises(GaitPlanError, match="reach"):
         plan_gait(op3, GaitParams(stride_m=0.5, crouch_m=0.01))
     with pytest.raises(GaitPlanError, match="zmp_margin_m"):

@@ -52,11 +52,15 @@ class FootTrack:
     start: tuple[float, float]
     swings: tuple[Swing, ...]
 
-    def at(self, t: np.ndarray, height_m: float, shape: SwingShape, pitch_rad: float = 0.0
+    def at(self, t: np.ndarray, height_m: float, shape: SwingShape, pitch_rad: float = 0.0,
+           toe_m: float = 0.0, heel_m: float = 0.0
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sole centre (N, 3), sole pitch (N,) radians (toe down positive) and contact flag
-        (N,) at times ``t``.  The pitch follows the height profile, so the sole lifts
-        and lands level.  At the lift-off and strike instants the foot counts as down."""
+        (N,) at times ``t``.  The pitch follows the height profile, so the sole lifts and
+        lands level; a toe-down sole turns about its front edge (``toe_m`` ahead of the
+        centre), a toe-up one about its back edge (``heel_m`` behind it), so the lowest
+        point of the sole is the one that follows the height profile and never goes
+        lower.  At the lift-off and strike instants the foot counts as down."""
         t = np.asarray(t, dtype=float)
         pos = np.zeros((len(t), 3))
         pos[:, :2] = self.start
@@ -73,10 +77,13 @@ class FootTrack:
         kk = np.maximum(k, 0)
         s = np.clip((t - lift[kk]) / (land[kk] - lift[kk]), 0.0, 1.0)
         xy = a[kk] + (b[kk] - a[kk]) * minimum_jerk(s)[:, None]
-        pos[on, :2] = xy[on]
         rise = swing_height(s[on], shape)
-        pos[on, 2] = height_m * rise
-        pitch[on] = pitch_rad * rise
+        th = pitch_rad * rise
+        arm = toe_m if pitch_rad >= 0 else -heel_m  # the pivot, ahead of the centre
+        pos[on, :2] = xy[on]
+        pos[on, 0] += arm * (1.0 - np.cos(th))
+        pos[on, 2] = height_m * rise + arm * np.sin(th)
+        pitch[on] = th
         contact[on] = ~((s[on] > 0.0) & (s[on] < 1.0))
         return pos, pitch, contact
 

@@ -38,7 +38,8 @@ class GaitParams:
 
     - ``period_s``: one cycle (two steps).
     - ``stride_m``: advance per cycle (each foot moves this far per swing).
-    - ``step_height_m``: the swing sole's highest point above the ground.
+    - ``step_height_m``: how high the swing sole's lowest point (its toe when pitched)
+      rises: the clearance.
     - ``double_support``: fraction of the cycle with both feet down (two phases of half
       this each).
     - ``crouch_m``: how much lower the torso is than with straight legs (knees bent).
@@ -59,15 +60,16 @@ class GaitParams:
       support (heel to toe, centred on the sole centre); ``zmp_inset_m``: the single
       support ZMP this much inward of the sole centre (less sideways sway, less margin).
     - ``swing_shape``: the swing foot's height profile; ``swing_pitch_deg``: the swing
-      sole's toe-down pitch at its highest (0: level all the way; it lifts and lands level
-      either way), which spares the ankle's dorsiflexion early in the swing.
+      sole's toe-down pitch at its highest, turning about the sole's front edge so the toe
+      keeps the step height's clearance (0: level all the way; it lifts and lands level
+      either way); it spares the ankle's dorsiflexion early in the swing.
     - ``start_s``/``stop_s``: the weight shift from standing into the first step and the
       settling after the last one (None: one period, at least 0.6 s).
     """
 
     period_s: float = 1.2
     stride_m: float = 0.08
-    step_height_m: float = 0.02
+    step_height_m: float = 0.012
     double_support: float = 0.2
     crouch_m: float = 0.02
     foot_spacing_m: float | None = None
@@ -84,7 +86,7 @@ class GaitParams:
     zmp_roll_m: float = 0.0
     zmp_inset_m: float = 0.01
     swing_shape: SwingShape = SwingShape.BUMP
-    swing_pitch_deg: float = 10.0
+    swing_pitch_deg: float = 6.0
     start_s: float | None = None
     stop_s: float | None = None
 

@@ -234,19 +234,6 @@ def sample_chunks(sample: Callable[..., GaitFrames], rate_hz: float, duration_s:
         yield sample(k / rate, with_zmp=with_zmp, servo=servo)
 
 
-def _check_toe_clearance(body: Body, params: GaitParams) -> None:
-    """A pitched swing sole turns about its centre: the toe stays above the ground while
-    height * b >= reach * sin(pitch * b) for the profile b in (0, 1], i.e. when
-    pitch <= height / reach (reach: the sole's farthest corner ahead or behind)."""
-    reach = max(float(np.abs(body.legs[s].sole.polygon[:, 0]).max()) for s in SIDES)
-    pitch = abs(math.radians(params.swing_pitch_deg))
-    if pitch * reach > params.step_height_m + 1e-12:
-        top = math.degrees(params.step_height_m / reach)
-        raise GaitPlanError(f"{params.swing_pitch_deg:g} deg would put the swing sole's edge "
-                            f"into the ground; at step_height_m {params.step_height_m:g} the "
-                            f"most is {top:.1f} deg", key="swing_pitch_deg")
-
-
 def plan_gait(body: Body, params: GaitParams, *,
               limits_deg: Mapping[str, tuple[float, float]] | None = None,
               speed_limit_dps: float | None = None, strict: bool = True) -> RobotGait:
@@ -257,7 +244,6 @@ def plan_gait(body: Body, params: GaitParams, *,
     :class:`GaitPlanError` when the multi-body ZMP leaves the margin anywhere on the check
     grid (else the figures are in ``checks``)."""
     limits = body_limits_deg(body, limits_deg)
-    _check_toe_clearance(body, params)
     rig = Rig(body, params)
     layout = cycle_layout(rig)
     T = params.period_s

@@ -57,8 +57,10 @@ def tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
     pitch = np.empty((len(t), 2))
     contact = np.empty((len(t), 2), dtype=bool)
     for k, tr in enumerate(tracks):
-        feet[:, k], pitch[:, k], contact[:, k] = tr.at(t, p.step_height_m, p.swing_shape,
-                                                        np.radians(p.swing_pitch_deg))
+        poly = rig.body.legs[tr.side].sole.polygon
+        feet[:, k], pitch[:, k], contact[:, k] = tr.at(
+            t, p.step_height_m, p.swing_shape, np.radians(p.swing_pitch_deg),
+            toe_m=float(poly[:, 0].max()), heel_m=float(-poly[:, 0].min()))
     return feet, pitch, contact
 
 
