@@ -31,7 +31,7 @@ from biped.gait.footsteps import FootTrack, Swing, ZmpKnots
 from biped.gait.frames import GaitChecks, GaitFrames, JointCheck
 from biped.gait.lipm import GRAVITY, periodic_lipm
 from biped.gait.params import GaitParams
-from biped.gait.rig import SIDES, Rig
+from biped.gait.rig import Rig
 from biped.gait.servo import ServoModel
 from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
 from biped.validate import positive
