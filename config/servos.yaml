@@ -26,6 +26,13 @@ bus:
 # the lengths that differ.  A mood is fitted to these proportions when a walk is built.
 proportions: op3
 
+# The robot's mass and kinematic model: links, joints and their axes, masses, centres of mass
+# and inertias, the soles, the servos' stiffness (MJCF, the format MuJoCo reads).  The
+# balanced walk (--gait robot, the default) is planned on it and the simulation (--sim) runs
+# it.  A name of a packaged model ("op3": biped/robots/op3.xml, from the ROBOTIS OP3 URDF) or
+# a file, relative to this config.  Without it only the paper's walk (--gait paper) can play.
+body: op3
+
 # The pose the robot rests in (soft start, end of a walk): skeleton dof -> degrees, clinical
 # signs (flexion, abduction, internal rotation, dorsiflexion, inversion positive; see
 # biped/synthesis/skeleton.py).  Dofs not listed are 0, which is the skeleton standing

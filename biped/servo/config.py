@@ -51,7 +51,7 @@ SDK_BAUDRATES: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200, 230400, 460
                                   576000, 921600, 1000000, 1152000, 2000000, 2500000,
                                   3000000, 3500000, 4000000)
 
-TOP_KEYS = ("name", "bus", "proportions", "rest_pose", "not_driven", "servos")
+TOP_KEYS = ("name", "bus", "proportions", "body", "rest_pose", "not_driven", "servos")
 BUS_KEYS = ("port", "baudrate", "protocol")
 SERVO_KEYS = ("joint", "id", "model", "dof", "sign", "offset", "min", "max", "speed_limit")
 _JOINT_RE = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -105,6 +105,7 @@ class RobotConfig:
     not_driven: tuple[str, ...]
     rest_pose: Mapping[str, float]
     source: ConfigSource | None = None  # how the file was chosen (None: parsed from text)
+    body: Path | None = None  # the robot's mass and kinematic model (MJCF), if it has one
 
     def servo(self, joint_or_id: str | int) -> ServoSpec:
         """The servo with this joint name or Dynamixel id; KeyError listing the valid ones."""
@@ -331,9 +332,10 @@ def parse_config(text: str, *, file: str = "<config>", path: Path | None = None)
                     f"as not driven: {', '.join(missing)}; valid: give each a servo or add it "
                     "to not_driven", nd_line, "not_driven")
 
+    body = _body(c, top, path, servos)
     return RobotConfig(path=path, name=name, bus=bus, proportions=proportions,
                        servos=tuple(servos), not_driven=tuple(not_driven),
-                       rest_pose=MappingProxyType(rest_pose))
+                       rest_pose=MappingProxyType(rest_pose), body=body)
 
 
 def _bus(c: _Ctx, top: _Map) -> BusConfig:
@@ -348,6 +350,45 @@ def _bus(c: _Ctx, top: _Map) -> BusConfig:
         raise c.err(f"protocol {proto:g} does not exist; valid: 1.0 or 2.0",
                     b.lines["protocol"], "bus.protocol")
     return BusConfig(port=port, baudrate=baud, protocol=proto)
+
+
+def _body(c: _Ctx, top: _Map, path: Path | None, servos) -> Path | None:
+    """``body:``: a packaged robot model by name (``op3`` is ``biped/robots/op3.xml``) or an
+    MJCF file, relative to the config's own folder; every servo's joint must be one of its
+    joints (the balanced gait is planned on it, the simulation runs it)."""
+    if "body" not in top or top["body"] is None:
+        return None
+    line = top.lines["body"]
+    value = top["body"]
+    if not isinstance(value, str) or not value.strip():
+        raise c.err(f"must be a name or a file, not {_kind(value)}; valid: "
+                    + ", ".join(packaged_body_names()) + ", or an MJCF file", line, "body")
+    value = value.strip()
+    if value in packaged_body_names():
+        file = PACKAGED_DIR / f"{value}.xml"
+    else:
+        file = Path(value).expanduser()
+        if not file.is_absolute() and path is not None:
+            file = path.resolve().parent / file
+        if not file.is_file():
+            raise c.err(f"{value}: no such file; valid: " + ", ".join(packaged_body_names())
+                        + ", or an MJCF file (relative to this config)", line, "body")
+    from biped.gait.body import load_body
+
+    try:
+        joints = set(load_body(file).joint_names)
+    except InputError as err:
+        raise c.err(f"{value}: {err.message}", line, "body") from None
+    missing = [s.joint for s in servos if s.joint not in joints]
+    if missing:
+        raise c.err(f"{value} has no joint {', '.join(missing)}; valid: the body's joints "
+                    f"({', '.join(sorted(joints))})", line, "body")
+    return file
+
+
+def packaged_body_names() -> tuple[str, ...]:
+    """Names of the robot models packaged in ``biped/robots/`` (``op3``)."""
+    return tuple(sorted(p.stem for p in PACKAGED_DIR.glob("*.xml")))
 
 
 def _proportions(c: _Ctx, top: _Map) -> Any:
