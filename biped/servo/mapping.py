@@ -241,11 +241,22 @@ class ServoMap:
         frame of the previous call, or the present positions in degrees); without it the
         first frame is not slew-limited.  It is clipped into the limits first, so a servo
         outside its limits is brought back at once rather than left outside."""
+        return self.map_joints(self.joint_degrees(dof_angles), rate_hz=rate_hz,
+                               previous_deg=previous_deg)
+
+    def map_joints(self, joint_deg, *, rate_hz: float, previous_deg=None) -> Mapped:
+        """:meth:`map` for angles already in servo space: ``(N, S)`` or ``(S,)`` joint
+        degrees in config order (what the robot gait plans)."""
         rate = float(rate_hz)
         if not np.isfinite(rate) or rate <= 0:
             raise InputError(f"{rate_hz!r} is not a frame rate; valid: a number > 0 (Hz)",
                              key="rate_hz")
-        want = self.joint_degrees(dof_angles)
+        want = np.asarray(joint_deg, dtype=np.float64)
+        if want.ndim not in (1, 2) or want.shape[-1] != len(self.servos) \
+                or not np.isfinite(want).all():
+            raise InputError(f"joint angles have shape {want.shape}; valid: finite degrees, "
+                             f"(N, {len(self.servos)}) or ({len(self.servos)},) in config order",
+                             key="joint_deg")
         single = want.ndim == 1
         want = want.reshape(-1, len(self.servos))
         n_frames = want.shape[0]
