@@ -3,9 +3,9 @@ decides, behind one small interface, so that the same register file and packets 
 ideal joint (:class:`ProfileMotion`, the default) or on a simulated robot (``biped.sim``).
 
 The servo tells its motion what it was told (the goal, the profile speed, torque on or
-off) whenever that changes, and asks where the shaft is whenever a packet reads it.  Units
-are the servo's own: positions in steps (without the homing offset), speeds in steps/s,
-load as a signed fraction of full load.
+off, the torque limit) whenever that changes, and asks where the shaft is whenever a packet
+reads it.  Units are the servo's own: positions in steps (without the homing offset), speeds
+in steps/s, load and torque limit as fractions of full load.
 """
 
 from __future__ import annotations
@@ -28,9 +28,10 @@ class MotionState:
 
 
 class Motion(Protocol):
-    def command(self, now: float, goal: float, speed: float, torque: bool) -> None:
-        """From ``now`` on: move toward ``goal`` at no more than ``speed`` (torque on), or
-        go limp (torque off)."""
+    def command(self, now: float, goal: float, speed: float, torque: bool,
+                torque_limit: float = 1.0) -> None:
+        """From ``now`` on: move toward ``goal`` at no more than ``speed`` with at most
+        ``torque_limit`` (0..1) of full torque (torque on), or go limp (torque off)."""
 
     def state(self, now: float) -> MotionState:
         """The shaft at ``now`` (never earlier than the last call)."""
@@ -41,7 +42,8 @@ class Motion(Protocol):
 
 class ProfileMotion:
     """An ideal joint: the shaft follows the goal at the profile speed, exactly; with torque
-    off it stays where it is (nothing pulls it)."""
+    off it stays where it is (nothing pulls it).  Nothing loads it, so the torque limit
+    changes nothing."""
 
     def __init__(self, position: float) -> None:
         self._pos = float(position)
@@ -55,7 +57,8 @@ class ProfileMotion:
         self._pos = self._goal = float(position)
         self._vel = 0.0
 
-    def command(self, now: float, goal: float, speed: float, torque: bool) -> None:
+    def command(self, now: float, goal: float, speed: float, torque: bool,
+                torque_limit: float = 1.0) -> None:
         self._advance(now)
         self._goal, self._speed, self._torque = float(goal), float(speed), bool(torque)
 

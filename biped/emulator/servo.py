@@ -62,7 +62,7 @@ _HOT = ("ID", "BAUD_RATE", "RETURN_DELAY_TIME", "STATUS_RETURN_LEVEL", "TORQUE_E
         "GOAL_POSITION", "PRESENT_POSITION", "PRESENT_VELOCITY", "PRESENT_LOAD",
         "PRESENT_TEMPERATURE", "MOVING", "HOMING_OFFSET", "PROFILE_VELOCITY", "MOVING_SPEED",
         "DRIVE_MODE", "HARDWARE_ERROR_STATUS", "FIRMWARE_VERSION", "MIN_POSITION_LIMIT",
-        "MAX_POSITION_LIMIT")
+        "MAX_POSITION_LIMIT", "OPERATING_MODE", "TORQUE_LIMIT", "CURRENT_LIMIT", "GOAL_CURRENT")
 
 
 class EmulatedServo:
@@ -256,12 +256,26 @@ class EmulatedServo:
             self._publish()
 
     def _command(self, now: float | None = None) -> None:
-        """Tell the motion what the registers now ask for (goal, speed, torque)."""
+        """Tell the motion what the registers now ask for (goal, speed, torque, its limit)."""
         t = self._t if now is None else now
         if t is None:
             return
         speed = self._time_profile or self.speed_steps_s()
-        self.motion.command(t, self._goal, speed, self.torque)
+        self.motion.command(t, self._goal, speed, self.torque, self.torque_limit())
+
+    def torque_limit(self) -> float:
+        """The share of full torque the registers allow, 0..1.  Torque Limit / 1023 where
+        the model has one (Protocol 1.0, XL-320).  X series: in Current-based Position
+        Control Mode (5) Goal Current, never above Current Limit, over Current Limit's
+        range; in the other modes neither limits the torque (e-Manual, Current Limit(38)
+        and Goal Current(102))."""
+        if self._r_torque_limit is not None:
+            return min(self._rd(self._r_torque_limit), 1023) / 1023.0
+        if self._r_goal_current is None or self._rd(self._r_operating_mode, 3) != 5:
+            return 1.0
+        top = self.model.reg(Item.CURRENT_LIMIT).default
+        amps = min(abs(self._rd(self._r_goal_current)), self._rd(self._r_current_limit))
+        return min(amps / top, 1.0) if top else 1.0
 
     def _advance(self, now: float) -> None:
         if self._t is None:

@@ -61,6 +61,7 @@ class Item(enum.Enum):
     TEMPERATURE_LIMIT = "temperature_limit"
     MAX_VOLTAGE_LIMIT = "max_voltage_limit"
     MIN_VOLTAGE_LIMIT = "min_voltage_limit"
+    CURRENT_LIMIT = "current_limit"  # X / MX(2.0) with current sensing, EEPROM
     MAX_TORQUE = "max_torque"  # Protocol 1.0 / XL-320, EEPROM; TORQUE_LIMIT starts from it
     VELOCITY_LIMIT = "velocity_limit"
     MAX_POSITION_LIMIT = "max_position_limit"  # CCW angle limit on 1.0 / XL-320
@@ -73,6 +74,7 @@ class Item(enum.Enum):
     REGISTERED_INSTRUCTION = "registered_instruction"
     HARDWARE_ERROR_STATUS = "hardware_error_status"
     POSITION_P_GAIN = "position_p_gain"
+    GOAL_CURRENT = "goal_current"  # X / MX(2.0) with current sensing
     PROFILE_ACCELERATION = "profile_acceleration"
     PROFILE_VELOCITY = "profile_velocity"
     GOAL_ACCELERATION = "goal_acceleration"  # MX on 1.0
@@ -220,7 +222,7 @@ _X_COMMON = (
 
 
 def _x_table(*, temp_limit: int, max_volt: int, min_volt: int, velocity_limit: int,
-             p_gain: int, current: bool):
+             p_gain: int, current: bool, current_limit: int = 1193):
     rows = list(_X_COMMON) + [
         (I.TEMPERATURE_LIMIT, 31, 1, "RW", temp_limit, False),
         (I.MAX_VOLTAGE_LIMIT, 32, 2, "RW", max_volt, False),
@@ -229,7 +231,10 @@ def _x_table(*, temp_limit: int, max_volt: int, min_volt: int, velocity_limit: i
         (I.POSITION_P_GAIN, 84, 2, "RW", p_gain, False),
     ]
     if current:
-        rows.append((I.PRESENT_CURRENT, 126, 2, "R", 0, True))
+        # Goal Current starts at the Current Limit (unit 2.69 mA on every one of them)
+        rows += [(I.PRESENT_CURRENT, 126, 2, "R", 0, True),
+                 (I.CURRENT_LIMIT, 38, 2, "RW", current_limit, False),
+                 (I.GOAL_CURRENT, 102, 2, "RW", current_limit, True)]
     return rows
 
 
@@ -360,11 +365,11 @@ _ALL = (
     _x4096("XL430-W250", 1060, 2.0, _x_table(temp_limit=72, max_volt=140, min_volt=60,
            velocity_limit=265, p_gain=640, current=False), rpm=57.0, **_X),  # at 11.1 V
     _x4096("XM540-W270", 1120, 2.0, _x_table(temp_limit=80, max_volt=160, min_volt=95,
-           velocity_limit=128, p_gain=800, current=True), rpm=30.0, **_X),
+           velocity_limit=128, p_gain=800, current=True, current_limit=2047), rpm=30.0, **_X),
     _x4096("MX-28(2.0)", 30, 2.0, _x_table(temp_limit=80, max_volt=160, min_volt=95,
            velocity_limit=380, p_gain=850, current=False), rpm=55.0, **_X),
     _x4096("MX-64(2.0)", 311, 2.0, _x_table(temp_limit=80, max_volt=160, min_volt=95,
-           velocity_limit=435, p_gain=850, current=True), rpm=63.0, **_X),
+           velocity_limit=435, p_gain=850, current=True, current_limit=1941), rpm=63.0, **_X),
     _x4096("MX-28(1.0)", 29, 1.0, _mx1_table(max_volt=160), rpm=55.0, unit=0.114, size=74,
            baud=57600, series="MX1", ram_start=24),
     _x4096("MX-64(1.0)", 310, 1.0, _mx1_table(max_volt=240), rpm=63.0, unit=0.114, size=74,

@@ -1,0 +1,200 @@
+"""What the simulated robot did: the torso traced at a fixed rate, the fall, and the report.
+
+:class:`TorsoMonitor` samples the torso (position, heading, tilt) every ``1 / rate_hz``
+seconds of sim time as the world steps, and notes the first instant the robot fell: the
+torso sank below 60 % of its standing height or tilted more than 45 deg from upright.
+
+:class:`SimReport` sums up one walk from that trace, given the walk's start and end::
+
+    fell          bool: fell before the walk ended (during the ramp to the first frame too)
+    fell_at_s     null, or when it fell in seconds from the start of the walk (negative:
+                  before the walk, during the ramp to its first frame)
+    upright_s     seconds of the walk it stayed up
+    duration_s    seconds the walk took
+    forward_m     torso displacement along the heading it had when the walk started, m,
+                  over the upright part of the walk
+    lateral_m     ... across it, m, left positive
+    yaw_deg       turn of the heading over the upright part, deg, left (counter-clockwise
+                  seen from above) positive
+    max_tilt_deg  largest tilt of the torso from upright during the walk, deg
+    planned_m     the distance the walk itself would cover (strides walked x stride), m
+    clamped_frames  frames in which any servo command was clamped to its limits
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from biped.errors import UsageError
+from biped.files.atomic import atomic_open
+
+__all__ = ["TorsoMonitor", "SimReport", "REPORT_KEYS"]
+
+#: The keys of ``--sim-report FILE.json``, in this order.
+REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m",
+               "yaw_deg", "max_tilt_deg", "planned_m", "clamped_frames")
+
+
+class TorsoMonitor:
+    """The torso of ``world`` every ``1 / rate_hz`` s of sim time; the first fall.
+
+    Whoever steps the world calls :meth:`sample` after the step that reaches
+    :attr:`next_due` (to within half a step; :class:`biped.sim.robot.SimRobot` does)."""
+
+    def __init__(self, world, rate_hz: float = 100.0) -> None:
+        if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
+            raise UsageError(f"{rate_hz!r} must be a finite number > 0 (Hz)", key="monitor_hz")
+        self.world = world
+        self.period_s = 1.0 / float(rate_hz)
+        self.standing_height = float(world.standing_height)
+        self.fell_at: float | None = None  # sim time of the first fallen sample
+        self._rows: list[tuple[float, float, float, float, float, float]] = []
+        #: sim time of the next sample
+        self.next_due = world.time
+        self.sample()
+
+    def sample(self) -> None:
+        """Record the torso as it is now; note the fall the first time it has fallen."""
+        w = self.world
+        t = w.time
+        x, y, z = w.torso_position()
+        r = w.torso_rotation()
+        yaw = math.atan2(r[1, 0], r[0, 0])
+        tilt = math.acos(max(-1.0, min(1.0, float(r[2, 2]))))
+        self._rows.append((t, float(x), float(y), float(z), yaw, tilt))
+        if self.fell_at is None and w.fallen():
+            self.fell_at = t
+        self.next_due += self.period_s
+        if self.next_due <= t:  # a long step: keep the rate from here on
+            self.next_due = t + self.period_s
+
+    @property
+    def samples(self) -> int:
+        return len(self._rows)
+
+    def trace(self) -> dict[str, np.ndarray]:
+        """Arrays over the samples: ``t`` (s), ``position`` (N, 3) m, ``yaw`` (rad, unwrapped),
+        ``tilt`` (rad)."""
+        a = np.array(self._rows, dtype=np.float64).reshape(-1, 6)
+        return {"t": a[:, 0], "position": a[:, 1:4], "yaw": np.unwrap(a[:, 4]),
+                "tilt": a[:, 5]}
+
+    def report(self, walk_start: float, walk_end: float, *, planned_m: float,
+               clamped_frames: int) -> SimReport:
+        """The report of a walk from sim time ``walk_start`` to ``walk_end``."""
+        for key, value in (("walk_start", walk_start), ("walk_end", walk_end),
+                           ("planned_m", planned_m)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise UsageError(f"{value!r} is not a finite number", key=key)
+        if walk_end < walk_start:
+            raise UsageError(f"the walk ends ({walk_end:g} s) before it starts "
+                             f"({walk_start:g} s)", key="walk_end")
+        if isinstance(clamped_frames, bool) or not isinstance(clamped_frames, (int, np.integer)) \
+                or clamped_frames < 0:
+            raise UsageError(f"{clamped_frames!r} must be a whole number >= 0",
+                             key="clamped_frames")
+        tr = self.trace()
+        t = tr["t"]
+        fell = self.fell_at is not None and self.fell_at <= walk_end
+        up_end = min(walk_end, self.fell_at) if fell else walk_end
+        i0, i1 = _nearest(t, walk_start), _nearest(t, max(up_end, walk_start))
+        heading = tr["yaw"][i0]
+        d = tr["position"][i1, :2] - tr["position"][i0, :2]
+        forward = float(d[0] * math.cos(heading) + d[1] * math.sin(heading))
+        lateral = float(-d[0] * math.sin(heading) + d[1] * math.cos(heading))
+        during = (t >= t[i0]) & (t <= t[_nearest(t, walk_end)])
+        duration = walk_end - walk_start
+        return SimReport(
+            fell=fell,
+            fell_at_s=_r(self.fell_at - walk_start) if fell else None,
+            upright_s=_r(min(max(up_end - walk_start, 0.0), duration)),
+            duration_s=_r(duration),
+            forward_m=_r(forward),
+            lateral_m=_r(lateral),
+            yaw_deg=_r(math.degrees(tr["yaw"][i1] - heading)),
+            max_tilt_deg=_r(math.degrees(float(tr["tilt"][during].max()))),
+            planned_m=_r(planned_m),
+            clamped_frames=int(clamped_frames),
+        )
+
+
+def _side(value: float, shown: float) -> str:
+    """left / right for a value that prints as nonzero at the precision ``shown``."""
+    return "left" if value >= shown else "right" if value <= -shown else "none"
+
+
+def _nearest(t: np.ndarray, x: float) -> int:
+    i = int(np.searchsorted(t, x))
+    if i >= len(t):
+        return len(t) - 1
+    if i > 0 and x - t[i - 1] <= t[i] - x:
+        return i - 1
+    return i
+
+
+def _r(x: float) -> float:
+    """Four decimals: 0.1 mm, 0.1 ms, 0.0001 deg (the trace is no finer than that)."""
+    return round(float(x), 4) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+@dataclass(frozen=True)
+class SimReport:
+    """One walk on the simulated robot (see the module's docstring for each field)."""
+
+    fell: bool
+    fell_at_s: float | None
+    upright_s: float
+    duration_s: float
+    forward_m: float
+    lateral_m: float
+    yaw_deg: float
+    max_tilt_deg: float
+    planned_m: float
+    clamped_frames: int
+
+    def to_dict(self) -> dict:
+        """Exactly :data:`REPORT_KEYS`, JSON-ready."""
+        d = asdict(self)
+        return {k: d[k] for k in REPORT_KEYS}
+
+    @property
+    def mean_speed_m_s(self) -> float:
+        """Forward distance over the time it stayed up (0 when it never was)."""
+        return self.forward_m / self.upright_s if self.upright_s > 0 else 0.0
+
+    def lines(self) -> list[str]:
+        """The summary printed at the end of a simulated walk."""
+        if not self.fell:
+            first = f"upright for the whole walk ({self.duration_s:.2f} s)"
+        elif self.fell_at_s is not None and self.fell_at_s < 0:
+            first = (f"fell {-self.fell_at_s:.2f} s before the walk began (during the ramp "
+                     "to its first frame)")
+        else:
+            first = (f"fell at {self.fell_at_s:.2f} s of the {self.duration_s:.2f} s walk")
+        planned = ""
+        if self.planned_m > 0:
+            planned = (f" of {self.planned_m:.3f} m planned "
+                       f"({100.0 * self.forward_m / self.planned_m:.0f} %)")
+        side = _side(self.lateral_m, 0.0005)
+        turn = _side(self.yaw_deg, 0.05)
+        return [
+            f"sim: {first}",
+            f"sim: forward {self.forward_m:+.3f} m{planned}",
+            f"sim: sideways drift {self.lateral_m:+.3f} m ({side})",
+            f"sim: turn {self.yaw_deg:+.1f} deg ({turn})",
+            f"sim: largest torso tilt {self.max_tilt_deg:.1f} deg",
+            f"sim: mean speed {self.mean_speed_m_s:.3f} m/s while upright",
+        ]
+
+    def write_json(self, path: str | Path, *, key: str = "--sim-report") -> Path:
+        """Write :meth:`to_dict` to ``path`` whole or not at all; returns the path."""
+        with atomic_open(path, "w", key=key) as fh:
+            json.dump(self.to_dict(), fh, indent=2)
+            fh.write("\n")
+        return Path(path)

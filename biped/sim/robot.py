@@ -1,0 +1,414 @@
+"""SimRobot: the config's servos as emulated Dynamixels whose shafts are the simulated OP3's
+joints, on the same packets, bus and clock as ``--dry-run``.
+
+    robot = SimRobot.from_config(config, clock=clock)          # standing in the rest pose
+    bus = open_bus(config, open_port(config, Backend.EMULATED, chain=robot.chain, clock=clock))
+    ...                                                          # play: sync writes, reads
+    report = robot.report(walk_start, walk_end, planned_m=..., clamped_frames=...)
+
+One :class:`SimRobot` holds the :class:`~biped.sim.world.SimWorld`; each servo's motion is a
+:class:`PhysicsMotion` on one of its joints (the config's ``joint`` names are the OP3's joint
+names).  Positions: steps <-> radians through the servo model's resolution and zero position
+(XM430: 2048 = 0 rad, 4096 steps a turn); the homing offset stays the servo's business.
+
+The shaft of a real XM430 in position mode follows a setpoint that its profile moves toward
+Goal Position at Profile Velocity; here that setpoint is the joint's position actuator's
+target, advanced every physics step for all joints at once.  Present Position, Velocity and
+Load come from the simulation (load: the actuator's torque as a signed fraction of the
+model's full torque, the actuator's force range in the robot file: 4.1 N*m).  Torque off
+leaves the joint limp.  The torque limit the registers allow (:meth:`EmulatedServo.torque_limit`)
+scales the actuator's force range.  A servo whose output stays at its limit for
+:data:`OVERLOAD_AFTER_S` raises Overload through its own hardware-error path (Hardware Error
+Status bit 5 on 2.0, error bit 5 on 1.0; torque off until reboot with the factory Shutdown).
+
+Time: the world's time 0 is the chain's start on its clock; each ``state(now)`` steps the
+world to ``now - start`` (one step for every servo read at the same instant).  With the
+player's RealClock it runs in real time, with a VirtualClock (``--fast``) in virtual time.
+Between packets nothing is simulated, and the first packet after a pause catches up.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from biped.emulator.engine.chain import EmulatedChain
+from biped.emulator.motion import MotionState
+from biped.emulator.servo import EmulatedServo
+from biped.errors import ConfigError, UsageError
+from biped.sim import OP3_XML, require_mujoco
+from biped.sim.report import SimReport, TorsoMonitor
+from biped.sim.world import SimWorld
+
+mujoco = require_mujoco()
+
+__all__ = ["SimRobot", "PhysicsMotion", "OVERLOAD_AFTER_S", "SATURATED"]
+
+#: Seconds a servo's output must stay at its torque limit before it reports Overload.  The
+#: e-Manual (X series, Shutdown(63) / Hardware Error Status(70)) says only "persistent load
+#: that exceeds maximum output" and gives no time; this is biped's choice: long beyond any
+#: step of a walk (a knee saturates for tens of milliseconds), short enough that a servo
+#: held against the robot's weight trips as the hardware does after a fall.
+OVERLOAD_AFTER_S = 2.0
+#: The output counts as at its limit above this fraction of it.
+SATURATED = 0.99
+# Longest stretch of physics steps computed at once (a long pause between packets).
+_CHUNK = 2048
+
+
+class PhysicsMotion:
+    """The shaft of one emulated servo: joint ``index`` of ``robot``'s world.
+
+    Implements :class:`biped.emulator.motion.Motion` in the servo's units (steps, steps/s,
+    fractions of full load)."""
+
+    __slots__ = ("robot", "index", "zero", "rad_per_step", "steps_per_rad", "still_steps_s",
+                 "servo")
+
+    def __init__(self, robot: SimRobot, index: int, *, zero_position: float,
+                 rad_per_step: float, still_steps_s: float = 0.0) -> None:
+        self.robot = robot
+        self.index = int(index)
+        self.zero = float(zero_position)
+        self.rad_per_step = float(rad_per_step)
+        self.steps_per_rad = 1.0 / self.rad_per_step
+        #: below this speed the servo reports 0 (half its Present Velocity unit: what the
+        #: register would round to 0 anyway), so Moving reads 0 when it stands still
+        self.still_steps_s = float(still_steps_s)
+        #: the emulated servo this is the shaft of (its hardware errors are raised on it)
+        self.servo: EmulatedServo | None = None
+
+    @classmethod
+    def for_model(cls, robot: SimRobot, index: int, model) -> PhysicsMotion:
+        """The motion of a servo of ``model`` (a :class:`~biped.servo.models.ModelSpec`)."""
+        steps_per_rev = model.resolution * 360.0 / model.range_deg
+        unit_steps_s = model.velocity_unit_rpm / 60.0 * steps_per_rev
+        return cls(robot, index, zero_position=model.zero_position,
+                   rad_per_step=2.0 * math.pi / steps_per_rev, still_steps_s=0.5 * unit_steps_s)
+
+    def place(self, position: float) -> None:
+        self.robot.place(self.index, (float(position) - self.zero) * self.rad_per_step)
+
+    def command(self, now: float, goal: float, speed: float, torque: bool,
+                torque_limit: float = 1.0) -> None:
+        r = self.rad_per_step
+        self.robot.command(self.index, now, (float(goal) - self.zero) * r, float(speed) * r,
+                           bool(torque), float(torque_limit))
+
+    def state(self, now: float) -> MotionState:
+        robot = self.robot
+        if now > robot.now:
+            robot.advance(now)
+        i = self.index
+        v = robot.velocity_list[i] * self.steps_per_rad
+        if -self.still_steps_s < v < self.still_steps_s:
+            v = 0.0
+        return MotionState(self.zero + robot.position_list[i] * self.steps_per_rad, v,
+                           robot.load_list[i])
+
+
+class SimRobot:
+    """The simulated OP3 behind a chain of emulated servos.  Build it with :meth:`from_config`.
+
+    Arrays over the world's actuators (``world.joint_names`` order), as of the last step:
+    :attr:`position` (rad), :attr:`velocity` (rad/s), :attr:`force` (N*m), and the servos'
+    orders: :attr:`goal` (rad), :attr:`speed` (rad/s), :attr:`setpoint` (the actuators'
+    targets, rad), :attr:`torque_on`, :attr:`torque_limit` (fractions of :attr:`full_torque`).
+    """
+
+    def __init__(self, world: SimWorld, *, monitor_hz: float = 100.0,
+                 overload_after_s: float = OVERLOAD_AFTER_S) -> None:
+        self.world = world
+        self.overload_after_s = float(overload_after_s)
+        if not (math.isfinite(self.overload_after_s) and self.overload_after_s > 0):
+            raise UsageError(f"{overload_after_s!r} must be a finite number > 0 (s)",
+                             key="overload_after_s")
+        m, d = world.model, world.data
+        nu = m.nu
+        self.joint_names = world.joint_names
+        self.full_torque = m.actuator_forcerange[:, 1].copy()
+        self._qadr = m.jnt_qposadr[m.actuator_trnid[:, 0]].copy()
+        self._vadr = m.jnt_dofadr[m.actuator_trnid[:, 0]].copy()
+        self.position = d.qpos[self._qadr].copy()
+        self.velocity = d.qvel[self._vadr].copy()
+        self.force = d.actuator_force.copy()
+        # the same as Python floats, for the servos' reads (numpy scalars are slow there)
+        self.position_list: list[float] = self.position.tolist()
+        self.velocity_list: list[float] = self.velocity.tolist()
+        self.load_list: list[float] = (self.force / self.full_torque).tolist()
+        # Every actuator holds its initial target, torque on, until a servo says otherwise;
+        # the joints no servo drives keep that for good.
+        self.goal = d.ctrl.copy()
+        self.setpoint = d.ctrl.copy()
+        self.speed = np.full(nu, np.inf)
+        self.torque_on = world.torque_enabled()
+        self.torque_limit = np.ones(nu)
+        self._torque_l, self._limit_l = self.torque_on.tolist(), self.torque_limit.tolist()
+        self._saturation = np.empty(nu)
+        self._held = np.zeros(nu)  # seconds each output has been at its limit, so far
+        self._peak = np.zeros(nu)  # the longest of those since the last check
+        self._update_saturation()
+        self.driven = np.zeros(nu, dtype=bool)
+        self.motions: list[PhysicsMotion | None] = [None] * nu
+        self.monitor = TorsoMonitor(world, monitor_hz)
+        self.video = None
+        self.chain: EmulatedChain | None = None
+        #: the chain clock's time of world time 0 (set by the first call that has a time)
+        self.start: float | None = None
+        #: the latest chain-clock time the world was brought to
+        self.now = -math.inf
+        #: (sim time, joint) of every Overload raised
+        self.overloads: list[tuple[float, str]] = []
+        self.steps = 0
+
+    # --- construction --------------------------------------------------------------------
+
+    @classmethod
+    def from_config(cls, config, *, clock: Callable[[], float],
+                    floor_friction: float = 1.0, torso_mass_scale: float = 1.0,
+                    wire_timing: bool = False,
+                    pose: Mapping[str, float] | Sequence[float] | None = None,
+                    monitor_hz: float = 100.0, overload_after_s: float = OVERLOAD_AFTER_S,
+                    robot_xml: str | Path = OP3_XML) -> SimRobot:
+        """The robot of ``config`` (a :class:`~biped.servo.config.RobotConfig`) standing on
+        the floor, with its chain of emulated servos (:attr:`chain`) on the config's protocol
+        and baud rate, running on ``clock``.
+
+        ``pose``: the servos' angles to stand in, degrees (the servo's own angle from its
+        zero position): a mapping joint -> degrees (joints left out keep the rest pose) or
+        one angle per servo in config order; default the config's rest pose
+        (``ServoMap(config).rest_deg``).  The servos start at those positions (whole steps)
+        with torque off, as after power-on; the joints of the model the config has no servo
+        for are held at 0 rad by their actuators for good (:attr:`undriven_joints`)."""
+        from biped.servo.mapping import ServoMap
+
+        servos = tuple(config.servos)
+        file = None if config.path is None else str(config.path)
+        probe_names = _joint_names(Path(robot_xml))
+        for i, spec in enumerate(servos):
+            if spec.joint not in probe_names:
+                raise ConfigError(f"joint {spec.joint!r} is not a joint of the simulated robot; "
+                                  f"valid: {', '.join(probe_names)}", file=file, line=spec.line,
+                                  key=f"servos[{i}].joint")
+        deg = _pose_degrees(servos, ServoMap(config).rest_deg, pose)
+        steps = [int(s.model.position_of(a)) for s, a in zip(servos, deg)]
+        # the world stands in the angles of those whole steps, so the registers agree with it
+        q0 = {s.joint: math.radians(float(s.model.degrees_of(p))) for s, p in zip(servos, steps)}
+        world = SimWorld(q0, floor_friction=floor_friction, torso_mass_scale=torso_mass_scale,
+                         robot_xml=robot_xml)
+        robot = cls(world, monitor_hz=monitor_hz, overload_after_s=overload_after_s)
+        emulated = []
+        for spec, position in zip(servos, steps):
+            index = world.joint_names.index(spec.joint)
+            motion = PhysicsMotion.for_model(robot, index, spec.model)
+            robot.motions[index] = motion
+            robot.driven[index] = True
+            servo = EmulatedServo(spec.id, spec.model, position=position, motion=motion)
+            motion.servo = servo
+            emulated.append(servo)
+        # the chain brings every servo to its start time: that is the world's time 0
+        robot.chain = EmulatedChain(emulated, protocol=config.bus.protocol,
+                                    baudrate=config.bus.baudrate, wire_timing=wire_timing,
+                                    clock=clock)
+        robot.start = robot.chain.start
+        return robot
+
+    @property
+    def undriven_joints(self) -> tuple[str, ...]:
+        """Joints of the model no servo drives: held at 0 rad by their actuators."""
+        return tuple(n for n, on in zip(self.joint_names, self.driven) if not on)
+
+    def describe(self) -> str:
+        """One line: what is simulated."""
+        held = self.undriven_joints
+        rest = (f"; {len(held)} joint(s) without a servo held at 0: {', '.join(held)}"
+                if held else "")
+        return (f"simulated OP3: {int(self.driven.sum())} servo(s) on its joints, physics step "
+                f"{1000 * self.world.timestep:g} ms, floor friction "
+                f"{self.world.floor_friction:g}{rest}")
+
+    # --- the servos' side -------------------------------------------------------------
+
+    def place(self, index: int, q: float) -> None:
+        """A servo's power-on at ``q`` rad: its goal and profile start there.  The joint
+        itself is where the world put it (the builder stood the robot in the servos'
+        positions; under its weight a joint sits a little off its target, as a real one)."""
+        self.goal[index] = self.setpoint[index] = q
+
+    def command(self, index: int, now: float, goal: float, speed: float, torque: bool,
+                torque_limit: float) -> None:
+        """From ``now``: joint ``index`` toward ``goal`` rad at ``speed`` rad/s, torque on or
+        off, at most ``torque_limit`` of its full torque."""
+        if now > self.now:
+            self.advance(now)
+        self.goal[index] = goal
+        self.speed[index] = speed
+        if torque != self._torque_l[index]:
+            if torque:  # a servo's profile starts where the shaft is
+                self.setpoint[index] = self.position[index]
+            else:  # no current from now on, before the next step says so
+                self.force[index] = self.load_list[index] = 0.0
+            self.torque_on[index] = self._torque_l[index] = torque
+            self._held[index] = 0.0
+            self.world.set_torque_enabled(int(index), torque)
+            self._update_saturation()
+        limit = min(max(torque_limit, 0.0), 1.0)
+        if limit != self._limit_l[index]:
+            self.torque_limit[index] = self._limit_l[index] = limit
+            self.world.set_force_limit(int(index), float(limit * self.full_torque[index]))
+            self._update_saturation()
+
+    def _update_saturation(self) -> None:
+        limit = self.torque_limit * self.full_torque
+        self._saturation[:] = np.where(self.torque_on & (limit > 0), SATURATED * limit, np.inf)
+
+    # --- time -------------------------------------------------------------------------
+
+    def advance(self, now: float) -> int:
+        """Step the world to ``now`` on the chain's clock; returns the physics steps taken
+        (0 when it is there already, as for every servo read at the same instant)."""
+        if now <= self.now:
+            return 0
+        self.now = now
+        if self.start is None:
+            self.start = now
+        w = self.world
+        n = math.ceil((now - self.start - w.time) / w.timestep - 1e-6)
+        if n <= 0:
+            return 0
+        taken = 0
+        while taken < n:
+            taken += self._step(min(n - taken, _CHUNK))
+        self._overload(now)
+        return n
+
+    def _step(self, n: int) -> int:
+        """``n`` physics steps, the setpoints moving toward the goals at the profile speeds."""
+        w = self.world
+        m, d = w.model, w.data
+        dt = w.timestep
+        reach = np.outer(np.arange(1, n + 1) * dt, self.speed)  # (n, nu); inf * dt = inf
+        sp = self.setpoint + np.clip(self.goal - self.setpoint, -reach, reach)
+        ctrl, force = d.ctrl, d.actuator_force
+        held, sat_level, peak = self._held, self._saturation, self._peak
+        absf, sat = np.empty(len(held)), np.empty(len(held), dtype=bool)
+        monitor, video = self.monitor, self.video
+        half = 0.5 * dt
+        next_sample = monitor.next_due - half
+        next_frame = video.next_frame_time() - half if video is not None else math.inf
+        step, absolute, at_least, maximum = mujoco.mj_step, np.abs, np.greater_equal, np.maximum
+        for k in range(n):
+            ctrl[:] = sp[k]
+            step(m, d)
+            # how long each output has been at its limit, without a break
+            at_least(absolute(force, out=absf), sat_level, out=sat)
+            held += dt
+            held *= sat
+            maximum(peak, held, out=peak)
+            t = d.time
+            if t >= next_sample:
+                monitor.sample()
+                next_sample = monitor.next_due - half
+            if t >= next_frame:
+                video.capture()
+                next_frame = video.next_frame_time() - half
+        self.setpoint[:] = sp[-1]
+        self.position[:] = d.qpos[self._qadr]
+        self.velocity[:] = d.qvel[self._vadr]
+        self.force[:] = force
+        self.position_list = self.position.tolist()
+        self.velocity_list = self.velocity.tolist()
+        self.load_list = (self.force / self.full_torque).tolist()
+        self.steps += n
+        return n
+
+    def _overload(self, now: float) -> None:
+        """Overload on every servo whose output stayed at its limit long enough."""
+        tripped = np.flatnonzero((self._peak >= self.overload_after_s) & self.torque_on)
+        self._peak[:] = 0.0
+        for i in tripped:
+            self._held[i] = 0.0
+            motion = self.motions[i]
+            if motion is None or motion.servo is None:
+                continue
+            self.overloads.append((self.world.time, self.joint_names[i]))
+            motion.servo.raise_hardware_error("overload", now)
+
+    # --- pictures and the report --------------------------------------------------------
+
+    def attach_video(self, path: str | Path, fps: float = 30.0, *, width: int = 640,
+                     height: int = 480):
+        """Record the side camera into ``path`` (.mp4 or .gif) every ``1 / fps`` s of sim
+        time from now on, as the world steps; :meth:`close` finishes the file.  Raises
+        :class:`~biped.sim.video.VideoUnavailable` where no off-screen GL or writer works."""
+        from biped.sim.video import VideoRecorder
+
+        if self.video is not None:
+            raise UsageError("a video is being recorded already", key="--video")
+        self.video = VideoRecorder(self.world, path, fps=fps, width=width, height=height)
+        return self.video
+
+    def sim_time(self, t: float) -> float:
+        """A time on the chain's clock as world time (seconds since the robot was placed)."""
+        return t - (self.start if self.start is not None else 0.0)
+
+    def report(self, walk_start_s: float, walk_end_s: float, planned_m: float,
+               clamped_frames: int) -> SimReport:
+        """The report of the walk that ran from ``walk_start_s`` to ``walk_end_s`` (times on
+        the chain's clock); the world is stepped to the walk's end first if it is behind."""
+        if isinstance(walk_end_s, (int, float)) and math.isfinite(walk_end_s):
+            self.advance(walk_end_s)
+        return self.monitor.report(self.sim_time(walk_start_s), self.sim_time(walk_end_s),
+                                   planned_m=planned_m, clamped_frames=clamped_frames)
+
+    def close(self) -> Path | None:
+        """Finish the video, if one is recorded; returns its path."""
+        video, self.video = self.video, None
+        return video.close() if video is not None else None
+
+    def __enter__(self) -> SimRobot:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _joint_names(robot_xml: Path) -> tuple[str, ...]:
+    """The joints the robot file's actuators drive, in actuator order (read as XML, so that a
+    config naming another joint is told so before any world is built)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(robot_xml).getroot()
+    except (OSError, ET.ParseError) as err:
+        raise UsageError(f"cannot read the robot model: {err}", file=str(robot_xml)) from None
+    return tuple(a.get("joint", "") for block in root.iter("actuator") for a in block)
+
+
+def _pose_degrees(servos, rest_deg, pose) -> np.ndarray:
+    deg = np.array(rest_deg, dtype=np.float64)
+    if pose is None:
+        return deg
+    if isinstance(pose, Mapping):
+        index = {s.joint: i for i, s in enumerate(servos)}
+        for name, value in pose.items():
+            if name not in index:
+                raise UsageError(f"no servo on joint {name!r}; valid: {', '.join(index)}",
+                                 key=f"pose.{name}")
+            deg[index[name]] = _finite(value, f"pose.{name}")
+        return deg
+    values = np.asarray(pose, dtype=np.float64).reshape(-1)
+    if values.shape != deg.shape or not np.isfinite(values).all():
+        raise UsageError(f"need {len(deg)} finite angles in degrees (one per servo, config "
+                         f"order), got {values.shape[0]}", key="pose")
+    return values
+
+
+def _finite(value, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
+            or not math.isfinite(value):
+        raise UsageError(f"{value!r} is not a finite angle in degrees", key=key)
+    return float(value)
