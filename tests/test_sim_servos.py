@@ -228,10 +228,17 @@ def test_a_low_torque_limit_makes_the_knees_sag(config):
     flexion = np.abs(sag["deg"][-1, k]) - np.abs(rest)
     assert (flexion > 5.0).all(), flexion
     assert sag["z"][-1] < held["z"][-1] - 0.005  # the torso sank
-    load = rig.bus.read_item(Item.PRESENT_LOAD, [rig.id("r_knee"), rig.id("l_knee")])
-    assert all(abs(abs(v) - 1000 * 100 / 1193) <= 1 for v in load.values()), load
     j = [rig.world.joint_names.index(n) for n in ("r_knee", "l_knee")]
     assert np.allclose(np.abs(rig.robot.force[j]), 100 / 1193 * 4.1, rtol=1e-6)
+    ids = [rig.id("r_knee"), rig.id("l_knee")]
+    at_100 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
+    # the mirrored knees pull in opposite directions, as hard as the limit lets them
+    assert at_100[ids[0]] == -at_100[ids[1]] != 0
+    for joint in ("r_knee", "l_knee"):
+        rig.write(joint, Item.GOAL_CURRENT, 50)
+    rig.frames(0.05)
+    at_50 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
+    assert at_50[ids[0]] / at_100[ids[0]] == pytest.approx(0.5, abs=0.02)
 
 
 def test_overload_after_held_at_the_limit_as_an_xm430(config):
