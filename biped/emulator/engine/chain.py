@@ -397,6 +397,7 @@ class EmulatedChain:
         buf = bytearray(b"\xff\xff\xfd\x00" + bytes((BROADCAST_ID, length & 0xFF, length >> 8,
                                                      STATUS)))
         first = None
+        crc, done = 0, 0  # the running CRC, continued over the bytes added since (not O(n^2))
         for sid, address, n in order:
             s = by_id.get(sid)
             if s is None or not s.fast_read or s.status_return_level < 1:
@@ -405,7 +406,7 @@ class EmulatedChain:
             if error:
                 data = bytes(n)
             buf += bytes(((error | s.status_error_bits()) & 0xFF, sid)) + data
-            crc = crc16(buf)
+            crc, done = crc16(buf[done:], crc), len(buf)
             buf += bytes((crc & 0xFF, crc >> 8))
             first = first or s
         if first is None:
