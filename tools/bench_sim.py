@@ -1,16 +1,24 @@
 #!/usr/bin/env python3
-"""Benchmark of biped.sim.SimWorld alone: simulated seconds per wall-clock second.
+"""Benchmark of the simulated OP3: the world alone, and the whole driver path on it.
 
-The OP3 (20 position servos, 2 ms physics step) in a slight crouch; every 8 ms (125 Hz, the
-ROBOTIS control period) the targets are set again and the world is stepped to the next tick,
-as the emulated servos will drive it.  Cases:
+World alone (biped.sim.SimWorld): the OP3 (20 position servos, 2 ms physics step) in a
+slight crouch; every 8 ms (125 Hz, the ROBOTIS control period) the targets are set again and
+the world is stepped to the next tick.  Cases:
   stand   targets held, the robot standing on its soles;
   sway    targets moving (hip and ankle roll +-5 deg at 1 Hz), the robot rocking side to side;
   fallen  torque off, the robot lying on the floor (more contacts).
-The figure is sim seconds / wall seconds (the median of --repeats runs); the whole driver
-path later must reach 10x real time, so the world alone must be far above it.
+The figure is sim seconds / wall seconds (the median of --repeats runs).
 
-    python3 tools/bench_sim.py [--seconds 20] [--repeats 3]
+Driver path (biped.sim.robot.SimRobot): the config's 20 servos as emulated Dynamixels on the
+simulated robot, driven through the real dynamixel SDK and biped's bus on a VirtualClock (as
+``biped play --sim --fast``): per frame at 125 Hz one sync write of every goal (the rest pose
+with the hips and ankles swaying +-5 deg at 1 Hz) and one fast sync read of every present
+position.  The figure is the wall time of --driver-seconds of robot time (target: 60 s in
+under 6 s, 10x real time), with the per-frame cost split into physics (SimRobot stepping the
+world), the emulated servos (packets in, status packets out, registers and motions, less the
+physics) and the rest (the SDK and biped's bus, with the in-process serial port).
+
+    python3 tools/bench_sim.py [--seconds 20] [--repeats 3] [--driver-seconds 60]
 """
 
 from __future__ import annotations
@@ -29,6 +37,12 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+from biped.backends import Backend, open_port  # noqa: E402
+from biped.bus import open_bus  # noqa: E402
+from biped.play.clock import VirtualClock  # noqa: E402
+from biped.servo.config import load_config  # noqa: E402
+from biped.servo.mapping import ServoMap  # noqa: E402
+from biped.sim.robot import SimRobot  # noqa: E402
 from biped.sim.world import SimWorld  # noqa: E402
 
 TICK = 0.008
@@ -73,10 +87,63 @@ def run(case: str, seconds: float) -> tuple[float, bool]:
     return time.perf_counter() - start, not world.fallen()
 
 
+class _Timed:
+    """Wall seconds spent inside a callable (wrapped on one instance, for this benchmark)."""
+
+    def __init__(self, fn) -> None:
+        self.fn, self.seconds, self.calls = fn, 0.0, 0
+
+    def __call__(self, *args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return self.fn(*args, **kw)
+        finally:
+            self.seconds += time.perf_counter() - t0
+            self.calls += 1
+
+
+def run_driver(seconds: float, rate_hz: float = 125.0) -> dict:
+    """The driver path for ``seconds`` of robot time; wall and CPU time and their parts."""
+    config = load_config(ROOT / "config" / "servos.yaml")
+    clock = VirtualClock(0.0)
+    robot = SimRobot.from_config(config, clock=clock)
+    bus = open_bus(config, open_port(config, Backend.EMULATED, chain=robot.chain, clock=clock))
+    bus.prepare()
+    bus.set_torque(True)
+    servomap = ServoMap(config)
+    rest = servomap.rest_deg
+    sway = np.zeros(len(rest))
+    for joint, sign in (("r_hip_roll", 1), ("l_hip_roll", 1), ("r_ank_roll", -1),
+                        ("l_ank_roll", -1)):
+        sway[servomap.joints.index(joint)] = sign * 5.0
+    frames = round(seconds * rate_hz)
+    t = np.arange(1, frames + 1) / rate_hz
+    goals = servomap.degrees_to_positions(rest + np.outer(np.sin(2 * math.pi * t), sway))
+    physics = _Timed(robot._step)
+    robot._step = physics
+    servos = _Timed(robot.chain.transmit)
+    robot.chain.transmit = servos
+    start = clock()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    for k in range(frames):
+        bus.write_goals(goals[k])
+        bus.read_positions()
+        clock.sleep_until(start + (k + 1) / rate_hz)
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    bus.close()
+    return dict(frames=frames, wall=wall, cpu=cpu, physics=physics.seconds,
+                servos=servos.seconds - physics.seconds, steps=robot.steps,
+                upright=not robot.world.fallen(), sim=robot.world.time)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
     ap.add_argument("--repeats", type=int, default=3, help="runs per case (median reported)")
+    ap.add_argument("--driver-seconds", type=float, default=60.0,
+                    help="robot seconds of the driver-path run (0: skip it)")
+    ap.add_argument("--world", action=argparse.BooleanOptionalAction, default=True,
+                    help="run the world-alone cases")
     args = ap.parse_args(argv)
 
     import mujoco
@@ -84,6 +151,23 @@ def main(argv: list[str] | None = None) -> int:
     print(f"cpu: {cpu_model()}, {os.cpu_count()} logical cores")
     print(f"python {platform.python_version()}, mujoco {mujoco.__version__}, "
           f"numpy {np.__version__}, {platform.system()} {platform.release()}")
+    if args.world:
+        world_cases(args)
+    if args.driver_seconds > 0:
+        r = run_driver(args.driver_seconds)
+        n = r["frames"]
+        rest = r["wall"] - r["physics"] - r["servos"]
+        print(f"driver path: {args.driver_seconds:g} s of robot time, 20 servos, sync write + "
+              f"fast sync read at 125 Hz, VirtualClock")
+        print(f"  wall {r['wall']:.2f} s ({args.driver_seconds / r['wall']:.1f}x real time), "
+              f"cpu {r['cpu']:.2f} s; {r['steps']} physics steps; "
+              f"{'upright' if r['upright'] else 'FELL'} at the end")
+        print(f"  per frame {1e6 * r['wall'] / n:.0f} us: physics {1e6 * r['physics'] / n:.0f}, "
+              f"emulated servos {1e6 * r['servos'] / n:.0f}, SDK + bus {1e6 * rest / n:.0f}")
+    return 0
+
+
+def world_cases(args) -> None:
     print(f"{args.seconds:g} sim s per run, physics step 2 ms, targets set at 125 Hz, "
           f"median of {args.repeats}")
     print(f"{'case':<8} {'sim s / wall s':>15} {'us / step':>10} {'upright':>8}")
@@ -96,7 +180,6 @@ def main(argv: list[str] | None = None) -> int:
         wall = statistics.median(walls)
         print(f"{case:<8} {args.seconds / wall:15.1f} {1e6 * wall / steps:10.1f} "
               f"{'yes' if up else 'no':>8}")
-    return 0
 
 
 if __name__ == "__main__":
