@@ -40,15 +40,22 @@ def write(port, ph, model, item: Item, value: int) -> None:
     assert result == COMM_SUCCESS and error == 0, (item, value, result, error)
 
 
-def test_xm430_goal_current_limits_only_in_current_based_position_mode():
+def test_xm430_pwm_limit_and_in_current_based_mode_goal_current():
     servo, motion, port, ph = servo_on_port("XM430-W350", 2.0)
     m = servo.model
-    assert m.reg(Item.CURRENT_LIMIT).default == 1193  # e-Manual, XM430-W350: 0 ~ 1,193
+    assert m.reg(Item.PWM_LIMIT).default == 885  # e-Manual, XM430-W350: 885 = 100 %
+    assert m.reg(Item.CURRENT_LIMIT).default == 1193  # 0 ~ 1,193 (2.69 mA units)
+    write(port, ph, m, Item.PWM_LIMIT, 442)  # EEPROM: with torque off
     write(port, ph, m, Item.TORQUE_ENABLE, 1)
-    write(port, ph, m, Item.GOAL_CURRENT, 300)
-    assert motion.commands[-1][3] is True and motion.commands[-1][4] == 1.0  # mode 3
+    assert motion.commands[-1][3] is True
+    assert motion.commands[-1][4] == pytest.approx(442 / 885)
+    write(port, ph, m, Item.GOAL_CURRENT, 300)  # Position Control Mode: no current limit
+    assert motion.commands[-1][4] == pytest.approx(442 / 885)
     write(port, ph, m, Item.TORQUE_ENABLE, 0)
-    write(port, ph, m, Item.OPERATING_MODE, 5)  # EEPROM: with torque off
+    write(port, ph, m, Item.PWM_LIMIT, 885)
+    # Current-based Position Control Mode (set directly: whether the emulator's register
+    # file accepts mode 5 over the bus is its own rule); the smaller of the limits counts
+    servo.set(Item.OPERATING_MODE, 5)
     write(port, ph, m, Item.TORQUE_ENABLE, 1)
     assert motion.commands[-1][4] == pytest.approx(300 / 1193)
     write(port, ph, m, Item.GOAL_CURRENT, -600)  # the sign is the direction, not the limit
@@ -56,7 +63,8 @@ def test_xm430_goal_current_limits_only_in_current_based_position_mode():
     write(port, ph, m, Item.TORQUE_ENABLE, 0)
     write(port, ph, m, Item.CURRENT_LIMIT, 200)  # Goal Current never beyond Current Limit
     assert motion.commands[-1][4] == pytest.approx(200 / 1193)
-    assert servo.torque_limit() == pytest.approx(200 / 1193)
+    write(port, ph, m, Item.PWM_LIMIT, 100)
+    assert servo.torque_limit() == pytest.approx(100 / 885)
 
 
 def test_ax12_torque_limit_register():

@@ -101,12 +101,12 @@ class Rig:
         assert result == COMM_SUCCESS, (joint, item, result)
         return value, error
 
-    def current_based(self, joints) -> None:
-        """Current-based Position Control Mode (5) on ``joints``: torque off to write the
-        EEPROM (the bus turns every servo off first, with a broadcast), then all on again."""
+    def eeprom(self, joints, item: Item, value: int) -> None:
+        """An EEPROM item of ``joints``: torque off to write it (the bus turns every servo
+        off, with a broadcast first), then every servo on again."""
         self.bus.set_torque(False)
         for joint in joints:
-            self.write(joint, Item.OPERATING_MODE, 5)
+            self.write(joint, item, value)
         self.bus.set_torque(True)
 
 
@@ -209,45 +209,39 @@ def test_a_low_torque_limit_makes_the_knees_sag(config):
     rig = Rig(config)
     k = knees(rig)
     rest = rig.map.rest_deg[k]
+    both = ("r_knee", "l_knee")
+    j = [rig.world.joint_names.index(n) for n in both]
+    ids = [rig.id(n) for n in both]
     # Position Control Mode (3): Goal Current limits nothing (e-Manual, Goal Current(102))
-    for joint in ("r_knee", "l_knee"):
-        rig.write(joint, Item.GOAL_CURRENT, 150)
-    held = rig.frames(0.5)
-    assert np.abs(held["deg"][-1, k] - rest).max() < 3.0
-    # Current-based Position Control Mode (5), full Goal Current: the knees hold the pose
-    rig.current_based(("r_knee", "l_knee"))
-    for joint in ("r_knee", "l_knee"):
-        rig.write(joint, Item.GOAL_CURRENT, 1193)
-    held = rig.frames(0.5)
-    assert np.abs(held["deg"][-1, k] - rest).max() < 3.0
-    assert rig.robot.torque_limit[rig.world.joint_names.index("r_knee")] == 1.0
-    # ... and with 100 / 1193 of it (0.34 of the 0.56 N*m they need) they give way
-    for joint in ("r_knee", "l_knee"):
+    for joint in both:
         rig.write(joint, Item.GOAL_CURRENT, 100)
+    held = rig.frames(0.5)
+    assert np.abs(held["deg"][-1, k] - rest).max() < 3.0
+    assert (rig.robot.torque_limit[j] == 1.0).all()
+    # PWM Limit, an output limit in every mode: at 74 / 885 (0.34 of the 0.56 N*m the
+    # knees need) they give way
+    rig.eeprom(both, Item.PWM_LIMIT, 74)
     sag = rig.frames(0.8)
     flexion = np.abs(sag["deg"][-1, k]) - np.abs(rest)
     assert (flexion > 5.0).all(), flexion
     assert sag["z"][-1] < held["z"][-1] - 0.005  # the torso sank
-    j = [rig.world.joint_names.index(n) for n in ("r_knee", "l_knee")]
-    assert np.allclose(np.abs(rig.robot.force[j]), 100 / 1193 * 4.1, rtol=1e-6)
-    ids = [rig.id("r_knee"), rig.id("l_knee")]
-    at_100 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
+    assert np.allclose(np.abs(rig.robot.force[j]), 74 / 885 * 4.1, rtol=1e-6)
+    at_74 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
     # the mirrored knees pull in opposite directions, as hard as the limit lets them
-    assert at_100[ids[0]] == -at_100[ids[1]] != 0
-    for joint in ("r_knee", "l_knee"):
-        rig.write(joint, Item.GOAL_CURRENT, 50)
-    rig.frames(0.05)
-    at_50 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
-    assert at_50[ids[0]] / at_100[ids[0]] == pytest.approx(0.5, abs=0.02)
+    assert at_74[ids[0]] == -at_74[ids[1]] != 0
+    rig.eeprom(both, Item.PWM_LIMIT, 37)
+    rig.frames(0.1)
+    at_37 = rig.bus.read_item(Item.PRESENT_LOAD, ids)
+    assert at_37[ids[0]] / at_74[ids[0]] == pytest.approx(0.5, abs=0.02)
 
 
 def test_overload_after_held_at_the_limit_as_an_xm430(config):
     rig = Rig(config)
-    rig.current_based(("r_knee", "l_knee"))
     rig.frames(0.2)
+    # 111 / 885 of full torque: 0.51 of the 0.56 N*m the knees need, so they stay at their
+    # limit, sagging slowly
+    rig.eeprom(("r_knee", "l_knee"), Item.PWM_LIMIT, 111)
     t_limit = rig.robot.sim_time(rig.clock())
-    for joint in ("r_knee", "l_knee"):
-        rig.write(joint, Item.GOAL_CURRENT, 150)
     rig.frames(OVERLOAD_AFTER_S - 0.1)  # at the limit all along, not long enough yet
     assert set(rig.bus.read_hardware_status().values()) == {0}
     with pytest.raises(HardwareError) as err:

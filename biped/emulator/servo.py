@@ -62,7 +62,8 @@ _HOT = ("ID", "BAUD_RATE", "RETURN_DELAY_TIME", "STATUS_RETURN_LEVEL", "TORQUE_E
         "GOAL_POSITION", "PRESENT_POSITION", "PRESENT_VELOCITY", "PRESENT_LOAD",
         "PRESENT_TEMPERATURE", "MOVING", "HOMING_OFFSET", "PROFILE_VELOCITY", "MOVING_SPEED",
         "DRIVE_MODE", "HARDWARE_ERROR_STATUS", "FIRMWARE_VERSION", "MIN_POSITION_LIMIT",
-        "MAX_POSITION_LIMIT", "OPERATING_MODE", "TORQUE_LIMIT", "CURRENT_LIMIT", "GOAL_CURRENT")
+        "MAX_POSITION_LIMIT", "OPERATING_MODE", "TORQUE_LIMIT", "PWM_LIMIT", "CURRENT_LIMIT",
+        "GOAL_CURRENT")
 
 
 class EmulatedServo:
@@ -264,18 +265,22 @@ class EmulatedServo:
         self.motion.command(t, self._goal, speed, self.torque, self.torque_limit())
 
     def torque_limit(self) -> float:
-        """The share of full torque the registers allow, 0..1.  Torque Limit / 1023 where
-        the model has one (Protocol 1.0, XL-320).  X series: in Current-based Position
-        Control Mode (5) Goal Current, never above Current Limit, over Current Limit's
-        range; in the other modes neither limits the torque (e-Manual, Current Limit(38)
-        and Goal Current(102))."""
+        """The share of its full (stall) torque the registers let the motor give, 0..1.
+        Torque Limit / 1023 where the model has one (Protocol 1.0, XL-320).  X series: PWM
+        Limit / 885, an output limit in every operating mode; in Current-based Position
+        Control Mode (5) also Goal Current, never above Current Limit, over Current Limit's
+        range (e-Manual, PWM Limit(36), Current Limit(38), Goal Current(102): the current
+        limits apply only in the current-based modes).  The stall torque scales with both."""
         if self._r_torque_limit is not None:
             return min(self._rd(self._r_torque_limit), 1023) / 1023.0
-        if self._r_goal_current is None or self._rd(self._r_operating_mode, 3) != 5:
-            return 1.0
-        top = self.model.reg(Item.CURRENT_LIMIT).default
-        amps = min(abs(self._rd(self._r_goal_current)), self._rd(self._r_current_limit))
-        return min(amps / top, 1.0) if top else 1.0
+        share = 1.0
+        if self._r_pwm_limit is not None:
+            share = min(self._rd(self._r_pwm_limit) / 885.0, 1.0)
+        if self._r_goal_current is not None and self._rd(self._r_operating_mode, 3) == 5:
+            top = self.model.reg(Item.CURRENT_LIMIT).default
+            amps = min(abs(self._rd(self._r_goal_current)), self._rd(self._r_current_limit))
+            share = min(share, amps / top)
+        return share
 
     def _advance(self, now: float) -> None:
         if self._t is None:

@@ -61,6 +61,7 @@ class Item(enum.Enum):
     TEMPERATURE_LIMIT = "temperature_limit"
     MAX_VOLTAGE_LIMIT = "max_voltage_limit"
     MIN_VOLTAGE_LIMIT = "min_voltage_limit"
+    PWM_LIMIT = "pwm_limit"  # X / MX(2.0), EEPROM
     CURRENT_LIMIT = "current_limit"  # X / MX(2.0) with current sensing, EEPROM
     MAX_TORQUE = "max_torque"  # Protocol 1.0 / XL-320, EEPROM; TORQUE_LIMIT starts from it
     VELOCITY_LIMIT = "velocity_limit"
@@ -201,6 +202,7 @@ _X_COMMON = (
     (I.DRIVE_MODE, 10, 1, "RW", 0, False),
     (I.OPERATING_MODE, 11, 1, "RW", 3, False),
     (I.HOMING_OFFSET, 20, 4, "RW", 0, True),
+    (I.PWM_LIMIT, 36, 2, "RW", 885, False),  # 885 = 100 %
     (I.MAX_POSITION_LIMIT, 48, 4, "RW", 4095, False),
     (I.MIN_POSITION_LIMIT, 52, 4, "RW", 0, False),
     (I.SHUTDOWN, 63, 1, "RW", 52, False),
