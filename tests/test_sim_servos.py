@@ -149,13 +149,19 @@ def test_folds_within_2_s_with_torque_off(config):
     assert np.abs(trace["deg"][-1] - rig.map.rest_deg).max() > 10.0
 
 
-def test_servos_power_on_limp_until_torque_on(config):
+def test_held_in_the_start_pose_until_the_first_torque_on(config):
     rig = Rig(config, torque=False)
     torque = rig.bus.read_item(Item.TORQUE_ENABLE)
-    assert set(torque.values()) == {0} and not rig.robot.torque_on.any()
+    assert set(torque.values()) == {0} and not rig.robot.torque_on.any()  # as at power-on
+    rig.clock.advance(1.0)  # a client scanning, preparing, or not there yet
+    present = rig.bus.read_positions()
+    assert rig.robot.start is None and rig.world.time == 0.0 and rig.robot.steps == 0
+    assert np.abs(present - rig.rest).max() <= 20  # where the builder stood it (< 2 deg)
     rig.bus.set_torque(True)
-    assert rig.robot.torque_on.all()
-    assert rig.world.time < rig.world.timestep  # no time passed on the virtual clock
+    assert rig.robot.start == rig.clock() and rig.robot.torque_on.all()
+    trace = rig.frames(0.5)
+    assert rig.world.time == pytest.approx(trace["t"][-1], abs=rig.world.timestep)
+    assert not rig.world.fallen()
 
 
 # --- tracking at the profile velocity ---------------------------------------------------

@@ -53,7 +53,8 @@ class TorsoMonitor:
         self.period_s = 1.0 / float(rate_hz)
         self.standing_height = float(world.standing_height)
         self.fell_at: float | None = None  # sim time of the first fallen sample
-        self._rows: list[tuple[float, float, float, float, float, float]] = []
+        self._rows = np.empty((1024, 6))  # t, x, y, z, yaw, tilt; doubled when full
+        self._n = 0
         #: sim time of the next sample
         self.next_due = world.time
         self.sample()
@@ -66,7 +67,10 @@ class TorsoMonitor:
         r = w.torso_rotation()
         yaw = math.atan2(r[1, 0], r[0, 0])
         tilt = math.acos(max(-1.0, min(1.0, float(r[2, 2]))))
-        self._rows.append((t, float(x), float(y), float(z), yaw, tilt))
+        if self._n == len(self._rows):
+            self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+        self._rows[self._n] = (t, x, y, z, yaw, tilt)
+        self._n += 1
         if self.fell_at is None and w.fallen():
             self.fell_at = t
         self.next_due += self.period_s
@@ -75,12 +79,12 @@ class TorsoMonitor:
 
     @property
     def samples(self) -> int:
-        return len(self._rows)
+        return self._n
 
     def trace(self) -> dict[str, np.ndarray]:
         """Arrays over the samples: ``t`` (s), ``position`` (N, 3) m, ``yaw`` (rad, unwrapped),
         ``tilt`` (rad)."""
-        a = np.array(self._rows, dtype=np.float64).reshape(-1, 6)
+        a = self._rows[:self._n]
         return {"t": a[:, 0], "position": a[:, 1:4], "yaw": np.unwrap(a[:, 4]),
                 "tilt": a[:, 5]}
 

@@ -21,10 +21,14 @@ scales the actuator's force range.  A servo whose output stays at its limit for
 :data:`OVERLOAD_AFTER_S` raises Overload through its own hardware-error path (Hardware Error
 Status bit 5 on 2.0, error bit 5 on 1.0; torque off until reboot with the factory Shutdown).
 
-Time: the world's time 0 is the chain's start on its clock; each ``state(now)`` steps the
-world to ``now - start`` (one step for every servo read at the same instant).  With the
-player's RealClock it runs in real time, with a VirtualClock (``--fast``) in virtual time.
-Between packets nothing is simulated, and the first packet after a pause catches up.
+Time: the servos power on with torque off, and the robot stands held in its start pose (as
+one holds an OP3 while its servos come on) until the first servo turns torque on: that
+instant on the chain's clock is the world's time 0 (:attr:`SimRobot.start`), so the time a
+client spends scanning and preparing the bus, or waiting on a pseudo-terminal, does not
+fold the robot.  From then on each ``state(now)`` steps the world to ``now - start`` (one
+step for every servo read at the same instant): in real time with the player's RealClock,
+in virtual time with a VirtualClock (``--fast``).  Between packets nothing is simulated;
+the first packet after a pause catches up.
 """
 
 from __future__ import annotations
@@ -156,7 +160,7 @@ class SimRobot:
         self.monitor = TorsoMonitor(world, monitor_hz)
         self.video = None
         self.chain: EmulatedChain | None = None
-        #: the chain clock's time of world time 0 (set by the first call that has a time)
+        #: the chain clock's time of world time 0: the first torque on (None before it)
         self.start: float | None = None
         #: the latest chain-clock time the world was brought to
         self.now = -math.inf
@@ -181,8 +185,11 @@ class SimRobot:
         zero position): a mapping joint -> degrees (joints left out keep the rest pose) or
         one angle per servo in config order; default the config's rest pose
         (``ServoMap(config).rest_deg``).  The servos start at those positions (whole steps)
-        with torque off, as after power-on; the joints of the model the config has no servo
-        for are held at 0 rad by their actuators for good (:attr:`undriven_joints`)."""
+        with torque off, as after power-on, the robot held standing until the first torque
+        on (see the module's docstring); the joints of the model the config has no servo
+        for are held at 0 rad by their actuators for good (:attr:`undriven_joints`).
+        ``monitor_hz``: the torso trace's rate; ``overload_after_s``: see
+        :data:`OVERLOAD_AFTER_S`."""
         from biped.servo.mapping import ServoMap
 
         servos = tuple(config.servos)
@@ -209,11 +216,9 @@ class SimRobot:
             servo = EmulatedServo(spec.id, spec.model, position=position, motion=motion)
             motion.servo = servo
             emulated.append(servo)
-        # the chain brings every servo to its start time: that is the world's time 0
         robot.chain = EmulatedChain(emulated, protocol=config.bus.protocol,
                                     baudrate=config.bus.baudrate, wire_timing=wire_timing,
                                     clock=clock)
-        robot.start = robot.chain.start
         return robot
 
     @property
@@ -242,6 +247,8 @@ class SimRobot:
                 torque_limit: float) -> None:
         """From ``now``: joint ``index`` toward ``goal`` rad at ``speed`` rad/s, torque on or
         off, at most ``torque_limit`` of its full torque."""
+        if torque and self.start is None:
+            self.start = now  # the hand lets go: the world's time starts
         if now > self.now:
             self.advance(now)
         self.goal[index] = goal
@@ -274,7 +281,7 @@ class SimRobot:
             return 0
         self.now = now
         if self.start is None:
-            self.start = now
+            return 0  # held in the start pose until the first torque on
         w = self.world
         n = math.ceil((now - self.start - w.time) / w.timestep - 1e-6)
         if n <= 0:
