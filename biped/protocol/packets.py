@@ -159,8 +159,10 @@ def stuff(data: bytes | bytearray) -> bytes:
 
 def unstuff(data: bytes | bytearray) -> bytes:
     """Undo :func:`stuff`: every ``FF FF FD FD`` becomes ``FF FF FD``."""
-    out = bytearray()
     src = bytes(data)
+    if b"\xff\xff\xfd\xfd" not in src:
+        return src  # nothing stuffed, the usual case: no byte-by-byte copy
+    out = bytearray()
     i = 0
     n = len(src)
     while i < n:
