@@ -19,6 +19,7 @@ world), the emulated servos (packets in, status packets out, registers and motio
 physics) and the rest (the SDK and biped's bus, with the in-process serial port).
 
     python3 tools/bench_sim.py [--seconds 20] [--repeats 3] [--driver-seconds 60]
+                               [--driver-repeats 3] [--no-world]
 """
 
 from __future__ import annotations
@@ -142,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="runs per case (median reported)")
     ap.add_argument("--driver-seconds", type=float, default=60.0,
                     help="robot seconds of the driver-path run (0: skip it)")
+    ap.add_argument("--driver-repeats", type=int, default=3,
+                    help="driver-path runs (the best is reported: other jobs only slow it)")
     ap.add_argument("--world", action=argparse.BooleanOptionalAction, default=True,
                     help="run the world-alone cases")
     args = ap.parse_args(argv)
@@ -154,13 +157,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.world:
         world_cases(args)
     if args.driver_seconds > 0:
-        r = run_driver(args.driver_seconds)
+        runs = sorted((run_driver(args.driver_seconds) for _ in range(args.driver_repeats)),
+                      key=lambda r: r["wall"])
+        print(f"driver path: {args.driver_seconds:g} s of robot time, 20 servos, sync write + "
+              f"fast sync read at 125 Hz, VirtualClock; best of {len(runs)} "
+              f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
+        walls = ", ".join(f"{r['wall']:.2f}" for r in runs)
+        r = runs[0]
         n = r["frames"]
         rest = r["wall"] - r["physics"] - r["servos"]
-        print(f"driver path: {args.driver_seconds:g} s of robot time, 20 servos, sync write + "
-              f"fast sync read at 125 Hz, VirtualClock")
-        print(f"  wall {r['wall']:.2f} s ({args.driver_seconds / r['wall']:.1f}x real time), "
-              f"cpu {r['cpu']:.2f} s; {r['steps']} physics steps; "
+        print(f"  wall {r['wall']:.2f} s ({args.driver_seconds / r['wall']:.1f}x real time; "
+              f"all runs {walls} s), cpu {r['cpu']:.2f} s; {r['steps']} physics steps; "
               f"{'upright' if r['upright'] else 'FELL'} at the end")
         print(f"  per frame {1e6 * r['wall'] / n:.0f} us: physics {1e6 * r['physics'] / n:.0f}, "
               f"emulated servos {1e6 * r['servos'] / n:.0f}, SDK + bus {1e6 * rest / n:.0f}")
