@@ -134,6 +134,9 @@ class SimRobot:
         nu = m.nu
         self.joint_names = world.joint_names
         self.full_torque = m.actuator_forcerange[:, 1].copy()
+        if not (m.actuator_forcelimited.all() and (self.full_torque > 0).all()):
+            raise UsageError("every actuator of the robot model needs a force range (the "
+                             "servo's stall torque)", key="actuator.forcerange")
         self._qadr = m.jnt_qposadr[m.actuator_trnid[:, 0]].copy()
         self._vadr = m.jnt_dofadr[m.actuator_trnid[:, 0]].copy()
         self.position = d.qpos[self._qadr].copy()
