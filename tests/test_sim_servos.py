@@ -374,8 +374,9 @@ def test_report_of_a_fall(config, tmp_path):
     d = report.to_dict()
     assert tuple(d) == REPORT_KEYS
     assert d["fell"] is True and 0.0 < d["fell_at_s"] < 2.0
-    assert d["upright_s"] == pytest.approx(d["fell_at_s"]) and d["duration_s"] == pytest.approx(2.0)
-    assert d["max_tilt_deg"] > 45.0 or rig.world.torso_position()[2] < 0.6 * rig.world.standing_height
+    assert d["upright_s"] == pytest.approx(d["fell_at_s"])
+    assert d["duration_s"] == pytest.approx(2.0)
+    assert d["max_tilt_deg"] > 45.0  # it fell over, not only sank
     assert d["planned_m"] == 0.5
     assert abs(d["forward_m"]) < 0.2 and abs(d["lateral_m"]) < 0.2  # it folded where it stood
     assert report.lines()[0] == f"sim: fell at {d['fell_at_s']:.2f} s of the 2.00 s walk"
