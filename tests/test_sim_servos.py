@@ -415,3 +415,23 @@ def test_video_frames_are_captured_as_the_world_steps(config, tmp_path):
     from PIL import Image
     with Image.open(path) as im:
         assert im.n_frames >= 1 and im.size == (160, 120)
+
+
+# --- the player on the simulated robot ---------------------------------------------------
+
+
+def test_a_hardware_fault_in_a_simulated_servo_ends_the_walk_as_on_hardware(config):
+    import io
+
+    from biped.emulator import Faults
+    from biped.play.session import PlayRequest, play
+
+    clock = VirtualClock(1000.0)
+    robot = SimRobot.from_config(config, clock=clock)
+    robot.chain.faults = Faults().hardware_error(config.servo("r_knee").id, 0.3, "overload")
+    result = play(PlayRequest(mood="normal", fast=True, duration_s=1.0), emulated=robot.chain,
+                  clock=clock, out=io.StringIO(), err=io.StringIO())
+    assert result.exit_code == 3 and isinstance(result.error, HardwareError)
+    assert "r_knee" in str(result.error) and "overload" in str(result.error)
+    assert not robot.torque_on.any()  # the player turned every servo off, as on hardware
+    assert 0.3 <= robot.world.time < 1.0  # the walk ended at the fault, not at its end
