@@ -125,16 +125,23 @@ def run_driver(seconds: float, rate_hz: float = 125.0) -> dict:
     servos = _Timed(robot.chain.transmit)
     robot.chain.transmit = servos
     start = clock()
+    per_second = []  # wall time of each second of robot time
     wall0, cpu0 = time.perf_counter(), time.process_time()
+    mark = wall0
     for k in range(frames):
         bus.write_goals(goals[k])
         bus.read_positions()
         clock.sleep_until(start + (k + 1) / rate_hz)
+        if (k + 1) % round(rate_hz) == 0:
+            now = time.perf_counter()
+            per_second.append(now - mark)
+            mark = now
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     bus.close()
     return dict(frames=frames, wall=wall, cpu=cpu, physics=physics.seconds,
                 servos=servos.seconds - physics.seconds, steps=robot.steps,
-                upright=not robot.world.fallen(), sim=robot.world.time)
+                upright=not robot.world.fallen(), sim=robot.world.time,
+                fastest_second=min(per_second) if per_second else wall)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
               f"{'upright' if r['upright'] else 'FELL'} at the end")
         print(f"  per frame {1e6 * r['wall'] / n:.0f} us: physics {1e6 * r['physics'] / n:.0f}, "
               f"emulated servos {1e6 * r['servos'] / n:.0f}, SDK + bus {1e6 * rest / n:.0f}")
+        fastest = min(x["fastest_second"] for x in runs)
+        print(f"  the least disturbed second of robot time took {fastest:.3f} s of wall "
+              f"({1e6 * fastest / 125:.0f} us per frame; {args.driver_seconds:g} s at that pace: "
+              f"{fastest * args.driver_seconds:.2f} s)")
     return 0
 
 
