@@ -51,7 +51,11 @@ class TorsoMonitor:
             raise UsageError(f"{rate_hz!r} must be a finite number > 0 (Hz)", key="monitor_hz")
         self.world = world
         self.period_s = 1.0 / float(rate_hz)
+        from biped.sim.world import FALL_HEIGHT_FRACTION, FALL_TILT_RAD
+
         self.standing_height = float(world.standing_height)
+        self._root = world._root_qadr
+        self._low, self._tipped = FALL_HEIGHT_FRACTION * self.standing_height, FALL_TILT_RAD
         self.fell_at: float | None = None  # sim time of the first fallen sample
         self._rows = np.empty((1024, 6))  # t, x, y, z, yaw, tilt; doubled when full
         self._n = 0
@@ -60,18 +64,20 @@ class TorsoMonitor:
         self.sample()
 
     def sample(self) -> None:
-        """Record the torso as it is now; note the fall the first time it has fallen."""
+        """Record the torso as it is now; note the fall the first time it has fallen (the
+        rule of :meth:`SimWorld.fallen`, from the same numbers)."""
         w = self.world
         t = w.time
-        x, y, z = w.torso_position()
-        r = w.torso_rotation()
-        yaw = math.atan2(r[1, 0], r[0, 0])
-        tilt = math.acos(max(-1.0, min(1.0, float(r[2, 2]))))
+        a = self._root
+        x, y, z, qw, qx, qy, qz = w.data.qpos[a:a + 7].tolist()
+        # heading of the torso's x axis and tilt of its z axis, from its unit quaternion
+        yaw = math.atan2(2.0 * (qx * qy + qw * qz), 1.0 - 2.0 * (qy * qy + qz * qz))
+        tilt = math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (qx * qx + qy * qy))))
         if self._n == len(self._rows):
             self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
         self._rows[self._n] = (t, x, y, z, yaw, tilt)
         self._n += 1
-        if self.fell_at is None and w.fallen():
+        if self.fell_at is None and (z < self._low or tilt > self._tipped):
             self.fell_at = t
         self.next_due += self.period_s
         if self.next_due <= t:  # a long step: keep the rate from here on

@@ -155,9 +155,10 @@ class SimRobot:
         self.torque_limit = np.ones(nu)
         self._torque_l, self._limit_l = self.torque_on.tolist(), self.torque_limit.tolist()
         self._saturation = np.empty(nu)
-        self._held = np.zeros(nu)  # seconds each output has been at its limit, so far
-        self._peak = np.zeros(nu)  # the longest of those since the last check
+        # sim time at which each output's present stretch at its limit began (now when free)
+        self._limited_since = np.zeros(nu)
         self._update_saturation()
+        self._kdt = np.arange(1, _CHUNK + 1)[:, None] * world.timestep  # (steps, 1), s
         self.driven = np.zeros(nu, dtype=bool)
         self.motions: list[PhysicsMotion | None] = [None] * nu
         self.monitor = TorsoMonitor(world, monitor_hz)
@@ -262,12 +263,13 @@ class SimRobot:
             else:  # no current from now on, before the next step says so
                 self.force[index] = self.load_list[index] = 0.0
             self.torque_on[index] = self._torque_l[index] = torque
-            self._held[index] = 0.0
+            self._limited_since[index] = self.world.time
             self.world.set_torque_enabled(int(index), torque)
             self._update_saturation()
         limit = min(max(torque_limit, 0.0), 1.0)
         if limit != self._limit_l[index]:
             self.torque_limit[index] = self._limit_l[index] = limit
+            self._limited_since[index] = self.world.time
             self.world.set_force_limit(int(index), float(limit * self.full_torque[index]))
             self._update_saturation()
 
@@ -300,47 +302,44 @@ class SimRobot:
         w = self.world
         m, d = w.model, w.data
         dt = w.timestep
-        reach = np.outer(np.arange(1, n + 1) * dt, self.speed)  # (n, nu); inf * dt = inf
-        sp = self.setpoint + np.clip(self.goal - self.setpoint, -reach, reach)
+        reach = self._kdt[:n] * self.speed  # (n, nu): how far each profile gets; inf * dt = inf
+        sp = self.setpoint + np.maximum(np.minimum(self.goal - self.setpoint, reach), -reach)
         ctrl, force = d.ctrl, d.actuator_force
-        held, sat_level, peak = self._held, self._saturation, self._peak
-        absf, sat = np.empty(len(held)), np.empty(len(held), dtype=bool)
+        level, since = self._saturation, self._limited_since
+        absf, free = np.empty(len(since)), np.empty(len(since), dtype=bool)
         monitor, video = self.monitor, self.video
         half = 0.5 * dt
         next_sample = monitor.next_due - half
         next_frame = video.next_frame_time() - half if video is not None else math.inf
-        step, absolute, at_least, maximum = mujoco.mj_step, np.abs, np.greater_equal, np.maximum
+        step, absolute, below, copyto = mujoco.mj_step, np.abs, np.less, np.copyto
         for k in range(n):
             ctrl[:] = sp[k]
             step(m, d)
-            # how long each output has been at its limit, without a break
-            at_least(absolute(force, out=absf), sat_level, out=sat)
-            held += dt
-            held *= sat
-            maximum(peak, held, out=peak)
             t = d.time
+            # an output below its limit starts its stretch at the limit afresh
+            copyto(since, t, where=below(absolute(force, out=absf), level, out=free))
             if t >= next_sample:
                 monitor.sample()
                 next_sample = monitor.next_due - half
             if t >= next_frame:
                 video.capture()
                 next_frame = video.next_frame_time() - half
-        self.setpoint[:] = sp[-1]
-        self.position[:] = d.qpos[self._qadr]
-        self.velocity[:] = d.qvel[self._vadr]
-        self.force[:] = force
-        self.position_list = self.position.tolist()
-        self.velocity_list = self.velocity.tolist()
-        self.load_list = (self.force / self.full_torque).tolist()
+        self.setpoint = sp[-1].copy()
+        q, v, f = d.qpos[self._qadr], d.qvel[self._vadr], force.copy()
+        self.position, self.velocity, self.force = q, v, f
+        self.position_list, self.velocity_list = q.tolist(), v.tolist()
+        self.load_list = (f / self.full_torque).tolist()
         self.steps += n
         return n
 
     def _overload(self, now: float) -> None:
-        """Overload on every servo whose output stayed at its limit long enough."""
-        tripped = np.flatnonzero((self._peak >= self.overload_after_s) & self.torque_on)
-        self._peak[:] = 0.0
-        for i in tripped:
-            self._held[i] = 0.0
+        """Overload on every servo whose output has stayed at its limit long enough (checked
+        at the instants of the packets: every frame)."""
+        limited = self.world.time - self._limited_since
+        if limited.max() < self.overload_after_s:
+            return
+        for i in np.flatnonzero((limited >= self.overload_after_s) & self.torque_on):
+            self._limited_since[i] = self.world.time
             motion = self.motions[i]
             if motion is None or motion.servo is None:
                 continue
