@@ -361,7 +361,7 @@ class SimRobot:
         return self.video
 
     def sim_time(self, t: float) -> float:
-        """A time on the chain's clock as world time (seconds since the robot was placed)."""
+        """A time on the chain's clock as world time (seconds since the first torque on)."""
         return t - (self.start if self.start is not None else 0.0)
 
     def report(self, walk_start_s: float, walk_end_s: float, planned_m: float,
