@@ -53,9 +53,9 @@ __all__ = ["SimRobot", "PhysicsMotion", "OVERLOAD_AFTER_S", "SATURATED"]
 
 #: Seconds a servo's output must stay at its torque limit before it reports Overload.  The
 #: e-Manual (X series, Shutdown(63) / Hardware Error Status(70)) says only "persistent load
-#: that exceeds maximum output" and gives no time; this is biped's choice: long beyond any
-#: step of a walk (a knee saturates for tens of milliseconds), short enough that a servo
-#: held against the robot's weight trips as the hardware does after a fall.
+#: that exceeds maximum output" and gives no time; this is biped's choice: far longer than
+#: a step of a walk at its limit (tens of milliseconds), short enough that a servo held
+#: against the robot's weight trips within a test.
 OVERLOAD_AFTER_S = 2.0
 #: The output counts as at its limit above this fraction of it.
 SATURATED = 0.99
