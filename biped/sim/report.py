@@ -47,12 +47,12 @@ class TorsoMonitor:
     :attr:`next_due` (to within half a step; :class:`biped.sim.robot.SimRobot` does)."""
 
     def __init__(self, world, rate_hz: float = 100.0) -> None:
+        from biped.sim.world import FALL_HEIGHT_FRACTION, FALL_TILT_RAD  # (imports MuJoCo)
+
         if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
             raise UsageError(f"{rate_hz!r} must be a finite number > 0 (Hz)", key="monitor_hz")
         self.world = world
         self.period_s = 1.0 / float(rate_hz)
-        from biped.sim.world import FALL_HEIGHT_FRACTION, FALL_TILT_RAD
-
         self.standing_height = float(world.standing_height)
         self._root = world._root_qadr
         self._low, self._tipped = FALL_HEIGHT_FRACTION * self.standing_height, FALL_TILT_RAD
