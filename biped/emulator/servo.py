@@ -273,10 +273,11 @@ class EmulatedServo:
         limits apply only in the current-based modes).  The stall torque scales with both."""
         if self._r_torque_limit is not None:
             return min(self._rd(self._r_torque_limit), 1023) / 1023.0
-        share = 1.0
-        if self._r_pwm_limit is not None:
-            share = min(self._rd(self._r_pwm_limit) / 885.0, 1.0)
-        if self._r_goal_current is not None and self._rd(self._r_operating_mode, 3) == 5:
+        share, mem, r = 1.0, self.mem, self._r_pwm_limit  # (every write asks: kept cheap)
+        if r is not None:
+            share = min((mem[r.address] | mem[r.address + 1] << 8) / 885.0, 1.0)
+        mode = self._r_operating_mode
+        if self._r_goal_current is not None and mode is not None and mem[mode.address] == 5:
             top = self.model.reg(Item.CURRENT_LIMIT).default
             amps = min(abs(self._rd(self._r_goal_current)), self._rd(self._r_current_limit))
             share = min(share, amps / top)

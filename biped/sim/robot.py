@@ -159,6 +159,7 @@ class SimRobot:
         self._limited_since = np.zeros(nu)
         self._update_saturation()
         self._kdt = np.arange(1, _CHUNK + 1)[:, None] * world.timestep  # (steps, 1), s
+        self._absf, self._free = np.empty(nu), np.empty(nu, dtype=bool)  # scratch of _step
         self.driven = np.zeros(nu, dtype=bool)
         self.motions: list[PhysicsMotion | None] = [None] * nu
         self.monitor = TorsoMonitor(world, monitor_hz)
@@ -305,8 +306,7 @@ class SimRobot:
         reach = self._kdt[:n] * self.speed  # (n, nu): how far each profile gets; inf * dt = inf
         sp = self.setpoint + np.maximum(np.minimum(self.goal - self.setpoint, reach), -reach)
         ctrl, force = d.ctrl, d.actuator_force
-        level, since = self._saturation, self._limited_since
-        absf, free = np.empty(len(since)), np.empty(len(since), dtype=bool)
+        level, since, absf, free = self._saturation, self._limited_since, self._absf, self._free
         monitor, video = self.monitor, self.video
         half = 0.5 * dt
         next_sample = monitor.next_due - half
