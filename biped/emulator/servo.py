@@ -78,7 +78,8 @@ _HOT = ("ID", "BAUD_RATE", "RETURN_DELAY_TIME", "STATUS_RETURN_LEVEL", "TORQUE_E
         "MAX_POSITION_LIMIT", "REALTIME_TICK", "MOVING_STATUS", "MOVING_THRESHOLD",
         "OPERATING_MODE", "CONTROL_MODE", "GOAL_VELOCITY", "VELOCITY_LIMIT", "LOCK",
         "PRESENT_PWM", "PWM_LIMIT", "CURRENT_LIMIT", "VELOCITY_TRAJECTORY",
-        "POSITION_TRAJECTORY", "PROFILE_ACCELERATION", "TORQUE_CONTROL_MODE_ENABLE")
+        "POSITION_TRAJECTORY", "PROFILE_ACCELERATION", "TORQUE_CONTROL_MODE_ENABLE",
+        "TORQUE_LIMIT", "GOAL_CURRENT")
 
 
 class EmulatedServo:
@@ -321,17 +322,36 @@ class EmulatedServo:
             self._publish()
 
     def _command(self, now: float | None = None) -> None:
-        """Tell the motion what the registers now ask for (goal, speed, torque)."""
+        """Tell the motion what the registers now ask for (goal, speed, torque, its limit)."""
         t = self._t if now is None else now
         turning = self._turn = self._turning()
         if t is None:
             return
         if turning is not None:
             goal = self._pos + math.copysign(FAR_STEPS, turning) if turning else self._pos
-            self.motion.command(t, goal, abs(turning), self.torque)
+            self.motion.command(t, goal, abs(turning), self.torque, self.torque_limit())
             return
         speed = self._time_profile or self.speed_steps_s()
-        self.motion.command(t, self._goal, speed, self.torque)
+        self.motion.command(t, self._goal, speed, self.torque, self.torque_limit())
+
+    def torque_limit(self) -> float:
+        """The share of its full (stall) torque the registers let the motor give, 0..1.
+        Torque Limit / 1023 where the model has one (Protocol 1.0, XL-320).  X series: PWM
+        Limit / 885, an output limit in every operating mode; in Current-based Position
+        Control Mode (5) also Goal Current, never above Current Limit, over Current Limit's
+        range (e-Manual, PWM Limit(36), Current Limit(38), Goal Current(102): the current
+        limits apply only in the current-based modes).  The stall torque scales with both."""
+        if self._r_torque_limit is not None:
+            return min(self._rd(self._r_torque_limit), 1023) / 1023.0
+        share, mem, r = 1.0, self.mem, self._r_pwm_limit  # (every write asks: kept cheap)
+        if r is not None:
+            share = min((mem[r.address] | mem[r.address + 1] << 8) / 885.0, 1.0)
+        mode = self._r_operating_mode
+        if self._r_goal_current is not None and mode is not None and mem[mode.address] == 5:
+            top = self.model.reg(Item.CURRENT_LIMIT).default
+            amps = min(abs(self._rd(self._r_goal_current)), self._rd(self._r_current_limit))
+            share = min(share, amps / top)
+        return share
 
     def _advance(self, now: float) -> None:
         if self._t is None:
