@@ -7,6 +7,7 @@ The command line (``biped play``, ``dump``, ``plot``), the Python API
 
 from __future__ import annotations
 
+import enum
 from typing import Final, Literal, Union
 
 #: frames per second of ``biped play``: the ROBOTIS OP3 framework's 8 ms control cycle
@@ -30,10 +31,21 @@ MAX_SPEED: Final = 4.0
 #: frames at 125 Hz, about 1.5 minutes of one core (60 s of walking took 9.6 s here)
 FAST_MAX_WALK_S: Final = 600.0
 
+class Gait(enum.Enum):
+    """Which walk is played: the balanced walk planned for the robot's body, or exactly the
+    paper's (for plots, BVH, and a robot hung on a stand)."""
+
+    ROBOT = "robot"
+    PAPER = "paper"
+
+
+#: the walk ``play`` and ``dump --space servo`` use
+GAIT: Final = Gait.PAPER
+
 #: ramps (soft start and stop) move no joint faster than this fraction of its speed limit
 RAMP_FRACTION: Final = 0.5
 #: a servo whose reads fail this long in a row stops the walk
 SILENT_S: Final = 0.5
 
-__all__ = ["AUTO", "FAST_MAX_WALK_S", "MAX_RATE_HZ", "MAX_SPEED", "RAMP_FRACTION", "RATE_HZ",
+__all__ = ["AUTO", "GAIT", "Gait", "FAST_MAX_WALK_S", "MAX_RATE_HZ", "MAX_SPEED", "RAMP_FRACTION", "RATE_HZ",
            "SILENT_S", "SPEED", "Speed"]

@@ -19,7 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       help="moods in turn, e.g. normal=2,tired:0.5=3,bored (=N: cycles; crossfade "
                            "over one cycle at each change; the last may go on until the end)")
     add_robot_arguments(parser, dry_run_help="play on the emulated robot built from the config "
-                                             "(real time)")
+                                             "(real time)",
+                        sim_help="play on the simulated robot: the same emulated servos, moved "
+                                 "by a physics model of the config's body (MuJoCo, extra sim); "
+                                 "says at the end whether it stayed up and how far it walked")
     parser.add_argument("--rate", metavar="HZ", type=float, default=defaults.RATE_HZ,
                         help=f"frames per second (default {defaults.RATE_HZ:g}: an 8 ms cycle; "
                              f"at most {defaults.MAX_RATE_HZ:g})")
@@ -33,14 +36,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"(at most {defaults.MAX_SPEED:g}); auto (default): as fast as the "
                              "servos' speed limits let every shipped mood walk without a joint "
                              "lagging")
+    parser.add_argument("--gait", choices=[g.value for g in defaults.Gait],
+                        default=defaults.GAIT.value,
+                        help="robot: the walk planned to balance the config's body (flat "
+                             "soles, double support, the zero-moment point kept inside the "
+                             "feet); paper: exactly the paper's walk, for a robot on a stand "
+                             f"(default {defaults.GAIT.value})")
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
                         help="interpolation between keyframes (default linear, as in the paper)")
     parser.add_argument("--telemetry", metavar="FILE.csv",
                         help="write one CSV row per frame: commanded and present positions, lateness, errors")
     parser.add_argument("--hold", action="store_true", help="leave torque on at the end")
     parser.add_argument("--fast", action="store_true",
-                        help="with --dry-run: no waiting, the emulated robot runs on virtual time "
-                             f"(the walk needs an end, of at most {defaults.FAST_MAX_WALK_S:g} s)")
+                        help="with --dry-run or --sim: no waiting, the emulated (or simulated) "
+                             "robot runs on virtual time (the walk needs an end, of at most "
+                             f"{defaults.FAST_MAX_WALK_S:g} s)")
+    sim = parser.add_argument_group("the simulated robot (with --sim)")
+    sim.add_argument("--sim-report", metavar="FILE.json",
+                     help="write the simulation's report: fell, fell_at_s, upright_s, duration_s, "
+                          "forward_m, lateral_m, yaw_deg, max_tilt_deg, planned_m, clamped_frames")
+    sim.add_argument("--video", metavar="FILE.mp4|FILE.gif",
+                     help="record the robot from the side (off-screen rendering: EGL or OSMesa)")
+    sim.add_argument("--viewer", action="store_true",
+                     help="watch in MuJoCo's interactive viewer (needs a display)")
+    sim.add_argument("--floor-friction", metavar="MU", type=float, default=1.0,
+                     help="the floor's sliding friction (default 1.0)")
+    sim.add_argument("--torso-mass", metavar="SCALE", type=float, default=1.0,
+                     help="scale the torso's mass and inertia (default 1.0)")
     parser.add_argument("--read-every", metavar="N", type=int, default=1,
                         help="read present positions every N-th frame (default 1: every frame)")
     parser.add_argument("--ignore-missing", action="store_true",
@@ -71,7 +93,15 @@ def run(args: argparse.Namespace) -> int:
         read_every=args.read_every,
         ignore_missing=args.ignore_missing,
         realtime=not args.no_realtime,
-        wire_timing=args.dry_run and not args.fast,  # a rehearsal takes the wire's real time
+        # a rehearsal takes the wire's real time
+        wire_timing=(args.dry_run or args.sim) and not args.fast,
+        gait=defaults.Gait(args.gait),
+        sim=args.sim,
+        sim_report=args.sim_report,
+        video=args.video,
+        viewer=args.viewer,
+        floor_friction=args.floor_friction,
+        torso_mass_scale=args.torso_mass,
     )
     result = play(request, out=sys.stdout, err=sys.stderr)  # checks the rest of the request
     if result.error is not None:

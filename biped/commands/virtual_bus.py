@@ -29,6 +29,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="answer at once, as fast as the machine can")
     parser.add_argument("--pose", choices=("rest", "zero"), default="rest",
                         help="where the servos stand at start (default: rest)")
+    parser.add_argument("--sim", action="store_true",
+                        help="the servos move a simulated robot (MuJoCo, extra sim): it stands "
+                             "on a floor in its rest pose, held until a servo's torque goes on, "
+                             "and falls if what it is sent would fell it")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -37,9 +41,19 @@ def run(args: argparse.Namespace) -> int:
     from biped.servo.config import load_config
 
     config = load_config(args.config)
-    # nothing reads a goal history here: keep none, so a day of serving keeps its memory
-    bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose,
-                                    history=0)
+    if args.sim:
+        import time
+
+        from biped.sim.robot import SimRobot
+
+        # --pose zero: every servo at its zero position, the model's home pose
+        pose = None if args.pose == "rest" else [0.0] * len(config.servos)
+        bus = SimRobot.from_config(config, clock=time.monotonic, wire_timing=args.wire_timing,
+                                   pose=pose).chain
+    else:
+        # nothing reads a goal history here: keep none, so a day of serving keeps its memory
+        bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose,
+                                        history=0)
 
     def note(text: str) -> None:
         print(f"biped virtual-bus: note: {text}", file=sys.stderr, flush=True)

@@ -59,6 +59,7 @@ class Recorder:
                 walk.mapped.deg, walk.mapped.position, walk.mapped.clamped, walk.mapped.slewed,
                 walk.mapped.excess_deg, walk.mapped.lag_deg)))
             self.tally.add(one)
+            self.stats.clamped_frames += bool(np.any(one.clamped))
             clamped = self._names(one.clamped)
             slewed = self._names(one.slewed)
         if self.telemetry is not None:

@@ -75,6 +75,7 @@ class PlayResult:
     summary: str = ""
     warnings: list[str] = field(default_factory=list)
     torque_on: bool = False
+    sim_report: object | None = None  # a biped.sim.report.SimReport after --sim
 
 
 FrameHook = Callable[["Player", str, int], None]

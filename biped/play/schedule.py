@@ -220,6 +220,18 @@ class ScheduledWalk:
             out.append(ScheduledFrame(time_s=t, cycles=cycles, entry=i, weight=w, angles=angles))
         return out
 
+    def planned_advance_m(self, cycles: float) -> float:
+        """How far the walks themselves carry the body in ``cycles`` (each cycle advances
+        by its walk's stride; in a crossfade by the blend of the two, with its weight)."""
+        n = max(2, int(math.ceil(cycles * 200)) + 1)
+        c = np.linspace(0.0, max(0.0, float(cycles)), n)
+        strides = np.array([float(getattr(w, "stride_m", 0.0)) for w in self.walks])
+        per = np.empty(n)
+        for k, ck in enumerate(c):
+            i, w = self.weight_at(float(ck))
+            per[k] = strides[i] if i == 0 or w >= 1.0 else (1 - w) * strides[i - 1] + w * strides[i]
+        return float(np.sum(0.5 * (per[1:] + per[:-1]) * np.diff(c)))
+
     def mood_label(self, entry: int, weight: float) -> str:
         if entry == 0 or weight >= 1.0:
             return self.labels[entry]

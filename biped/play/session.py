@@ -48,6 +48,13 @@ class PlayRequest:
     ignore_missing: bool = False
     wire_timing: bool = False  # dry run: bytes take their time on the wire
     realtime: bool = True  # SCHED_FIFO for the loop where permitted (not with --fast)
+    sim: bool = False  # the simulated robot (MuJoCo) behind the emulated servos
+    sim_report: str | Path | None = None  # --sim: the report as JSON
+    video: str | Path | None = None  # --sim: a video from the side (.mp4 or .gif)
+    viewer: bool = False  # --sim: MuJoCo's interactive viewer
+    floor_friction: float = 1.0  # --sim: the floor's sliding friction
+    torso_mass_scale: float = 1.0  # --sim: the torso's mass and inertia, scaled
+    gait: defaults.Gait | str = defaults.GAIT  # the balanced robot walk, or the paper's
 
 
 def play(
@@ -84,22 +91,33 @@ def play(
     warn_lagging_joints(swalk, servomap, speed, warn)
     clock = clock if clock is not None else (
         VirtualClock(time.monotonic()) if request.fast else RealClock())
-    bus = open_play_bus(request, config, clock, emulated)
+    sim = open_sim(request, config, clock) if request.sim and emulated is None else None
+    bus = open_play_bus(request, config, clock, emulated if sim is None else sim.chain)
     try:
         bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
                                    warn=warn)
         bus.prepare()
         player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
-                        on_frame=on_frame, active=active, log=err)
+                        on_frame=sim_hook(sim, on_frame, request), active=active, log=err)
         with stop_signals(player.stop), realtime_priority(request.realtime
                                                           and isinstance(clock, RealClock)):
             result = player.run()
+        if sim is not None:
+            result.sim_report = simulation_report(sim, result, swalk, request.rate_hz)
     finally:
         bus.close()
+        video = sim.close() if sim is not None else None
     print(result.summary, file=out)
     if result.telemetry is not None:
         print(f"telemetry: {result.telemetry}", file=out)
+    if result.sim_report is not None:
+        for line in result.sim_report.lines():
+            print(line, file=out)
+        if request.sim_report is not None:
+            print(f"sim report: {result.sim_report.write_json(request.sim_report)}", file=out)
+    if video is not None:
+        print(f"video: {video}", file=out)
     return result
 
 
@@ -128,9 +146,10 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
         validate.positive(request.duration_s, "--duration")
     validate.speed(request.speed)
     validate.whole(request.read_every, "--read-every")
-    if request.fast and not (request.dry_run or emulated):
+    if request.fast and not (request.dry_run or request.sim or emulated):
         raise UsageError("drops the waiting between frames and is only allowed on the emulated "
-                         "robot; valid: --fast with --dry-run", key="--fast")
+                         "or simulated robot; valid: --fast with --dry-run or --sim", key="--fast")
+    check_sim_options(request)
     if request.telemetry is not None:
         from biped.files.atomic import check_writable
 
@@ -139,6 +158,36 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
         if not os.access(parent, os.W_OK):
             raise UsageError(f"cannot write {request.telemetry}: {parent} is not a writable "
                              "directory", key="--telemetry")
+
+
+def check_sim_options(request: PlayRequest) -> None:
+    """``--sim-report``, ``--video``, ``--viewer`` and the changed physics only with
+    ``--sim``; MuJoCo installed; the files writable, the video's GL working, before
+    anything is built."""
+    asked = [(request.sim_report is not None, "--sim-report"), (request.video is not None,
+             "--video"), (request.viewer, "--viewer"), (request.floor_friction != 1.0,
+             "--floor-friction"), (request.torso_mass_scale != 1.0, "--torso-mass")]
+    if not request.sim:
+        for given, key in asked:
+            if given:
+                raise UsageError("is about the simulated robot; valid: with --sim", key=key)
+        return
+    from biped.sim import require_mujoco
+
+    require_mujoco()
+    validate.positive(request.floor_friction, "--floor-friction")
+    validate.positive(request.torso_mass_scale, "--torso-mass")
+    from biped.files.atomic import check_writable
+
+    if request.sim_report is not None:
+        check_writable(request.sim_report, key="--sim-report")
+    if request.video is not None:
+        from biped.sim.video import offscreen_gl
+
+        check_writable(request.video, key="--video")
+        if Path(request.video).suffix.lower() not in (".mp4", ".gif"):
+            raise UsageError(f"{request.video}: valid: a .mp4 or .gif file", key="--video")
+        offscreen_gl()  # one line naming what is missing where no off-screen GL works
 
 
 def check_has_end(request: PlayRequest, cycles: float | None) -> None:
@@ -222,11 +271,58 @@ def open_play_bus(request: PlayRequest, config, clock: Clock, emulated=None):
     given) on ``clock``, else the serial device (``--port``, ``$BIPED_PORT``, the config's)."""
     from biped.backends import Backend, backend_for, open_robot_bus
 
-    backend = Backend.EMULATED if emulated is not None else backend_for(dry_run=request.dry_run)
-    if backend is Backend.EMULATED:
+    backend = Backend.EMULATED if emulated is not None else backend_for(dry_run=request.dry_run,
+                                                                        sim=request.sim)
+    if backend in (Backend.EMULATED, Backend.SIM):
         return open_robot_bus(config, backend, chain=emulated, clock=clock,
                               wire_timing=request.wire_timing, hold=request.hold)
     return open_robot_bus(config, backend, device=request.port, hold=request.hold)
+
+
+def open_sim(request: PlayRequest, config, clock: Clock):
+    """The simulated robot of ``config`` standing on its floor in the rest pose, on
+    ``clock``, with the video attached if one is asked for."""
+    from biped.sim.robot import SimRobot
+
+    sim = SimRobot.from_config(config, clock=clock, floor_friction=request.floor_friction,
+                               torso_mass_scale=request.torso_mass_scale,
+                               wire_timing=request.wire_timing)
+    if request.video is not None:
+        sim.attach_video(request.video)
+    return sim
+
+
+def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook | None:
+    """The per-frame hook: the caller's, and with ``--viewer`` the viewer brought up to
+    date (at most 60 times a second of wall time)."""
+    if sim is None or not request.viewer:
+        return on_frame
+    from biped.sim.video import open_viewer
+
+    viewer = open_viewer(sim.world)
+    last = [0.0]
+
+    def hook(player, stage: str, index: int) -> None:
+        now = time.monotonic()
+        if now - last[0] >= 1.0 / 60.0 and viewer.is_running():
+            last[0] = now
+            viewer.sync()
+        if on_frame is not None:
+            on_frame(player, stage, index)
+
+    return hook
+
+
+def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
+    """The simulation's report of the walking stage: from the first walking frame's
+    deadline to one frame after the last's; the plan's distance for the cycles walked."""
+    st = result.stats
+    if st.first_walk_due is None:  # never walked (a fault in the ramp in): the ramp's end
+        start = end = sim.now
+    else:
+        start, end = st.first_walk_due, st.last_walk_due + 1.0 / rate_hz
+    return sim.report(start, end, planned_m=swalk.planned_advance_m(st.cycles),
+                      clamped_frames=st.clamped_frames)
 
 
 def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn):

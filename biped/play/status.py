@@ -33,6 +33,7 @@ class PlayStats:
     first_walk_due: float | None = None
     last_walk_due: float | None = None
     cycles: float = 0.0  # cycles walked (continuous; 1.5: half-way through the second)
+    clamped_frames: int = 0  # walking frames sent with at least one servo clamped
     mood: str = ""
     hottest: tuple[int, str, float] | None = None  # (id, joint, degC)
     # Lateness as a histogram of 1 us bins (the last bin takes everything from 50 ms up)

@@ -1,0 +1,82 @@
+"""``biped play --sim``: the whole driver path on the simulated robot, and what it reports."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
+
+from biped import cli  # noqa: E402
+from biped.play.session import PlayRequest, play  # noqa: E402
+from biped.sim.report import REPORT_KEYS  # noqa: E402
+
+KEYS = {"fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m", "yaw_deg",
+        "max_tilt_deg", "planned_m", "clamped_frames"}
+
+
+def test_the_report_keys_are_exactly_the_documented_ones():
+    assert set(REPORT_KEYS) == KEYS
+
+
+def test_play_sim_writes_the_report_with_every_key(tmp_path, capsys):
+    path = tmp_path / "report.json"
+    code = cli.main(["play", "--mood", "normal", "--gait", "paper", "--sim", "--fast",
+                     "--cycles", "1", "--sim-report", str(path)])
+    out = capsys.readouterr().out
+    report = json.loads(path.read_text())
+    assert code == 0 and set(report) == KEYS
+    assert "sim: " in out and f"sim report: {path}" in out
+    # the walking time is the cycle's (speed auto slows it) and the plan is one stride
+    assert report["duration_s"] > 1.0
+    assert report["planned_m"] > 0.1 and report["clamped_frames"] == 0
+    assert report["upright_s"] <= report["duration_s"] + 1e-9
+    assert isinstance(report["fell"], bool)
+    assert (report["fell_at_s"] is None) == (not report["fell"])
+
+
+def test_the_paper_walk_does_not_keep_the_robot_up():
+    """The reason the robot gait exists: the paper's walk, replayed on the simulated OP3,
+    throws it on the floor within a couple of seconds (heel strike, rear foot on its toe, no
+    weight shift)."""
+    result = play(PlayRequest(mood="normal", gait="paper", sim=True, fast=True, cycles=2))
+    r = result.sim_report
+    assert r.fell and r.fell_at_s < 2.0 and r.forward_m < 0.5 * r.planned_m
+
+
+@pytest.mark.parametrize("option", [["--sim-report", "r.json"], ["--video", "v.mp4"],
+                                    ["--viewer"], ["--floor-friction", "0.6"]])
+def test_sim_options_need_sim(option, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",
+                     *option])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "valid: with --sim" in err[0]
+
+
+def test_a_video_other_than_mp4_or_gif_is_refused(capsys, tmp_path):
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "1",
+                     "--video", str(tmp_path / "v.avi")])
+    assert code == 2 and ".mp4 or .gif" in capsys.readouterr().err
+
+
+def test_video_of_a_walk_has_its_frames(tmp_path):
+    from biped.sim.video import VideoUnavailable, offscreen_gl
+
+    try:
+        offscreen_gl()
+    except VideoUnavailable as err:
+        pytest.skip(f"no off-screen GL here: {err}")
+    import imageio.v3 as iio
+
+    path = tmp_path / "walk.gif"
+    result = play(PlayRequest(mood="normal", gait="paper", sim=True, fast=True, cycles=0.5,
+                              video=path))
+    frames = iio.imread(path, index=None)
+    # 30 fps of simulated time from the first torque on: the ramps and the walk; Pillow merges
+    # identical frames of a still scene, so at most that many
+    st = result.stats
+    seconds = st.frames / st.rate_hz
+    assert 0.5 * seconds * 30 <= len(frames) <= seconds * 30 + 2
+    assert frames.shape[1:3] == (480, 640)
