@@ -76,6 +76,7 @@ class PlayResult:
     warnings: list[str] = field(default_factory=list)
     torque_on: bool = False
     sim_report: object | None = None  # a biped.sim.report.SimReport after --sim
+    sim_measures: object | None = None  # biped.sim.report.GaitMeasures of the walk, --sim
 
 
 FrameHook = Callable[["Player", str, int], None]

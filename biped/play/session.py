@@ -104,7 +104,8 @@ def play(
                                                           and isinstance(clock, RealClock)):
             result = player.run()
         if sim is not None:
-            result.sim_report = simulation_report(sim, result, swalk, request.rate_hz)
+            result.sim_report, result.sim_measures = simulation_report(sim, result, swalk,
+                                                                       request.rate_hz)
     finally:
         bus.close()
         video = sim.close() if sim is not None else None
@@ -314,15 +315,17 @@ def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook
 
 
 def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
-    """The simulation's report of the walking stage: from the first walking frame's
-    deadline to one frame after the last's; the plan's distance for the cycles walked."""
+    """The simulation's report of the walking stage (from the first walking frame's
+    deadline to one frame after the last's; the plan's distance for the cycles walked) and
+    its measures of the walk."""
     st = result.stats
     if st.first_walk_due is None:  # never walked (a fault in the ramp in): the ramp's end
         start = end = sim.now
     else:
         start, end = st.first_walk_due, st.last_walk_due + 1.0 / rate_hz
-    return sim.report(start, end, planned_m=swalk.planned_advance_m(st.cycles),
-                      clamped_frames=st.clamped_frames)
+    report = sim.report(start, end, planned_m=swalk.planned_advance_m(st.cycles),
+                        clamped_frames=st.clamped_frames)
+    return report, sim.monitor.measures(sim.sim_time(start), sim.sim_time(end))
 
 
 def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn):

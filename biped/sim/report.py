@@ -33,7 +33,13 @@ import numpy as np
 from biped.errors import UsageError
 from biped.files.atomic import atomic_open
 
-__all__ = ["TorsoMonitor", "SimReport", "REPORT_KEYS"]
+__all__ = ["TorsoMonitor", "SimReport", "REPORT_KEYS", "GaitMeasures", "CONTACT_M"]
+
+#: A sole whose lowest corner is at most this high is on the ground (the contact's own
+#: penetration and the sole's give are a fraction of a millimetre).
+CONTACT_M = 0.002
+#: ... and it counts as lifted (a step) only once it has been this high.
+LIFT_M = 0.004
 
 #: The keys of ``--sim-report FILE.json``, in this order.
 REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m",
@@ -41,7 +47,8 @@ REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lat
 
 
 class TorsoMonitor:
-    """The torso of ``world`` every ``1 / rate_hz`` s of sim time; the first fall.
+    """The torso of ``world`` every ``1 / rate_hz`` s of sim time (and the soles, for the
+    walk's measures: :meth:`measures`); the first fall.
 
     Whoever steps the world calls :meth:`sample` after the step that reaches
     :attr:`next_due` (to within half a step; :class:`biped.sim.robot.SimRobot` does)."""
@@ -57,7 +64,14 @@ class TorsoMonitor:
         self._root = world._root_qadr
         self._low, self._tipped = FALL_HEIGHT_FRACTION * self.standing_height, FALL_TILT_RAD
         self.fell_at: float | None = None  # sim time of the first fallen sample
-        self._rows = np.empty((1024, 6))  # t, x, y, z, yaw, tilt; doubled when full
+        # t, x, y, z, yaw, tilt, pitch, then per sole (left, right) x, y and lowest z;
+        # doubled when full
+        self._rows = np.empty((1024, 13))
+        w = world
+        self._soles = [[w.model.geom(n).id for n in names]
+                       for names in (("l_sole", "l_sole_wide"), ("r_sole", "r_sole_wide"))]
+        signs = np.array([[sx, sy, -1.0] for sx in (-1, 1) for sy in (-1, 1)])
+        self._corners = [[signs * w.model.geom_size[g] for g in side] for side in self._soles]
         self._n = 0
         #: sim time of the next sample
         self.next_due = world.time
@@ -73,9 +87,17 @@ class TorsoMonitor:
         # heading of the torso's x axis and tilt of its z axis, from its unit quaternion
         yaw = math.atan2(2.0 * (qx * qy + qw * qz), 1.0 - 2.0 * (qy * qy + qz * qz))
         tilt = math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (qx * qx + qy * qy))))
+        # forward lean: the turn of the torso about its own y axis (nose down positive)
+        pitch = math.asin(max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx))))
         if self._n == len(self._rows):
             self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
-        self._rows[self._n] = (t, x, y, z, yaw, tilt)
+        feet = []
+        for side, corners in zip(self._soles, self._corners):
+            xpos, xmat = w.data.geom_xpos, w.data.geom_xmat
+            low = min(float((xpos[g] + c @ xmat[g].reshape(3, 3).T)[:, 2].min())
+                      for g, c in zip(side, corners))
+            feet += [float(xpos[side[0]][0]), float(xpos[side[0]][1]), low]
+        self._rows[self._n] = (t, x, y, z, yaw, tilt, pitch, *feet)
         self._n += 1
         if self.fell_at is None and (z < self._low or tilt > self._tipped):
             self.fell_at = t
@@ -92,7 +114,48 @@ class TorsoMonitor:
         ``tilt`` (rad)."""
         a = self._rows[:self._n]
         return {"t": a[:, 0], "position": a[:, 1:4], "yaw": np.unwrap(a[:, 4]),
-                "tilt": a[:, 5]}
+                "tilt": a[:, 5], "pitch": a[:, 6], "feet": a[:, 7:13].reshape(-1, 2, 3)}
+
+    def measures(self, walk_start: float, walk_end: float) -> "GaitMeasures":
+        """How the robot walked from sim time ``walk_start`` to ``walk_end``, measured on the
+        simulation (not the plan): see :class:`GaitMeasures`."""
+        tr = self.trace()
+        t = tr["t"]
+        during = (t >= walk_start) & (t <= walk_end)
+        feet = tr["feet"][during]
+        tt = t[during]
+        strikes: list[list[tuple[float, float]]] = [[], []]  # per foot: (time, x) of a strike
+        heights: list[float] = []
+        for side in range(2):
+            z = feet[:, side, 2]
+            lifted, top = False, 0.0
+            for k in range(len(z)):
+                if not lifted and z[k] > LIFT_M:
+                    lifted, top = True, z[k]
+                elif lifted:
+                    top = max(top, z[k])
+                    if z[k] <= CONTACT_M:
+                        strikes[side].append((float(tt[k]), float(feet[k, side, 0])))
+                        heights.append(float(top))
+                        lifted = False
+        duration = max(walk_end - walk_start, 1e-9)
+        pos = tr["position"][during]
+        heading = float(tr["yaw"][during][0]) if during.any() else 0.0
+        along = (pos[:, 0] * math.cos(heading) + pos[:, 1] * math.sin(heading)) if len(pos) \
+            else np.zeros(1)
+        forward = float(along[-1] - along[0])
+        times = sorted(s[0] for side in strikes for s in side)
+        # a stride is what one foot advances from one strike to its next (a cycle)
+        strides = [b[1] - a[1] for side in strikes for a, b in zip(side, side[1:])]
+        steps = len(times)
+        return GaitMeasures(
+            speed_mps=forward / duration,
+            cadence_steps_min=60.0 / float(np.median(step_times)) if len(step_times) else 0.0,
+            stride_m=(2.0 * forward / steps) if steps else 0.0,
+            swing_height_m=float(np.median(heights)) if heights else 0.0,
+            lean_deg=math.degrees(float(np.mean(tr["pitch"][during]))) if during.any() else 0.0,
+            steps=steps,
+        )
 
     def report(self, walk_start: float, walk_end: float, *, planned_m: float,
                clamped_frames: int) -> SimReport:
@@ -151,6 +214,22 @@ def _nearest(t: np.ndarray, x: float) -> int:
 def _r(x: float) -> float:
     """Four decimals: 0.1 mm, 0.1 ms, 0.0001 deg (the trace is no finer than that)."""
     return round(float(x), 4) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+@dataclass(frozen=True)
+class GaitMeasures:
+    """A walk as the simulation saw it: ``speed_mps`` forward over the walking time;
+    ``cadence_steps_min`` (median time between foot strikes); ``stride_m`` (advance per
+    cycle, two steps: twice the distance over the steps taken); ``swing_height_m`` (median of
+    each swing's highest lowest-sole-corner); ``lean_deg`` (mean forward pitch of the torso);
+    ``steps`` (foot strikes seen)."""
+
+    speed_mps: float
+    cadence_steps_min: float
+    stride_m: float
+    swing_height_m: float
+    lean_deg: float
+    steps: int
 
 
 @dataclass(frozen=True)
