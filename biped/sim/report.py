@@ -148,10 +148,11 @@ class TorsoMonitor:
         # a stride is what one foot advances from one strike to its next (a cycle)
         strides = [b[1] - a[1] for side in strikes for a, b in zip(side, side[1:])]
         steps = len(times)
+        step_times = np.diff(times)
         return GaitMeasures(
             speed_mps=forward / duration,
             cadence_steps_min=60.0 / float(np.median(step_times)) if len(step_times) else 0.0,
-            stride_m=(2.0 * forward / steps) if steps else 0.0,
+            stride_m=float(np.median(strides)) if strides else 0.0,
             swing_height_m=float(np.median(heights)) if heights else 0.0,
             lean_deg=math.degrees(float(np.mean(tr["pitch"][during]))) if during.any() else 0.0,
             steps=steps,
