@@ -27,6 +27,7 @@ What the e-Manual says and the servo does (each model's page, "Control Table" an
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from biped.emulator.history import HISTORY_CAPACITY, GoalHistory
@@ -55,6 +56,16 @@ EMULATED_MODES = frozenset((MODE_VELOCITY, MODE_POSITION, MODE_EXTENDED))
 EXTENDED_LIMIT = 1_048_575  # extended position mode: Goal Position range (e-Manual)
 INDIRECT_TARGETS = (64, 661)  # what an Indirect Address may name (e-Manual: 64 ~ 661)
 FAR_STEPS = 1e12  # a goal that velocity and wheel mode never reach
+_VERSIONS = itertools.count(1)  # EmulatedServo.version: unique across all servos
+
+# The present values, in groups computed together (bits of ``EmulatedServo._pending``).
+_G_POSITION, _G_VELOCITY, _G_LOAD, _G_TEMPERATURE, _G_TICK = 1, 2, 4, 8, 16
+_G_ALL = 31
+_GROUPS = ((_G_POSITION, ("PRESENT_POSITION", "POSITION_TRAJECTORY")),
+           (_G_VELOCITY, ("PRESENT_VELOCITY", "VELOCITY_TRAJECTORY", "MOVING", "MOVING_STATUS")),
+           (_G_LOAD, ("PRESENT_LOAD", "PRESENT_PWM")),
+           (_G_TEMPERATURE, ("PRESENT_TEMPERATURE",)),
+           (_G_TICK, ("REALTIME_TICK",)))
 
 
 class _Reg:
@@ -134,9 +145,25 @@ class EmulatedServo:
         self._pending_faults: list[tuple[float, str]] = []
         self.registered: tuple[int, bytes] | None = None
         self._t: float | None = None
-        self._stale = False  # present values behind the motion (see _published)
+        # Present values are written into the table lazily, each group when a read first
+        # needs it (see _published): the groups not yet written for this instant, and
+        # whether this instant's values have begun to be shown (then the rest are written
+        # before anything changes what they are computed from, see _settle).
+        self._pending = 0
+        self._open = False
+        self._group_spans = tuple((r.address, r.end, bit) for bit, names in _GROUPS
+                                  for r in (getattr(self, "_r_" + n.lower()) for n in names)
+                                  if r is not None)
+        self._read_groups: dict[tuple[int, int], int] = {}  # (address, end) -> groups
         self._turn: float | None = None  # velocity / wheel mode speed, as last commanded
         self._settings_cache: tuple[int, int, int, int, int] | None = None
+        self._drive_cache: tuple[float | None, float, float] | None = None
+        self._goal_cache: tuple[tuple[tuple[int, int, int], ...], int] | None = None
+        self._goal_fast = self._goal_write_is_plain()
+        #: changes (to a number no servo had) whenever a setting may have changed: any
+        #: register but Goal Position and the present values (the chain keeps what it
+        #: derives from the ids and baud rates until then)
+        self.version = next(_VERSIONS)
         self._power_on: float | None = None  # bus time of power-on (Realtime Tick's zero)
         self._factory_reset(keep_id=False, keep_baud=False)
         self.set(Item.ID, id)
@@ -169,6 +196,35 @@ class EmulatedServo:
         if r is not None:
             self.mem[r.address:r.end] = (int(value) & r.mask).to_bytes(r.size, "little")
 
+    def _goal_write_is_plain(self) -> bool:
+        """Whether a write of exactly Goal Position is just that item: a RAM item of its
+        own, read-write, no indirect byte and no other item the write reacts to in it (then
+        :meth:`write` takes it without the general byte-by-byte plan)."""
+        g = self._r_goal_position
+        if g is None or g.address < self.ram_start or g.end > len(self.mem):
+            return False
+        slot = self._slots.get(g.address)
+        if slot is None or slot.size != g.size or slot.signed != g.signed or slot.access != "RW":
+            return False
+        if any(self._owner[a] != g.address for a in range(g.address, g.end)):
+            return False
+        if self._items.get(g.address) is not Item.GOAL_POSITION \
+                or g.address in self._indirect_addresses \
+                or self._touches_indirect(g.address, g.end):
+            return False
+        others = (self._r_torque_enable, self._r_hardware_error_status, self._r_homing_offset,
+                  self._r_present_position, self._r_present_temperature,
+                  self._r_moving_threshold)
+        return not any(r is not None and r.address < g.end and g.address < r.end
+                       for r in others)
+
+    def _registers_changed(self) -> None:
+        """Forget what is computed from the settings (a write that is not just a goal)."""
+        self._settings_cache = None
+        self._drive_cache = None
+        self._goal_cache = None
+        self.version = next(_VERSIONS)
+
     @property
     def id(self) -> int:
         return self.mem[self._r_id.address]
@@ -197,7 +253,7 @@ class EmulatedServo:
     # --- raw register access -------------------------------------------------------------
 
     def get(self, item: Item) -> int:
-        self._published()
+        self._published(_G_ALL)
         reg = self.model.reg(item)
         raw = int.from_bytes(self.mem[reg.address:reg.address + reg.size], "little")
         if reg.signed and raw >= 1 << (8 * reg.size - 1):
@@ -208,8 +264,9 @@ class EmulatedServo:
         """Store ``value`` without any check (tests, the motion model)."""
         reg = self.model.reg(item)
         value = int(value) & ((1 << (8 * reg.size)) - 1)
+        self._settle()
         self.mem[reg.address:reg.address + reg.size] = value.to_bytes(reg.size, "little")
-        self._settings_cache = None
+        self._registers_changed()
 
     @property
     def present_position(self) -> int:
@@ -237,6 +294,7 @@ class EmulatedServo:
         Shutdown (1.0: Alarm Shutdown) mask has it, torque drops and stays off until reboot."""
         if now is not None:
             self.update(now)
+        self._settle()
         bit2, bit1 = HARDWARE_KINDS[kind]
         bit = int(bit1 if self.protocol == 1.0 else bit2)
         if not bit:
@@ -314,25 +372,42 @@ class EmulatedServo:
             self.raise_hardware_error(kind)
         if self._t is None or now > self._t:
             self._advance(now)
-            self._stale = True  # the present values are written when something reads them
+            # the present values are written when something reads them
+            self._pending, self._open = _G_ALL, False
 
-    def _published(self) -> None:
-        if self._stale:
-            self._stale = False
-            self._publish()
+    def _published(self, groups: int) -> None:
+        """The present values of ``groups`` written into the table.  Any read fixes all of
+        them as of this moment, whether it shows them or not (see :meth:`_settle`)."""
+        if self._pending:
+            self._open = True
+            todo = self._pending & groups
+            if todo:
+                self._publish(todo)
+
+    def _settle(self) -> None:
+        """Before the state they come from changes: the rest of this instant's present
+        values, once some have been read (a read at this instant after the change sees
+        them as they were, as if all had been written at the first read)."""
+        if self._open:
+            self._publish(self._pending)
 
     def _command(self, now: float | None = None) -> None:
         """Tell the motion what the registers now ask for (goal, speed, torque, its limit)."""
         t = self._t if now is None else now
-        turning = self._turn = self._turning()
+        drive = self._drive_cache
+        if drive is None:  # what the settings ask for, computed again after they change
+            drive = self._drive_cache = (self._turning(), self.speed_steps_s(),
+                                         self.torque_limit())
+        turning, speed, limit = drive
+        self._turn = turning
         if t is None:
             return
+        torque = self.torque
         if turning is not None:
             goal = self._pos + math.copysign(FAR_STEPS, turning) if turning else self._pos
-            self.motion.command(t, goal, abs(turning), self.torque, self.torque_limit())
+            self.motion.command(t, goal, abs(turning), torque, limit)
             return
-        speed = self._time_profile or self.speed_steps_s()
-        self.motion.command(t, self._goal, speed, self.torque, self.torque_limit())
+        self.motion.command(t, self._goal, self._time_profile or speed, torque, limit)
 
     def torque_limit(self) -> float:
         """The share of its full (stall) torque the registers let the motor give, 0..1.
@@ -375,28 +450,35 @@ class EmulatedServo:
     def _homing(self) -> int:
         return self._rd(self._r_homing_offset)
 
-    def _publish(self) -> None:
-        """Write the present values (and the items computed from them) into the table."""
-        self._stale = False
+    def _publish(self, groups: int = _G_ALL) -> None:
+        """Write the present values (and the items computed from them) into the table: the
+        ``groups`` of them (default all)."""
+        self._pending &= ~groups
+        self._open = self._pending != 0
         homing, threshold, current_limit, pwm_limit, profile = self._settings()
-        position = int(round(self._pos)) + homing
-        self._wr(self._r_present_position, position)
-        self._wr(self._r_position_trajectory, position)  # the ideal joint follows its profile
-        rpm = self._vel / self._steps_per_rev * 60.0
-        velocity = self._encode(rpm / self.model.velocity_unit_rpm)
-        self._wr(self._r_present_velocity, velocity)
-        self._wr(self._r_velocity_trajectory, velocity)
-        moving = abs(rpm) / self.model.velocity_unit_rpm > threshold if self._vel else False
-        self._wr(self._r_moving, int(moving))
-        self._wr(self._r_moving_status, self._moving_status(moving, profile))
-        load = self._load * self._load_sign
-        if self._current_scale:  # Present Current: full load draws the Current Limit
-            self._wr(self._r_present_load, int(round(load * current_limit)))
-        else:  # 2.0: 0.1 % units; 1.0: 1023 = 100 %, bit 10 = direction
-            self._wr(self._r_present_load, self._encode(load * (1000.0 if self._p2 else 1023.0)))
-        self._wr(self._r_present_pwm, int(round(load * pwm_limit)))
-        self._wr(self._r_present_temperature, int(round(self._temp)))
-        if self._r_realtime_tick is not None and self._t is not None:
+        if groups & _G_POSITION:
+            position = int(round(self._pos)) + homing
+            self._wr(self._r_present_position, position)
+            self._wr(self._r_position_trajectory, position)  # the ideal joint follows its profile
+        if groups & _G_VELOCITY:
+            rpm = self._vel / self._steps_per_rev * 60.0
+            velocity = self._encode(rpm / self.model.velocity_unit_rpm)
+            self._wr(self._r_present_velocity, velocity)
+            self._wr(self._r_velocity_trajectory, velocity)
+            moving = abs(rpm) / self.model.velocity_unit_rpm > threshold if self._vel else False
+            self._wr(self._r_moving, int(moving))
+            self._wr(self._r_moving_status, self._moving_status(moving, profile))
+        if groups & _G_LOAD:
+            load = self._load * self._load_sign
+            if self._current_scale:  # Present Current: full load draws the Current Limit
+                self._wr(self._r_present_load, int(round(load * current_limit)))
+            else:  # 2.0: 0.1 % units; 1.0: 1023 = 100 %, bit 10 = direction
+                self._wr(self._r_present_load,
+                         self._encode(load * (1000.0 if self._p2 else 1023.0)))
+            self._wr(self._r_present_pwm, int(round(load * pwm_limit)))
+        if groups & _G_TEMPERATURE:
+            self._wr(self._r_present_temperature, int(round(self._temp)))
+        if groups & _G_TICK and self._r_realtime_tick is not None and self._t is not None:
             self._wr(self._r_realtime_tick,
                      int((self._t - (self._power_on or 0.0)) * 1000.0) % 32768)
 
@@ -447,18 +529,35 @@ class EmulatedServo:
             return address
         return self.mem[where] | self.mem[where + 1] << 8
 
+    def _groups_of(self, address: int, end: int) -> int:
+        """The present-value groups with a byte in ``address .. end - 1``."""
+        key = (address, end)
+        groups = self._read_groups.get(key)
+        if groups is None:
+            groups = 0
+            for lo, hi, bit in self._group_spans:
+                if address < hi and lo < end:
+                    groups |= bit
+            if len(self._read_groups) < 256:  # a few layouts are read over and over
+                self._read_groups[key] = groups
+        return groups
+
     def read(self, address: int, length: int, now: float) -> tuple[int, bytes]:
         """(error, data) of a read; an error returns no data."""
         self.update(now)
-        if address < 0 or length < 0 or address + length > len(self.mem):
+        end = address + length
+        if address < 0 or length < 0 or end > len(self.mem):
             return (Error2.ACCESS if self._p2 else Error1.RANGE), b""
-        self._published()
-        data = bytearray(self.mem[address:address + length])
-        if self._indirect and self._touches_indirect(address, address + length):
-            for i in range(length):
-                target = self._target(address + i)
-                if target != address + i and 0 <= target < len(self.mem):
-                    data[i] = self.mem[target]
+        indirect = self._indirect and self._touches_indirect(address, end)
+        if self._pending:  # Indirect Data may stand for any present value
+            self._published(_G_ALL if indirect else self._groups_of(address, end))
+        if not indirect:
+            return 0, bytes(self.mem[address:end])
+        data = bytearray(self.mem[address:end])
+        for i in range(length):
+            target = self._target(address + i)
+            if target != address + i and 0 <= target < len(self.mem):
+                data[i] = self.mem[target]
         return 0, bytes(data)
 
     def _eeprom_locked(self) -> bool:
@@ -537,22 +636,38 @@ class EmulatedServo:
         return 0
 
     def _check_goal(self, value: int) -> int:
-        p2 = self._p2
-        if self._rd(self._r_operating_mode) == MODE_EXTENDED:
-            return 0 if -EXTENDED_LIMIT <= value <= EXTENDED_LIMIT else Error2.DATA_LIMIT
-        lo, hi = self.model.min_position, self.model.max_position
-        if not p2 and not (lo <= value <= hi):
-            return Error1.RANGE
-        if self._r_min_position_limit is not None and not self._wheel_mode():
-            lo = max(lo, self._rd(self._r_min_position_limit))
-            hi = min(hi, self._rd(self._r_max_position_limit))
-        if not (lo <= value <= hi):
-            return Error2.DATA_LIMIT if p2 else Error1.ANGLE_LIMIT
+        for lo, hi, err in self._goal_settings()[0]:
+            if not lo <= value <= hi:
+                return err
         return 0
+
+    def _goal_settings(self) -> tuple[tuple[tuple[int, int, int], ...], int]:
+        """What a new Goal Position is checked against and moves by, read again only after
+        a write that is not just a goal: the ranges it must be in, in order, each with the
+        error it gets outside it; and the time of a time-based profile move in ms (0: none)."""
+        if self._goal_cache is None:
+            p2 = self._p2
+            if self._rd(self._r_operating_mode) == MODE_EXTENDED:
+                rules = ((-EXTENDED_LIMIT, EXTENDED_LIMIT, Error2.DATA_LIMIT),)
+            else:
+                lo, hi = self.model.min_position, self.model.max_position
+                rules = () if p2 else ((lo, hi, Error1.RANGE),)
+                if self._r_min_position_limit is not None and not self._wheel_mode():
+                    lo = max(lo, self._rd(self._r_min_position_limit))
+                    hi = min(hi, self._rd(self._r_max_position_limit))
+                rules += ((lo, hi, Error2.DATA_LIMIT if p2 else Error1.ANGLE_LIMIT),)
+            profile_ms = self._rd(self._r_profile_velocity)
+            timed = profile_ms if self._rd(self._r_drive_mode) & 0x04 else 0
+            self._goal_cache = (rules, timed)
+        return self._goal_cache
 
     def write(self, address: int, data: bytes, now: float) -> int:
         """Apply a write if the servo takes it; return the error (0 = done)."""
         self.update(now)
+        g = self._r_goal_position
+        if self._goal_fast and address == g.address and len(data) == g.size \
+                and self._turn is None:
+            return self._write_goal(bytes(data), now)
         err, runs = self._plan(address, bytes(data))
         if not err:
             for target, part in runs:
@@ -580,14 +695,39 @@ class EmulatedServo:
                 return err, []
         return 0, [(target, bytes(part)) for target, part in runs]
 
+    def _write_goal(self, data: bytes, now: float) -> int:
+        """A write of exactly Goal Position in a position mode (the frame's sync write):
+        what :meth:`check_write` and :meth:`_apply` do with it, without their general
+        byte-by-byte plan (see :meth:`_goal_write_is_plain`)."""
+        g = self._r_goal_position
+        goal = int.from_bytes(data, "little")
+        if g.signed and goal >= g.half:
+            goal -= g.mask + 1
+        rules, profile_ms = self._goal_settings()
+        for lo, hi, err in rules:
+            if not lo <= goal <= hi:
+                return err
+        if self._open:
+            self._settle()
+        self.mem[g.address:g.end] = data
+        self.history.append(now, goal)
+        self._goal = float(goal - self._settings()[0])
+        self._time_profile = None
+        if profile_ms:  # time-based profile: PROFILE_VELOCITY is the time of the move in ms
+            span = abs(self._goal - self._pos)
+            self._time_profile = max(span / (profile_ms / 1000.0), 1e-9)
+        self._command(now)
+        return 0
+
     def _apply(self, address: int, data: bytes, now: float) -> None:
+        self._settle()
         was_torque = self.torque
         was_turning = self._turn
         self.mem[address:address + len(data)] = data
         end = address + len(data)
         goal = self._r_goal_position
         if goal is None or address != goal.address or end != goal.end:
-            self._settings_cache = None
+            self._registers_changed()
 
         def touched(r: _Reg | None) -> bool:
             return r is not None and r.address < end and address < r.end
@@ -647,6 +787,7 @@ class EmulatedServo:
         """Reboot: RAM back to its power-on values, hardware error cleared, EEPROM and the
         physical position kept."""
         self.update(now)
+        self._settle()
         eeprom = bytes(self.mem[:self.ram_start])
         self.hardware_error = 0
         self._shutdown = False
@@ -668,6 +809,7 @@ class EmulatedServo:
     def factory_reset(self, option: int, now: float) -> None:
         """2.0 option 0xFF all, 0x01 all but ID, 0x02 all but ID and baud; 1.0 resets all."""
         self.update(now)
+        self._settle()
         keep_id = self.protocol == 2.0 and option in (0x01, 0x02)
         keep_baud = self.protocol == 2.0 and option == 0x02
         self._factory_reset(keep_id=keep_id, keep_baud=keep_baud)
@@ -681,7 +823,7 @@ class EmulatedServo:
         old_baud = self.get(Item.BAUD_RATE) if keep_baud and self.model.has(Item.BAUD_RATE) \
             else None
         self.mem[:] = bytes(len(self.mem))
-        self._settings_cache = None
+        self._registers_changed()
         for reg in self.model.table:
             value = reg.default & ((1 << (8 * reg.size)) - 1)
             self.mem[reg.address:reg.address + reg.size] = value.to_bytes(reg.size, "little")

@@ -20,6 +20,7 @@ Everything that parses raises only :mod:`biped.errors` classes (``CorruptPacketE
 from __future__ import annotations
 
 import enum
+import struct
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Collection, Mapping
@@ -159,13 +160,30 @@ def _crc_table() -> tuple[int, ...]:
 
 
 _CRC_TABLE = _crc_table()
+_CRC_TABLE_16: list[int] = []  # two bytes at a step, built on first use (65536 entries)
+
+
+def _crc_table_16() -> list[int]:
+    """The CRC after two bytes, indexed by the register XOR the big-endian 16-bit word:
+    shifting 16 bits through a 16-bit register leaves a function of that XOR alone."""
+    t = _CRC_TABLE
+    _CRC_TABLE_16[:] = [((t[x >> 8] & 0xFF) << 8) ^ t[(x & 0xFF) ^ (t[x >> 8] >> 8)]
+                        for x in range(65536)]
+    return _CRC_TABLE_16
 
 
 def crc16(data: bytes | bytearray | memoryview, crc: int = 0) -> int:
     """CRC-16 of Protocol 2.0 (poly 0x8005, MSB first, initial ``crc``, default 0)."""
-    table = _CRC_TABLE
-    for byte in bytes(data):
-        crc = ((crc << 8) & 0xFFFF) ^ table[((crc >> 8) ^ byte) & 0xFF]
+    if type(data) is not bytes and type(data) is not bytearray:
+        data = bytes(data)
+    n = len(data)
+    words = n >> 1
+    if words:
+        table = _CRC_TABLE_16 or _crc_table_16()
+        for word in struct.unpack_from(f">{words}H", data):
+            crc = table[crc ^ word]
+    if n & 1:
+        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ data[-1]]
     return crc
 
 

@@ -99,6 +99,8 @@ class EmulatedChain:
         self.vanished = False
         self._faults = Faults()
         self.faults = faults if faults is not None else Faults()
+        # who answers at a baud rate, but for the stops: (key, servos, by id); see _answering
+        self._answer_cache: tuple | None = None
 
     # --- construction --------------------------------------------------------------------
 
@@ -205,20 +207,35 @@ class EmulatedChain:
     # --- instructions --------------------------------------------------------------------
 
     def _answering(self, now: float, baud: int) -> list[EmulatedServo]:
+        """The servos that hear a packet at ``baud`` at ``now``, by id (do not change it)."""
         f = self._faults
-        out = []
-        for s in self.servos:
-            sid = s.id
-            if sid in f.absent or s.model.protocol != self.protocol:
-                continue
-            stop = f.stops.get(sid)
-            if stop is not None and now >= self.start + stop:
-                continue
-            if s.baudrate not in (None, baud):
-                continue
-            out.append(s)
-        out.sort(key=lambda s: s.id)
+        # Ids and baud rates change only with a servo's version (unique to it): the list is
+        # kept until one does, or the servos, the absent ones or the baud rate change.
+        key = (baud, self.protocol, frozenset(f.absent), [s.version for s in self.servos])
+        cache = self._answer_cache
+        if cache is None or cache[0] != key:
+            out = []
+            for s in self.servos:
+                if s.id in f.absent or s.model.protocol != self.protocol:
+                    continue
+                if s.baudrate not in (None, baud):
+                    continue
+                out.append(s)
+            out.sort(key=lambda s: s.id)
+            cache = self._answer_cache = (key, out, _by_id(out))
+        out = cache[1]
+        if f.stops:
+            stopped = {sid for sid, at in f.stops.items() if now >= self.start + at}
+            if stopped:
+                return [s for s in out if s.id not in stopped]
         return out
+
+    def _index(self, servos: list[EmulatedServo]) -> dict[int, EmulatedServo]:
+        """``servos`` by id (the last of an id wins); kept for the list _answering keeps."""
+        cache = self._answer_cache
+        if cache is not None and servos is cache[1]:
+            return cache[2]
+        return _by_id(servos)
 
     def _status(self, servo: EmulatedServo, error: int, params: bytes = b"", *,
                 sid: int | None = None) -> bytes:
@@ -343,7 +360,7 @@ class EmulatedChain:
         body = params[head:]
         if length == 0 or len(body) % (length + 1):
             return []  # malformed: every servo ignores it
-        by_id = _by_id(servos)
+        by_id = self._index(servos)
         for i in range(0, len(body), length + 1):
             s = by_id.get(body[i])
             if s is not None:
@@ -351,7 +368,7 @@ class EmulatedChain:
         return []
 
     def _bc_bulk_write(self, params, servos, now):
-        by_id = _by_id(servos)
+        by_id = self._index(servos)
         i = 0
         while i + 5 <= len(params):
             address, length = _address_length(params[i + 1:i + 5], True)
@@ -369,7 +386,7 @@ class EmulatedChain:
             return []
         address, length = _address_length(params[:4], True)
         order = [(sid, address, length) for sid in params[4:]]
-        return (self._fast_read if fast else self._reads)(order, _by_id(servos), now)
+        return (self._fast_read if fast else self._reads)(order, self._index(servos), now)
 
     def _bc_fast_sync_read(self, params, servos, now):
         return self._bc_sync_read(params, servos, now, fast=True)
@@ -378,7 +395,7 @@ class EmulatedChain:
         if self._p2:
             order = [(params[i], *_address_length(params[i + 1:i + 5], True))
                      for i in range(0, len(params) - len(params) % 5, 5)]
-            return (self._fast_read if fast else self._reads)(order, _by_id(servos), now)
+            return (self._fast_read if fast else self._reads)(order, self._index(servos), now)
         if fast or params[:1] != b"\x00":
             return []
         body = params[1:]  # 1.0: length, id, address per servo
@@ -425,10 +442,10 @@ class EmulatedChain:
         servo that is absent or does not know the instruction leaves its part out, so the
         packet comes out short and the host sees it as corrupt."""
         length = 1 + sum(4 + n for _, _, n in order)
-        buf = bytearray(b"\xff\xff\xfd\x00" + bytes((BROADCAST_ID, length & 0xFF, length >> 8,
-                                                     STATUS)))
+        head = b"\xff\xff\xfd\x00" + bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
+        parts = [head]
         first = None
-        crc, done = 0, 0  # the running CRC, continued over the bytes added since (not O(n^2))
+        crc, since = 0, head  # the running CRC, and the bytes it has still to go over
         for sid, address, n in order:
             s = by_id.get(sid)
             if s is None or not s.fast_read or s.status_return_level < 1:
@@ -436,13 +453,15 @@ class EmulatedChain:
             error, data = s.read(address, n, now)
             if error:
                 data = bytes(n)
-            buf += bytes(((error | s.status_error_bits()) & 0xFF, sid)) + data
-            crc, done = crc16(buf[done:], crc), len(buf)
-            buf += bytes((crc & 0xFF, crc >> 8))
-            first = first or s
+            part = bytes(((error | s.status_error_bits()) & 0xFF, sid)) + data
+            crc = crc16(since + part, crc)
+            since = bytes((crc & 0xFF, crc >> 8))
+            parts += (part, since)
+            if first is None:
+                first = s
         if first is None:
             return []
-        return [(first, bytes(buf))]
+        return [(first, b"".join(parts))]
 
 
 def _address_length(params: bytes, p2: bool) -> tuple[int, int]:
