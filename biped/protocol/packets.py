@@ -23,7 +23,7 @@ import enum
 import struct
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Collection, Mapping
+from typing import Collection, Iterable, Mapping
 
 from biped.errors import CorruptPacketError
 
@@ -40,6 +40,7 @@ __all__ = [
     "StatusPacket",
     "build_instruction",
     "build_status",
+    "build_fast_status",
     "parse_status",
     "parse_instruction",
     "PacketParser",
@@ -176,14 +177,18 @@ def crc16(data: bytes | bytearray | memoryview, crc: int = 0) -> int:
     """CRC-16 of Protocol 2.0 (poly 0x8005, MSB first, initial ``crc``, default 0)."""
     if type(data) is not bytes and type(data) is not bytearray:
         data = bytes(data)
-    n = len(data)
-    words = n >> 1
+    return _crc16_span(data, 0, len(data), crc)
+
+
+def _crc16_span(buf: bytes | bytearray, start: int, end: int, crc: int) -> int:
+    """:func:`crc16` continued from ``crc`` over ``buf[start:end]``, without copying it."""
+    words = (end - start) >> 1
     if words:
         table = _CRC_TABLE_16 or _crc_table_16()
-        for word in struct.unpack_from(f">{words}H", data):
+        for word in struct.unpack_from(f">{words}H", buf, start):
             crc = table[crc ^ word]
-    if n & 1:
-        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ data[-1]]
+    if (end - start) & 1:
+        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ buf[end - 1]]
     return crc
 
 
@@ -284,6 +289,24 @@ def build_status(protocol: float, servo_id: int, error: int,
         body = bytes((servo_id, len(params) + 2, error & 0xFF)) + params
         return HEADER1 + body + bytes((checksum(body),))
     return _frame2(servo_id, stuff(bytes((STATUS, error & 0xFF)) + params))
+
+
+def build_fast_status(length: int, parts: Iterable[tuple[int, int, bytes]]) -> bytes:
+    """The one status packet that answers a Fast Sync Read or Fast Bulk Read: from id 0xFE,
+    length field ``length`` (the host's, from what it asked), then per servo that answers
+    ``(error, id, data)`` of ``parts``: ``err id data crc_l crc_h``, where the CRC is the
+    running CRC of the packet so far; the last is the packet's own CRC.  Not stuffed."""
+    out = bytearray(HEADER2)
+    out += bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
+    crc, done = 0, 0
+    for error, servo_id, data in parts:
+        out += bytes((error & 0xFF, servo_id))
+        out += data
+        end = len(out)
+        crc = _crc16_span(out, done, end, crc)
+        out += bytes((crc & 0xFF, crc >> 8))
+        done = end  # the CRC goes on over the CRC bytes too
+    return bytes(out)
 
 
 def _frame2(servo_id: int, stuffed: bytes) -> bytes:

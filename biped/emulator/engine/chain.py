@@ -26,8 +26,8 @@ from biped.protocol.packets import (
     Instruction,
     InstructionPacket,
     PacketParser,
+    build_fast_status,
     build_status,
-    crc16,
 )
 
 __all__ = ["EmulatedChain", "Chunk", "RX_TIMEOUT_S"]
@@ -441,27 +441,19 @@ class EmulatedChain:
         crc`` where crc is the running CRC so far; the last one is the packet's CRC.  A
         servo that is absent or does not know the instruction leaves its part out, so the
         packet comes out short and the host sees it as corrupt."""
-        length = 1 + sum(4 + n for _, _, n in order)
-        head = b"\xff\xff\xfd\x00" + bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
-        parts = [head]
+        parts = []
         first = None
-        crc, since = 0, head  # the running CRC, and the bytes it has still to go over
         for sid, address, n in order:
             s = by_id.get(sid)
             if s is None or not s.fast_read or s.status_return_level < 1:
                 continue
             error, data = s.read(address, n, now)
-            if error:
-                data = bytes(n)
-            part = bytes(((error | s.status_error_bits()) & 0xFF, sid)) + data
-            crc = crc16(since + part, crc)
-            since = bytes((crc & 0xFF, crc >> 8))
-            parts += (part, since)
+            parts.append((error | s.status_error_bits(), sid, bytes(n) if error else data))
             if first is None:
                 first = s
         if first is None:
             return []
-        return [(first, b"".join(parts))]
+        return [(first, build_fast_status(1 + sum(4 + n for _, _, n in order), parts))]
 
 
 def _address_length(params: bytes, p2: bool) -> tuple[int, int]:
