@@ -14,12 +14,16 @@ simulated robot, driven through the real dynamixel SDK and biped's bus on a Virt
 ``biped play --sim --fast``): per frame at 125 Hz one sync write of every goal (the rest pose
 with the hips and ankles swaying +-5 deg at 1 Hz) and one fast sync read of every present
 position.  The figure is the wall time of --driver-seconds of robot time (target: 60 s in
-under 6 s, 10x real time), with the per-frame cost split into physics (SimRobot stepping the
-world), the emulated servos (packets in, status packets out, registers and motions, less the
-physics) and the rest (the SDK and biped's bus, with the in-process serial port).
+under 6 s, 10x real time; the median and the range of --driver-repeats runs), with the
+per-frame cost of the median run split into physics (SimRobot stepping the world), the
+emulated servos (packets in, status packets out, registers and motions, less the physics)
+and the rest (the SDK and biped's bus, with the in-process serial port).
+
+Dry-run path: the same frames on the emulated servos alone (their ideal joints, no physics),
+as ``biped play --dry-run --fast``.
 
     python3 tools/bench_sim.py [--seconds 20] [--repeats 3] [--driver-seconds 60]
-                               [--driver-repeats 3] [--no-world]
+                               [--driver-repeats 5] [--no-world] [--no-dry-run]
 """
 
 from __future__ import annotations
@@ -103,12 +107,16 @@ class _Timed:
             self.calls += 1
 
 
-def run_driver(seconds: float, rate_hz: float = 125.0) -> dict:
-    """The driver path for ``seconds`` of robot time; wall and CPU time and their parts."""
+def run_driver(seconds: float, rate_hz: float = 125.0, *, physics: bool = True) -> dict:
+    """The driver path for ``seconds`` of robot time; wall and CPU time and their parts.
+    Without ``physics`` the servos are the emulator's ideal joints (the dry-run path)."""
     config = load_config(ROOT / "config" / "servos.yaml")
     clock = VirtualClock(0.0)
-    robot = SimRobot.from_config(config, clock=clock)
-    bus = open_bus(config, open_port(config, Backend.EMULATED, chain=robot.chain, clock=clock))
+    robot = SimRobot.from_config(config, clock=clock) if physics else None
+    port = open_port(config, Backend.EMULATED, chain=robot.chain if robot else None,
+                     clock=clock)
+    chain = port.bus
+    bus = open_bus(config, port)
     bus.prepare()
     bus.set_torque(True)
     servomap = ServoMap(config)
@@ -120,10 +128,11 @@ def run_driver(seconds: float, rate_hz: float = 125.0) -> dict:
     frames = round(seconds * rate_hz)
     t = np.arange(1, frames + 1) / rate_hz
     goals = servomap.degrees_to_positions(rest + np.outer(np.sin(2 * math.pi * t), sway))
-    physics = _Timed(robot._step)
-    robot._step = physics
-    servos = _Timed(robot.chain.transmit)
-    robot.chain.transmit = servos
+    physics = _Timed(robot._step if robot else None)
+    if robot:
+        robot._step = physics
+    servos = _Timed(chain.transmit)
+    chain.transmit = servos
     start = clock()
     per_second = []  # wall time of each second of robot time
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -139,8 +148,8 @@ def run_driver(seconds: float, rate_hz: float = 125.0) -> dict:
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     bus.close()
     return dict(frames=frames, wall=wall, cpu=cpu, physics=physics.seconds,
-                servos=servos.seconds - physics.seconds, steps=robot.steps,
-                upright=not robot.world.fallen(), sim=robot.world.time,
+                servos=servos.seconds - physics.seconds, steps=robot.steps if robot else 0,
+                upright=not robot.world.fallen() if robot else True,
                 fastest_second=min(per_second) if per_second else wall)
 
 
@@ -150,10 +159,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="runs per case (median reported)")
     ap.add_argument("--driver-seconds", type=float, default=60.0,
                     help="robot seconds of the driver-path run (0: skip it)")
-    ap.add_argument("--driver-repeats", type=int, default=3,
-                    help="driver-path runs (the best is reported: other jobs only slow it)")
+    ap.add_argument("--driver-repeats", type=int, default=5,
+                    help="driver-path runs (median, best and range reported)")
     ap.add_argument("--world", action=argparse.BooleanOptionalAction, default=True,
                     help="run the world-alone cases")
+    ap.add_argument("--dry-run", action=argparse.BooleanOptionalAction, default=True,
+                    help="run the dry-run path too (as many runs, no physics)")
     args = ap.parse_args(argv)
 
     import mujoco
@@ -164,25 +175,38 @@ def main(argv: list[str] | None = None) -> int:
     if args.world:
         world_cases(args)
     if args.driver_seconds > 0:
-        runs = sorted((run_driver(args.driver_seconds) for _ in range(args.driver_repeats)),
-                      key=lambda r: r["wall"])
-        print(f"driver path: {args.driver_seconds:g} s of robot time, 20 servos, sync write + "
-              f"fast sync read at 125 Hz, VirtualClock; best of {len(runs)} "
-              f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
-        walls = ", ".join(f"{r['wall']:.2f}" for r in runs)
-        r = runs[0]
-        n = r["frames"]
-        rest = r["wall"] - r["physics"] - r["servos"]
-        print(f"  wall {r['wall']:.2f} s ({args.driver_seconds / r['wall']:.1f}x real time; "
-              f"all runs {walls} s), cpu {r['cpu']:.2f} s; {r['steps']} physics steps; "
-              f"{'upright' if r['upright'] else 'FELL'} at the end")
-        print(f"  per frame {1e6 * r['wall'] / n:.0f} us: physics {1e6 * r['physics'] / n:.0f}, "
-              f"emulated servos {1e6 * r['servos'] / n:.0f}, SDK + bus {1e6 * rest / n:.0f}")
-        fastest = min(x["fastest_second"] for x in runs)
-        print(f"  the least disturbed second of robot time took {fastest:.3f} s of wall "
-              f"({1e6 * fastest / 125:.0f} us per frame; {args.driver_seconds:g} s at that pace: "
-              f"{fastest * args.driver_seconds:.2f} s)")
+        driver_runs(args, physics=True)
+        if args.dry_run:
+            driver_runs(args, physics=False)
     return 0
+
+
+def driver_runs(args, *, physics: bool) -> None:
+    seconds = args.driver_seconds
+    load0 = os.getloadavg()[0]
+    runs = sorted((run_driver(seconds, physics=physics) for _ in range(args.driver_repeats)),
+                  key=lambda r: r["wall"])
+    name = "driver path" if physics else "dry-run path (ideal joints, no physics)"
+    print(f"{name}: {seconds:g} s of robot time, 20 servos, sync write + fast sync read at "
+          f"125 Hz, VirtualClock; {len(runs)} runs (load average {load0:.1f} before, "
+          f"{os.getloadavg()[0]:.1f} after, on {os.cpu_count()} cores)")
+    walls = [r["wall"] for r in runs]
+    median = statistics.median(walls)
+    r = runs[(len(runs) - 1) // 2]  # the median run (the lower one of an even count)
+    n = r["frames"]
+    rest = r["wall"] - r["physics"] - r["servos"]
+    print(f"  wall median {median:.2f} s ({seconds / median:.1f}x real time), best "
+          f"{walls[0]:.2f} s ({seconds / walls[0]:.1f}x), all runs "
+          f"{', '.join(f'{w:.2f}' for w in walls)} s; cpu {r['cpu']:.2f} s"
+          + (f"; {r['steps']} physics steps; {'upright' if r['upright'] else 'FELL'} at the end"
+             if physics else ""))
+    parts = (f"physics {1e6 * r['physics'] / n:.0f}, " if physics else "")
+    print(f"  per frame (median run) {1e6 * r['wall'] / n:.0f} us: {parts}"
+          f"emulated servos {1e6 * r['servos'] / n:.0f}, SDK + bus {1e6 * rest / n:.0f}")
+    fastest = min(x["fastest_second"] for x in runs)
+    print(f"  the least disturbed second of robot time took {fastest:.3f} s of wall "
+          f"({1e6 * fastest / 125:.0f} us per frame; {seconds:g} s at that pace: "
+          f"{fastest * seconds:.2f} s)")
 
 
 def world_cases(args) -> None:

@@ -298,12 +298,17 @@ def build_fast_status(length: int, parts: Iterable[tuple[int, int, bytes]]) -> b
     running CRC of the packet so far; the last is the packet's own CRC.  Not stuffed."""
     out = bytearray(HEADER2)
     out += bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
+    table, unpack = _CRC_TABLE_16 or _crc_table_16(), struct.unpack_from
     crc, done = 0, 0
     for error, servo_id, data in parts:
         out += bytes((error & 0xFF, servo_id))
         out += data
         end = len(out)
-        crc = _crc16_span(out, done, end, crc)
+        n = end - done  # _crc16_span, inline: this is the frame's hottest loop
+        for word in unpack(f">{n >> 1}H", out, done):
+            crc = table[crc ^ word]
+        if n & 1:
+            crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ out[end - 1]]
         out += bytes((crc & 0xFF, crc >> 8))
         done = end  # the CRC goes on over the CRC bytes too
     return bytes(out)
@@ -338,7 +343,7 @@ def _split_one(data: bytes, protocol: float, who: int | None) -> tuple[int, int,
         raise CorruptPacketError(who, f"length field {length} does not match "
                                       f"{len(data)} bytes")
     crc = data[-2] | (data[-1] << 8)
-    if crc16(data[:-2]) != crc:
+    if _crc16_span(data, 0, len(data) - 2, 0) != crc:
         raise CorruptPacketError(who, "CRC mismatch")
     payload = unstuff(data[7:-2])
     return data[4], payload[0], payload[1:]
