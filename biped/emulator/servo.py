@@ -138,6 +138,7 @@ class EmulatedServo:
         self._unsigned_speed = not self._p2 or not (
             model.has(Item.PRESENT_VELOCITY) and model.reg(Item.PRESENT_VELOCITY).signed)
         self._current_scale = model.has(Item.PRESENT_CURRENT)
+        self._overheated = 0x04 if self._p2 else int(Error1.OVERHEATING)  # its error bit
         self.fast_read = model.fast_read if fast_read is None else bool(fast_read)
         self.history = GoalHistory(history)
         self.hardware_error = 0
@@ -402,7 +403,8 @@ class EmulatedServo:
         self._turn = turning
         if t is None:
             return
-        torque = self.torque
+        te = self._r_torque_enable
+        torque = te is not None and self.mem[te.address] != 0  # self.torque, inline
         if turning is not None:
             goal = self._pos + math.copysign(FAR_STEPS, turning) if turning else self._pos
             self.motion.command(t, goal, abs(turning), torque, limit)
@@ -442,7 +444,7 @@ class EmulatedServo:
         state = self.motion.state(now)
         self._pos, self._vel, self._load = state.position, state.velocity, abs(state.load)
         self._load_sign = -1.0 if state.load < 0 else 1.0
-        if self.hardware_error & (0x04 if self._p2 else Error1.OVERHEATING):
+        if self.hardware_error & self._overheated:
             return  # stays above the limit until reboot
         target = self.ambient_c + HEAT_RISE_C * self._load
         self._temp += (target - self._temp) * (1.0 - math.exp(-dt / HEAT_TAU_S))
@@ -544,11 +546,13 @@ class EmulatedServo:
 
     def read(self, address: int, length: int, now: float) -> tuple[int, bytes]:
         """(error, data) of a read; an error returns no data."""
-        self.update(now)
+        if self._pending_faults or self._t is None or now > self._t:
+            self.update(now)
         end = address + length
         if address < 0 or length < 0 or end > len(self.mem):
             return (Error2.ACCESS if self._p2 else Error1.RANGE), b""
-        indirect = self._indirect and self._touches_indirect(address, end)
+        indirect = (end > self._indirect_lo and address < self._indirect_hi
+                    and self._touches_indirect(address, end))
         if self._pending:  # Indirect Data may stand for any present value
             self._published(_G_ALL if indirect else self._groups_of(address, end))
         if not indirect:
@@ -663,7 +667,8 @@ class EmulatedServo:
 
     def write(self, address: int, data: bytes, now: float) -> int:
         """Apply a write if the servo takes it; return the error (0 = done)."""
-        self.update(now)
+        if self._pending_faults or self._t is None or now > self._t:
+            self.update(now)
         g = self._r_goal_position
         if self._goal_fast and address == g.address and len(data) == g.size \
                 and self._turn is None:
