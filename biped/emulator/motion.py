@@ -11,8 +11,7 @@ in steps/s, load and torque limit as fractions of full load.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 __all__ = ["Motion", "MotionState", "ProfileMotion", "LOAD_HOLD", "LOAD_MOVE"]
 
@@ -20,8 +19,8 @@ LOAD_HOLD = 0.10  # fraction of full load while holding with torque on
 LOAD_MOVE = 0.35  # ... while moving
 
 
-@dataclass(frozen=True)
-class MotionState:
+# A tuple rather than a frozen dataclass: one is made per servo per packet, in half the time.
+class MotionState(NamedTuple):
     position: float  # steps
     velocity: float  # steps/s, signed
     load: float  # signed fraction of full load

@@ -156,6 +156,8 @@ class EmulatedServo:
                                   for r in (getattr(self, "_r_" + n.lower()) for n in names)
                                   if r is not None)
         self._read_groups: dict[tuple[int, int], int] = {}  # (address, end) -> groups
+        self._position_regs = tuple(r for r in (self._r_present_position,
+                                                self._r_position_trajectory) if r is not None)
         self._turn: float | None = None  # velocity / wheel mode speed, as last commanded
         self._settings_cache: tuple[int, int, int, int, int] | None = None
         self._drive_cache: tuple[float | None, float, float] | None = None
@@ -458,10 +460,11 @@ class EmulatedServo:
         self._pending &= ~groups
         self._open = self._pending != 0
         homing, threshold, current_limit, pwm_limit, profile = self._settings()
-        if groups & _G_POSITION:
+        if groups & _G_POSITION:  # (and Position Trajectory: the ideal joint follows its profile)
             position = int(round(self._pos)) + homing
-            self._wr(self._r_present_position, position)
-            self._wr(self._r_position_trajectory, position)  # the ideal joint follows its profile
+            mem = self.mem
+            for r in self._position_regs:
+                mem[r.address:r.end] = (position & r.mask).to_bytes(r.size, "little")
         if groups & _G_VELOCITY:
             rpm = self._vel / self._steps_per_rev * 60.0
             velocity = self._encode(rpm / self.model.velocity_unit_rpm)

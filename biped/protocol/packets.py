@@ -20,7 +20,6 @@ Everything that parses raises only :mod:`biped.errors` classes (``CorruptPacketE
 from __future__ import annotations
 
 import enum
-import struct
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Collection, Iterable, Mapping
@@ -161,16 +160,12 @@ def _crc_table() -> tuple[int, ...]:
 
 
 _CRC_TABLE = _crc_table()
-_CRC_TABLE_16: list[int] = []  # two bytes at a step, built on first use (65536 entries)
-
-
-def _crc_table_16() -> list[int]:
-    """The CRC after two bytes, indexed by the register XOR the big-endian 16-bit word:
-    shifting 16 bits through a 16-bit register leaves a function of that XOR alone."""
-    t = _CRC_TABLE
-    _CRC_TABLE_16[:] = [((t[x >> 8] & 0xFF) << 8) ^ t[(x & 0xFF) ^ (t[x >> 8] >> 8)]
-                        for x in range(65536)]
-    return _CRC_TABLE_16
+# Two bytes a step: after bytes a, b the register (H, L) is
+#   ((T[h] & 0xFF) << 8) ^ T[L ^ b ^ (T[h] >> 8)]  with h = H ^ a,
+# the two halves of T[h] kept as tables of their own (256 entries each: they stay in cache,
+# where a 65536-entry table for a whole word at once does not while the physics runs).
+_CRC_HIGH = tuple(t >> 8 for t in _CRC_TABLE)
+_CRC_LOW = tuple((t & 0xFF) << 8 for t in _CRC_TABLE)
 
 
 def crc16(data: bytes | bytearray | memoryview, crc: int = 0) -> int:
@@ -181,14 +176,14 @@ def crc16(data: bytes | bytearray | memoryview, crc: int = 0) -> int:
 
 
 def _crc16_span(buf: bytes | bytearray, start: int, end: int, crc: int) -> int:
-    """:func:`crc16` continued from ``crc`` over ``buf[start:end]``, without copying it."""
-    words = (end - start) >> 1
-    if words:
-        table = _CRC_TABLE_16 or _crc_table_16()
-        for word in struct.unpack_from(f">{words}H", buf, start):
-            crc = table[crc ^ word]
-    if (end - start) & 1:
-        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ buf[end - 1]]
+    """:func:`crc16` continued from ``crc`` over ``buf[start:end]``."""
+    table, high, low = _CRC_TABLE, _CRC_HIGH, _CRC_LOW
+    pairs = iter(buf[start:end])
+    for a, b in zip(pairs, pairs):  # an odd last byte is left out here ...
+        h = (crc >> 8) ^ a
+        crc = low[h] ^ table[(crc & 0xFF) ^ b ^ high[h]]
+    if (end - start) & 1:  # ... and taken here
+        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ buf[end - 1]]
     return crc
 
 
@@ -298,17 +293,12 @@ def build_fast_status(length: int, parts: Iterable[tuple[int, int, bytes]]) -> b
     running CRC of the packet so far; the last is the packet's own CRC.  Not stuffed."""
     out = bytearray(HEADER2)
     out += bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
-    table, unpack = _CRC_TABLE_16 or _crc_table_16(), struct.unpack_from
     crc, done = 0, 0
     for error, servo_id, data in parts:
         out += bytes((error & 0xFF, servo_id))
         out += data
         end = len(out)
-        n = end - done  # _crc16_span, inline: this is the frame's hottest loop
-        for word in unpack(f">{n >> 1}H", out, done):
-            crc = table[crc ^ word]
-        if n & 1:
-            crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ out[end - 1]]
+        crc = _crc16_span(out, done, end, crc)
         out += bytes((crc & 0xFF, crc >> 8))
         done = end  # the CRC goes on over the CRC bytes too
     return bytes(out)

@@ -335,9 +335,9 @@ class SimRobot:
     def _overload(self, now: float) -> None:
         """Overload on every servo whose output has stayed at its limit long enough (checked
         at the instants of the packets: every frame)."""
+        if self.world.time - self._limited_since.min() < self.overload_after_s:
+            return  # (the longest stretch, without an array for it: every frame asks)
         limited = self.world.time - self._limited_since
-        if limited.max() < self.overload_after_s:
-            return
         for i in np.flatnonzero((limited >= self.overload_after_s) & self.torque_on):
             self._limited_since[i] = self.world.time
             motion = self.motions[i]
