@@ -22,7 +22,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Collection, Mapping
+from typing import Collection, Iterable, Mapping
 
 from biped.errors import CorruptPacketError
 
@@ -39,6 +39,7 @@ __all__ = [
     "StatusPacket",
     "build_instruction",
     "build_status",
+    "build_fast_status",
     "parse_status",
     "parse_instruction",
     "PacketParser",
@@ -159,13 +160,30 @@ def _crc_table() -> tuple[int, ...]:
 
 
 _CRC_TABLE = _crc_table()
+# Two bytes a step: after bytes a, b the register (H, L) is
+#   ((T[h] & 0xFF) << 8) ^ T[L ^ b ^ (T[h] >> 8)]  with h = H ^ a,
+# the two halves of T[h] kept as tables of their own (256 entries each: they stay in cache,
+# where a 65536-entry table for a whole word at once does not while the physics runs).
+_CRC_HIGH = tuple(t >> 8 for t in _CRC_TABLE)
+_CRC_LOW = tuple((t & 0xFF) << 8 for t in _CRC_TABLE)
 
 
 def crc16(data: bytes | bytearray | memoryview, crc: int = 0) -> int:
     """CRC-16 of Protocol 2.0 (poly 0x8005, MSB first, initial ``crc``, default 0)."""
-    table = _CRC_TABLE
-    for byte in bytes(data):
-        crc = ((crc << 8) & 0xFFFF) ^ table[((crc >> 8) ^ byte) & 0xFF]
+    if type(data) is not bytes and type(data) is not bytearray:
+        data = bytes(data)
+    return _crc16_span(data, 0, len(data), crc)
+
+
+def _crc16_span(buf: bytes | bytearray, start: int, end: int, crc: int) -> int:
+    """:func:`crc16` continued from ``crc`` over ``buf[start:end]``."""
+    table, high, low = _CRC_TABLE, _CRC_HIGH, _CRC_LOW
+    pairs = iter(buf[start:end])
+    for a, b in zip(pairs, pairs):  # an odd last byte is left out here ...
+        h = (crc >> 8) ^ a
+        crc = low[h] ^ table[(crc & 0xFF) ^ b ^ high[h]]
+    if (end - start) & 1:  # ... and taken here
+        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ buf[end - 1]]
     return crc
 
 
@@ -268,6 +286,24 @@ def build_status(protocol: float, servo_id: int, error: int,
     return _frame2(servo_id, stuff(bytes((STATUS, error & 0xFF)) + params))
 
 
+def build_fast_status(length: int, parts: Iterable[tuple[int, int, bytes]]) -> bytes:
+    """The one status packet that answers a Fast Sync Read or Fast Bulk Read: from id 0xFE,
+    length field ``length`` (the host's, from what it asked), then per servo that answers
+    ``(error, id, data)`` of ``parts``: ``err id data crc_l crc_h``, where the CRC is the
+    running CRC of the packet so far; the last is the packet's own CRC.  Not stuffed."""
+    out = bytearray(HEADER2)
+    out += bytes((BROADCAST_ID, length & 0xFF, length >> 8, STATUS))
+    crc, done = 0, 0
+    for error, servo_id, data in parts:
+        out += bytes((error & 0xFF, servo_id))
+        out += data
+        end = len(out)
+        crc = _crc16_span(out, done, end, crc)
+        out += bytes((crc & 0xFF, crc >> 8))
+        done = end  # the CRC goes on over the CRC bytes too
+    return bytes(out)
+
+
 def _frame2(servo_id: int, stuffed: bytes) -> bytes:
     length = len(stuffed) + 2
     if length > 0xFFFF:
@@ -297,7 +333,7 @@ def _split_one(data: bytes, protocol: float, who: int | None) -> tuple[int, int,
         raise CorruptPacketError(who, f"length field {length} does not match "
                                       f"{len(data)} bytes")
     crc = data[-2] | (data[-1] << 8)
-    if crc16(data[:-2]) != crc:
+    if _crc16_span(data, 0, len(data) - 2, 0) != crc:
         raise CorruptPacketError(who, "CRC mismatch")
     payload = unstuff(data[7:-2])
     return data[4], payload[0], payload[1:]
