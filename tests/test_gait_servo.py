@@ -10,7 +10,7 @@ import pytest
 
 from biped.gait.body import load_body
 from biped.gait.rig import SIDES
-from biped.gait.servo import ServoModel, joint_torques
+from biped.gait.servo import ServoModel, double_support_share, joint_torques
 from biped.gait.zmp import multibody_zmp
 
 REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
@@ -49,8 +49,11 @@ def _motion(body, seed):
     return at
 
 
-@pytest.mark.parametrize("contact", [(False, False), (True, False), (False, True), (True, True)])
-def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup, contact):
+@pytest.mark.parametrize("contact,inset", [((False, False), 0.0), ((True, False), 0.0),
+                                           ((False, True), 0.0), ((True, True), 0.0),
+                                           ((True, True), 0.015)])
+def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup, contact,
+                                                                          inset):
     """For a whole-body motion with the ground reaction our model assumes applied to the
     soles as external forces, MuJoCo's mj_inverse needs exactly our joint torques and no
     wrench at the free root (the reaction balances the motion: the ZMP's definition)."""
@@ -69,7 +72,7 @@ def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup,
         feet = np.stack([body.sole_pose(frames[1], body.legs[s].sole)[0][0] for s in SIDES])[None]
         feet[..., 2] = 0.0
         zmp = multibody_zmp(body, tuple(frames), h)
-        tau = joint_torques(body, tuple(frames), h, feet, contact, zmp)[0]
+        tau = joint_torques(body, tuple(frames), h, feet, contact, zmp, inset)[0]
         # the ground reaction our model puts on each sole, from the same formulas
         q, v, a, root, vroot, aroot = at(t)
         d.qpos[:] = 0
@@ -84,7 +87,7 @@ def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup,
         mujoco.mj_inverse(m, d)
         need = d.qfrc_inverse.copy()
         applied = np.zeros(m.nv)
-        wrench = _ground_wrench(body, frames, h, feet[0], contact[0], zmp[0])
+        wrench = _ground_wrench(body, frames, h, feet[0], contact[0], zmp[0], inset)
         for k, side in enumerate(SIDES):
             f, torque_origin = wrench[k]
             if not contact[0, k]:
@@ -100,8 +103,11 @@ def test_torques_equal_mujocos_inverse_dynamics_with_that_ground_reaction(setup,
         assert np.abs(ours - theirs).max() < 2e-4, (ours - theirs)
 
 
-def _ground_wrench(body, frames, h, feet, contact, zmp):
-    """Force and moment about the world origin on each sole, as joint_torques splits it."""
+def _ground_wrench(body, frames, h, feet, contact, zmp, inset):
+    """Force and moment about the world origin on each sole, as joint_torques splits it:
+    in double support by where the ZMP lies sideways between the soles' single-support
+    points (each centre ``inset`` toward the other foot), each sole's centre of pressure
+    that point moved by the ZMP's offset from the line between the two."""
     from biped.gait.lipm import GRAVITY
     from biped.gait.zmp import _half_step
 
@@ -115,16 +121,44 @@ def _ground_wrench(body, frames, h, feet, contact, zmp):
     p3 = np.array([zmp[0], zmp[1], 0.0])
     free_z = (moment - np.cross(p3, total))[2]
     if contact.all():
-        seg = feet[1, :2] - feet[0, :2]
-        lam = np.clip((zmp - feet[0, :2]) @ seg / (seg @ seg), 0, 1)
+        a = feet[0, :2] - [0.0, inset]
+        b = feet[1, :2] + [0.0, inset]
+        lam = np.clip((a[1] - zmp[1]) / (a[1] - b[1]), 0, 1)
         share = np.array([1 - lam, lam])
-        off = zmp - (feet[0, :2] + lam * seg)
-        cops = [np.r_[feet[k, :2] + off, 0.0] for k in range(2)]
+        off = zmp - (a + lam * (b - a))
+        cops = [np.r_[pt + off, 0.0] for pt in (a, b)]
     else:
         share = contact.astype(float)
         cops = [p3, p3]
     return [(share[k] * total, np.cross(cops[k], share[k] * total) + [0, 0, share[k] * free_z])
             for k in range(2)]
+
+
+def test_the_load_of_a_foot_is_zero_when_it_lifts_or_lands():
+    """In double support the share follows the ZMP from one single-support point to the
+    other, so a foot that leaves or reaches the ground carries nothing then."""
+    feet = np.zeros((3, 2, 3))
+    feet[:, 0, 1], feet[:, 1, 1] = 0.044, -0.044
+    inset = 0.015
+    zmp = np.array([[0.0, 0.044 - inset], [0.0, 0.0], [0.01, -0.044 + inset]])
+    lam, a, b = double_support_share(feet, zmp, inset)
+    assert lam == pytest.approx([0.0, 0.5, 1.0])
+    assert a[:, 1] == pytest.approx([0.029] * 3) and b[:, 1] == pytest.approx([-0.029] * 3)
+
+
+def test_the_servo_model_comes_from_the_robot_file():
+    from biped.gait.body import load_body
+    root = Path(__file__).resolve().parent.parent
+    body = load_body(root / "biped" / "robots" / "op3.xml")
+    s = ServoModel.from_body(body)
+    n = body.n_joints
+    # biped's OP3 file: kp 21.1 on every position servo, damping 1.084, armature 0.045
+    assert s.stiffness_nm_per_rad == (21.1,) * n
+    assert s.damping_nms_per_rad == pytest.approx((1.084,) * n)
+    assert s.armature_kgm2 == pytest.approx((0.045,) * n)
+    q = np.zeros((1, n))
+    tau = np.ones((1, n))
+    assert s.command(q, q, q, tau) == pytest.approx(np.full((1, n), 1 / 21.1))
 
 
 def test_the_servo_command_adds_sag_lag_and_inertia():

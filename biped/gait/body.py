@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from biped.gait.errors import ModelFileError
-from biped.gait.mjcf import SOLE_CLASSES, ModelSpec, read_mjcf
+from biped.gait.mjcf import SOLE_CLASSES, ActuatorSpec, ModelSpec, read_mjcf
 
 __all__ = ["Body", "Frames", "Sole", "LegChain", "ArmChain", "HeadChain", "Side", "load_body",
            "convex_hull"]
@@ -162,6 +162,11 @@ class Body:
         self._k2 = self._k1 @ self._k1
         self.range_rad: tuple[tuple[float, float] | None, ...] = tuple(
             j.range_rad for j in joints if j is not None)
+        # the geared servos' friction (per joint) and the position servos (per joint name)
+        self.damping = np.array([j.damping for j in joints if j is not None])
+        self.armature = np.array([j.armature for j in joints if j is not None])
+        self.frictionloss = np.array([j.frictionloss for j in joints if j is not None])
+        self.actuators: dict[str, ActuatorSpec] = {a.joint: a for a in spec.actuators}
         self.children: list[list[int]] = [[] for _ in links]
         for i, p in enumerate(self.parent):
             if p >= 0:

@@ -36,12 +36,15 @@ def swing_height(s: np.ndarray, shape: SwingShape) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Swing:
-    """One swing of a foot: lift-off and strike times (s) and footprints (x, y)."""
+    """One swing of a foot: lift-off and strike times (s) and footprints (x, y); its own
+    clearance (m) and toe-down pitch (rad) or None for the walk's."""
 
     t_lift: float
     t_land: float
     start: tuple[float, float]
     end: tuple[float, float]
+    height_m: float | None = None
+    pitch_rad: float | None = None
 
 
 @dataclass(frozen=True)
@@ -72,17 +75,20 @@ class FootTrack:
         land = np.array([s.t_land for s in self.swings])
         a = np.array([s.start for s in self.swings])
         b = np.array([s.end for s in self.swings])
+        hs = np.array([height_m if s.height_m is None else s.height_m for s in self.swings])
+        ps = np.array([pitch_rad if s.pitch_rad is None else s.pitch_rad for s in self.swings])
         k = np.searchsorted(lift, t, side="right") - 1
         on = k >= 0
         kk = np.maximum(k, 0)
         s = np.clip((t - lift[kk]) / (land[kk] - lift[kk]), 0.0, 1.0)
         xy = a[kk] + (b[kk] - a[kk]) * minimum_jerk(s)[:, None]
         rise = swing_height(s[on], shape)
-        th = pitch_rad * rise
-        arm = toe_m if pitch_rad >= 0 else -heel_m  # the pivot, ahead of the centre
+        sp = ps[kk[on]]
+        th = sp * rise
+        arm = np.where(sp >= 0, toe_m, -heel_m)  # the pivot, ahead of the centre
         pos[on, :2] = xy[on]
         pos[on, 0] += arm * (1.0 - np.cos(th))
-        pos[on, 2] = height_m * rise + arm * np.sin(th)
+        pos[on, 2] = hs[kk[on]] * rise + arm * np.sin(th)
         pitch[on] = th
         contact[on] = ~((s[on] > 0.0) & (s[on] < 1.0))
         return pos, pitch, contact

@@ -14,8 +14,13 @@ one line naming the file, the line, the element and the rule):
   refused, as are ``<frame>``, ``<include>``, ``<replicate>``, ``<attach>``.
 - ``<inertial pos quat mass diaginertia|fullinertia>`` on every body.
 - the soles: box geoms (``pos``, ``quat``, ``size`` = half sizes) whose class is one of
-  ``sole_classes`` (default ``sole`` and ``foot``).  Other geoms, sites, cameras, lights,
-  assets, actuators and contact settings are ignored.
+  ``sole_classes`` (default ``sole`` and ``foot``).
+- the servos, for the commands that make them hold a plan (:mod:`biped.gait.servo`): each
+  hinge's ``damping``, ``armature`` and ``frictionloss`` (MJCF defaults 0), and the
+  ``<actuator>`` section's ``<position joint kp kv forcerange>`` elements (MJCF defaults:
+  kp 1, kv 0; ``class`` and the ``<default>`` classes apply).  Other actuator kinds are
+  refused for a joint; a joint without an actuator has none.
+- Other geoms, sites, cameras, lights, assets and contact settings are ignored.
 """
 
 from __future__ import annotations
@@ -30,7 +35,8 @@ import numpy as np
 from biped.gait.errors import ModelFileError
 from biped.gait.rotation import quat_to_matrix
 
-__all__ = ["BoxSpec", "JointSpec", "LinkSpec", "ModelSpec", "read_mjcf", "SOLE_CLASSES"]
+__all__ = ["BoxSpec", "JointSpec", "LinkSpec", "ModelSpec", "ActuatorSpec", "read_mjcf",
+           "SOLE_CLASSES"]
 
 SOLE_CLASSES: tuple[str, ...] = ("sole", "foot")
 _REFUSED_ORIENTATIONS = ("euler", "axisangle", "xyaxes", "zaxis")
@@ -49,12 +55,29 @@ class BoxSpec:
 
 @dataclass(frozen=True)
 class JointSpec:
-    """A hinge in its link's frame: unit axis, a point on the axis, range (rad) or None."""
+    """A hinge in its link's frame: unit axis, a point on the axis, range (rad) or None;
+    its viscous damping (N*m*s/rad), armature (reflected rotor inertia, kg*m^2) and dry
+    friction (N*m)."""
 
     name: str
     axis: np.ndarray
     pos: np.ndarray
     range_rad: tuple[float, float] | None
+    damping: float = 0.0
+    armature: float = 0.0
+    frictionloss: float = 0.0
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """A position servo on a joint: torque = kp (target - q) - kv q', limited to
+    ``forcerange`` (N*m; None: unlimited)."""
+
+    name: str
+    joint: str
+    kp: float
+    kv: float
+    forcerange: tuple[float, float] | None
 
 
 @dataclass(frozen=True)
@@ -80,6 +103,7 @@ class ModelSpec:
     file: str
     name: str
     links: tuple[LinkSpec, ...]
+    actuators: tuple[ActuatorSpec, ...] = ()
 
 
 class _Reader:
@@ -263,7 +287,49 @@ class _Reader:
                 raise self.error(el, f"range=\"{attrs['range']}\": the lower end must be "
                                      "below the upper end")
             rng = (float(lo), float(hi))
-        return JointSpec(name=name, axis=axis / norm, pos=pos, range_rad=rng)
+        friction = {k: self.nonnegative(el, attrs, k) for k in ("damping", "armature",
+                                                                "frictionloss")}
+        return JointSpec(name=name, axis=axis / norm, pos=pos, range_rad=rng, **friction)
+
+    def nonnegative(self, el: ET.Element, attrs: dict[str, str], key: str) -> float:
+        v = float(self.numbers(el, attrs, key, 1, (0.0,))[0])
+        if v < 0:
+            raise self.error(el, f"{key}=\"{attrs[key]}\" must not be negative")
+        return v
+
+    def actuators(self, root: ET.Element, joints: set[str]) -> tuple[ActuatorSpec, ...]:
+        out: list[ActuatorSpec] = []
+        seen: dict[str, str] = {}
+        for section in root.findall("actuator"):
+            for el in section:
+                target = el.get("joint")
+                if target is None:
+                    continue  # not a joint's servo (a tendon, a site): not the gait's concern
+                if target not in joints:
+                    raise self.error(el, f"joint=\"{target}\" is not a hinge of the robot")
+                if el.tag != "position":
+                    raise self.error(el, f"<{el.tag}> on joint {target!r}: the gait's servo "
+                                         "model needs a <position> actuator")
+                if target in seen:
+                    raise self.error(el, f"joint {target!r} has a second actuator (the "
+                                         f"first: {seen[target]!r})")
+                _, attrs = self.attrs(el, None)
+                kp = float(self.numbers(el, attrs, "kp", 1, (1.0,))[0])
+                if kp <= 0:
+                    raise self.error(el, f"kp=\"{attrs.get('kp')}\" must be > 0")
+                kv = self.nonnegative(el, attrs, "kv")
+                rng = None
+                if "forcerange" in attrs and attrs.get("forcelimited", "auto") != "false":
+                    lo, hi = self.numbers(el, attrs, "forcerange", 2)
+                    if not lo < hi:
+                        raise self.error(el, f"forcerange=\"{attrs['forcerange']}\": the "
+                                             "lower end must be below the upper end")
+                    rng = (float(lo), float(hi))
+                name = el.get("name") or f"{target}_servo"
+                seen[target] = name
+                out.append(ActuatorSpec(name=name, joint=target, kp=kp, kv=kv,
+                                        forcerange=rng))
+        return tuple(out)
 
     def inertial(self, body: ET.Element) -> tuple[float, np.ndarray, np.ndarray]:
         found = body.findall("inertial")
@@ -317,4 +383,6 @@ def read_mjcf(path: str | Path, sole_classes: tuple[str, ...] = SOLE_CLASSES) ->
     r.compiler(root)
     r.read_defaults(root)
     links = r.bodies(root)
-    return ModelSpec(file=r.file, name=root.get("model", Path(path).stem), links=tuple(links))
+    joints = {l.joint.name for l in links if l.joint is not None}
+    return ModelSpec(file=r.file, name=root.get("model", Path(path).stem), links=tuple(links),
+                     actuators=r.actuators(root, joints))

@@ -18,6 +18,7 @@ import enum
 import math
 from dataclasses import dataclass, fields
 
+from biped.gait.curves import JointCurves
 from biped.gait.errors import GaitParamError
 
 __all__ = ["GaitParams", "SwingShape"]
@@ -65,6 +66,10 @@ class GaitParams:
       either way); it spares the ankle's dorsiflexion early in the swing.
     - ``start_s``/``stop_s``: the weight shift from standing into the first step and the
       settling after the last one (None: one period, at least 0.6 s).
+    - ``upper``: curves of the cycle's phase for arm and head joints (body joint names,
+      degrees); a joint they name follows its curve (its swing fading in and out about
+      the curve's mean when starting and stopping) instead of the arm and head
+      parameters above.  The planner balances their mass like every other link's.
     """
 
     period_s: float = 1.2
@@ -89,10 +94,16 @@ class GaitParams:
     swing_pitch_deg: float = 6.0
     start_s: float | None = None
     stop_s: float | None = None
+    upper: JointCurves | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
+            if f.name == "upper":
+                if v is not None and not isinstance(v, JointCurves):
+                    raise GaitParamError(f"{type(v).__name__} is not a JointCurves",
+                                         key=f.name)
+                continue
             if f.name == "swing_shape":
                 if not isinstance(v, SwingShape):
                     try:

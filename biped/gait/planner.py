@@ -19,6 +19,7 @@ polygon at every point of a ``CHECK_STEP_S`` grid; otherwise :class:`GaitPlanErr
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable, Iterator, Mapping
@@ -177,7 +178,11 @@ class RobotGait:
         self.stride_m = rig.params.stride_m
         self.speed_mps = self.stride_m / self.period_s
         self.joint_names = rig.body.joint_names
-        self.checks = self._checks()
+
+    @functools.cached_property
+    def checks(self) -> GaitChecks:
+        """The plan's figures on a ``CHECK_STEP_S`` grid (computed when first asked)."""
+        return self._checks()
 
     def sample(self, times_s: np.ndarray, *, with_zmp: bool = True,
                servo: ServoModel | None = None) -> GaitFrames:

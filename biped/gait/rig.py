@@ -1,9 +1,9 @@
 """The body posed for walking: given where the soles are and where the centre of mass must
 be, the torso's place and every joint angle.
 
-- Upper body (arms, head) and the torso's orientation come straight from the parameters
-  (an oscillation phase and an envelope 0..1 that scales every swing, for starting and
-  stopping).
+- Upper body (arms, head) and the torso's orientation come from the parameters
+  (:class:`Posture`: an oscillation phase and an envelope 0..1 that scales every swing,
+  for starting and stopping; arm and head joints may follow given curves of the phase).
 - The torso's height is fixed (the crouch); its horizontal place is iterated so that the
   whole-body centre of mass (every link, the swing leg and the arms included) is where the
   plan wants it: move the torso by the COM error times the inverse of the COM's measured
@@ -22,7 +22,7 @@ from biped.gait.ik import LegIK, crouch_angles
 from biped.gait.params import GaitParams
 from biped.gait.rotation import rpy_matrix
 
-__all__ = ["Rig", "Pose", "SIDES"]
+__all__ = ["Rig", "Pose", "Posture", "SIDES"]
 
 SIDES: tuple[Side, Side] = (Side.LEFT, Side.RIGHT)  # the order of every per-foot array
 _TOL_M = 1e-10
@@ -40,30 +40,29 @@ class Pose:
     com: np.ndarray
 
 
-class Rig:
-    """The body with the parameters' fixed choices (height, spacing, upper body)."""
+class Posture:
+    """The upper body (arm and head joints) and the torso's orientation of a parameter set
+    at a phase of the cycle, every swing scaled by an envelope 0..1 (0: standing)."""
 
     def __init__(self, body: Body, params: GaitParams):
         self.body = body
         self.params = params
-        self.ik = {s: LegIK(body, body.legs[s]) for s in SIDES}
-        zero = body.forward(np.zeros((1, body.n_joints)))
-        soles = {s: body.sole_pose(zero, body.legs[s].sole)[0][0] for s in SIDES}
-        self.straight_height_m = float(-np.mean([soles[s][2] for s in SIDES]))
-        self.torso_height_m = self.straight_height_m - params.crouch_m
-        natural = float(soles[Side.LEFT][1] - soles[Side.RIGHT][1])
-        self.foot_spacing_m = natural if params.foot_spacing_m is None else params.foot_spacing_m
-        # the sole centres' mean place under the torso in the zero pose (x, y)
-        self.sole_mid_xy = np.mean([soles[s][:2] for s in SIDES], axis=0)
-        self._q_leg0 = {s: crouch_angles(body, body.legs[s], np.radians(60.0)) for s in SIDES}
-        self.nominal = self._nominal()
-        self.com_height_m = float(self.nominal.com[0, 2])
-        self._gain = self._sensitivity()
-
-    # ------------------------------------------------------------------ upper body
+        self.double_support = params.double_support
+        cur = params.upper
+        if cur is not None:
+            unknown = [n for n in cur.joints if n not in body.joint_index]
+            legs = {j for leg in body.legs.values() for j in leg.joints}
+            ours = [n for n in cur.joints if n in body.joint_index
+                    and body.joint_index[n] in legs]
+            if unknown or ours:
+                what = (f"no joint {unknown[0]!r} in {body.file}" if unknown else
+                        f"{ours[0]!r} is a leg joint: the balance sets the legs")
+                raise GaitPlanError(what, key="upper")
+        self._curve_idx = [] if cur is None else [body.joint_index[n] for n in cur.joints]
 
     def upper_body(self, phase: np.ndarray, envelope: np.ndarray) -> np.ndarray:
-        """(N, J) radians: arm and head joints from the parameters, the rest 0."""
+        """(N, J) radians: arm and head joints from the parameters (or their curves), the
+        rest 0."""
         p = self.params
         body = self.body
         n = len(phase)
@@ -96,19 +95,51 @@ class Rig:
             if head.tilt is not None:
                 j = head.joints[head.tilt]
                 q[:, j] = np.radians(p.head_tilt_deg) * np.sign(body.zero_axis(j)[1])
+        if p.upper is not None:
+            mean = p.upper.mean_deg
+            q[:, self._curve_idx] = np.radians(
+                mean + np.asarray(envelope, dtype=float).reshape(-1, 1)
+                * (p.upper.at(np.asarray(phase) % 1.0) - mean))
         return q
 
-    def torso_rotation(self, phase: np.ndarray, envelope: np.ndarray,
-                       double_support: float) -> np.ndarray:
-        """Torso axes (N, 3, 3): pitch held, list and turn oscillating with the cycle.
-        The list is deepest at mid single support (the swing side drops), the turn
-        largest at each strike (the leading leg's hip forward)."""
+    def torso_rpy(self, phase: np.ndarray, envelope: np.ndarray) -> np.ndarray:
+        """(N, 3) torso roll, pitch, yaw (radians): pitch held, list and turn oscillating
+        with the cycle.  The list is deepest at mid single support (the swing side
+        drops), the turn largest at each strike (the leading leg's hip forward)."""
         p = self.params
-        mid = 0.25 + double_support / 4.0  # middle of the right single support
+        mid = 0.25 + self.double_support / 4.0  # middle of the right single support
         roll = -np.radians(p.torso_roll_deg) * envelope * np.sin(2 * np.pi * (phase - mid + 0.25))
         yaw = np.radians(p.torso_yaw_deg) * envelope * np.cos(2 * np.pi * phase)
         pitch = np.full(len(phase), np.radians(p.torso_pitch_deg))
-        return rpy_matrix(roll, pitch, yaw)
+        return np.stack([roll, pitch, yaw], axis=1)
+
+    def at(self, phase: np.ndarray, envelope: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(upper (N, J), torso rpy (N, 3)), radians."""
+        phase = np.asarray(phase, dtype=float)
+        env = np.broadcast_to(np.asarray(envelope, dtype=float), phase.shape)
+        return self.upper_body(phase, env), self.torso_rpy(phase, env)
+
+
+class Rig:
+    """The body with the parameters' fixed choices (height, spacing, upper body)."""
+
+    def __init__(self, body: Body, params: GaitParams):
+        self.body = body
+        self.params = params
+        self.posture = Posture(body, params)
+        self.ik = {s: LegIK(body, body.legs[s]) for s in SIDES}
+        zero = body.forward(np.zeros((1, body.n_joints)))
+        soles = {s: body.sole_pose(zero, body.legs[s].sole)[0][0] for s in SIDES}
+        self.straight_height_m = float(-np.mean([soles[s][2] for s in SIDES]))
+        self.torso_height_m = self.straight_height_m - params.crouch_m
+        natural = float(soles[Side.LEFT][1] - soles[Side.RIGHT][1])
+        self.foot_spacing_m = natural if params.foot_spacing_m is None else params.foot_spacing_m
+        # the sole centres' mean place under the torso in the zero pose (x, y)
+        self.sole_mid_xy = np.mean([soles[s][:2] for s in SIDES], axis=0)
+        self._q_leg0 = {s: crouch_angles(body, body.legs[s], np.radians(60.0)) for s in SIDES}
+        self.nominal = self._nominal()
+        self.com_height_m = float(self.nominal.com[0, 2])
+        self._gain = self._sensitivity()
 
     # ------------------------------------------------------------------ the solve
 
@@ -130,20 +161,22 @@ class Rig:
             out[s] = res.q
         return out
 
-    def solve(self, feet: np.ndarray, com_xy: np.ndarray, phase: np.ndarray,
-              envelope: np.ndarray, double_support: float,
-              foot_pitch: np.ndarray | None = None, warm: Pose | None = None) -> Pose:
+    def solve(self, feet: np.ndarray, com_xy: np.ndarray, upper: np.ndarray,
+              torso_rpy: np.ndarray, foot_pitch: np.ndarray | None = None,
+              warm: Pose | None = None) -> Pose:
         """Poses with the soles' centres at ``feet`` (N, 2, 3) [left, right] (facing +x,
-        pitched toe down by ``foot_pitch`` (N, 2) radians, default level) and the
-        whole-body COM at ``com_xy`` (N, 2).  ``warm``: a solution for nearly the same
-        inputs (the previous pass of the planner) to start from."""
-        n = len(phase)
+        pitched toe down by ``foot_pitch`` (N, 2) radians, default level), the upper body
+        at ``upper`` (N, J) radians (its leg columns are ignored), the torso turned by
+        ``torso_rpy`` (N, 3) and the whole-body COM at ``com_xy`` (N, 2).  ``warm``: a
+        solution for nearly the same inputs (the previous pass of the planner) to start
+        from."""
+        n = len(feet)
         foot_rot = None
         if foot_pitch is not None and np.any(foot_pitch):
             zero = np.zeros_like(foot_pitch)
             foot_rot = rpy_matrix(zero, foot_pitch, zero)
-        q = self.upper_body(phase, envelope)
-        rot = self.torso_rotation(phase, envelope, double_support)
+        q = np.array(upper, dtype=float)
+        rot = rpy_matrix(torso_rpy[:, 0], torso_rpy[:, 1], torso_rpy[:, 2])
         torso = np.zeros((n, 3))
         torso[:, 2] = self.torso_height_m
         leg_joints = {s: list(self.body.legs[s].joints) for s in SIDES}
@@ -187,8 +220,8 @@ class Rig:
         feet[0, :, :2] = self.sole_mid_xy
         feet[0, 0, 1] += self.foot_spacing_m / 2
         feet[0, 1, 1] -= self.foot_spacing_m / 2
-        q = self.upper_body(np.zeros(1), np.zeros(1))
-        rot = self.torso_rotation(np.zeros(1), np.zeros(1), 0.0)
+        q, rpy = self.posture.at(np.zeros(1), np.zeros(1))
+        rot = rpy_matrix(rpy[:, 0], rpy[:, 1], rpy[:, 2])
         torso = np.array([[0.0, 0.0, self.torso_height_m]])
         legs = self._legs(torso, rot, feet, self._q_leg0)
         for s in SIDES:

@@ -1,5 +1,5 @@
-"""Sources of a gait's inputs over time (soles, planned COM, ZMP reference, oscillation
-phase and envelope), and the evaluation of frames from them.
+"""Sources of a gait's inputs over time (soles, planned COM, ZMP reference, upper body
+and torso orientation), and the evaluation of frames from them.
 
 A source is any object with ``inputs(t) -> Inputs``; the periodic cycle, a start, a stop
 and a whole walk (start, cycles, stop) are sources.  :func:`evaluate` poses the body for a
@@ -23,8 +23,8 @@ from biped.gait.rotation import matrix_rpy
 from biped.gait.servo import ServoModel, joint_torques
 from biped.gait.zmp import multibody_zmp, polygon_margin
 
-__all__ = ["Inputs", "Source", "PeriodicSource", "evaluate", "support_margin", "tracks_at",
-           "pose", "trio", "mb_zmp", "FD_STEP_S"]
+__all__ = ["Inputs", "INPUT_FIELDS", "merge_inputs", "Source", "PeriodicSource", "evaluate",
+           "support_margin", "tracks_at", "pose", "trio", "mb_zmp", "FD_STEP_S"]
 
 FD_STEP_S = 0.004
 
@@ -32,8 +32,9 @@ FD_STEP_S = 0.004
 @dataclass(frozen=True)
 class Inputs:
     """Per time: soles (N, 2, 3) [left, right], their pitch (N, 2) radians (toe down),
-    contact (N, 2), planned COM (N, 2), ZMP reference (N, 2), oscillation phase (N,),
-    envelope (N,) of the swings."""
+    contact (N, 2), planned COM (N, 2), ZMP reference (N, 2), oscillation phase (N,), the
+    upper body (N, J) radians (leg columns ignored), the torso's roll, pitch, yaw (N, 3)
+    radians, and the single-support ZMP's inset (N,) metres (for the load split)."""
 
     feet: np.ndarray
     foot_pitch: np.ndarray
@@ -41,17 +42,37 @@ class Inputs:
     com_xy: np.ndarray
     zmp_ref: np.ndarray
     phase: np.ndarray
-    envelope: np.ndarray
+    upper: np.ndarray
+    torso_rpy: np.ndarray
+    inset_m: np.ndarray
+
+    def take(self, index: np.ndarray | slice) -> "Inputs":
+        return Inputs(**{k: getattr(self, k)[index] for k in INPUT_FIELDS})
+
+
+INPUT_FIELDS: tuple[str, ...] = tuple(Inputs.__dataclass_fields__)
+
+
+def merge_inputs(n: int, parts: list[tuple[np.ndarray, Inputs]]) -> Inputs:
+    """Inputs of ``n`` frames from parts, each (mask, its inputs in the mask's order)."""
+    out: dict[str, np.ndarray] = {}
+    for mask, inp in parts:
+        for k in INPUT_FIELDS:
+            v = getattr(inp, k)
+            if k not in out:
+                out[k] = np.empty((n,) + v.shape[1:], dtype=v.dtype)
+            out[k][mask] = v
+    return Inputs(**out)
 
 
 class Source(Protocol):
-    double_support: float
-
     def inputs(self, t: np.ndarray) -> Inputs: ...
 
 
 def tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Soles, their pitch and contact of ``tracks`` at ``t``; a swing without its own
+    height or pitch takes the rig's parameters'."""
     p = rig.params
     feet = np.empty((len(t), 2, 3))
     pitch = np.empty((len(t), 2))
@@ -96,8 +117,11 @@ class PeriodicSource:
         com[:, 0] += shift
         zmp = self.ref.at(local)
         zmp[:, 0] += shift
+        phase = local / self.period_s
+        upper, rpy = self.rig.posture.at(phase, np.ones(len(local)))
         return Inputs(feet=feet, foot_pitch=pitch, contact=contact, com_xy=com, zmp_ref=zmp,
-                      phase=local / self.period_s, envelope=np.ones(len(local)))
+                      phase=phase, upper=upper, torso_rpy=rpy,
+                      inset_m=np.full(len(local), self.rig.params.zmp_inset_m))
 
 
 def _support(rig: Rig, feet: np.ndarray, contact: np.ndarray
@@ -131,8 +155,8 @@ def support_margin(rig: Rig, feet: np.ndarray, contact: np.ndarray, points: np.n
 def pose(rig: Rig, source: Source, t: np.ndarray, warm: Pose | None = None
          ) -> tuple[Inputs, Pose]:
     inp = source.inputs(t)
-    return inp, rig.solve(inp.feet, inp.com_xy, inp.phase, inp.envelope,
-                          source.double_support, inp.foot_pitch, warm)
+    return inp, rig.solve(inp.feet, inp.com_xy, inp.upper, inp.torso_rpy, inp.foot_pitch,
+                          warm)
 
 
 def _split(ps: Pose, n: int, k: int) -> Pose:
@@ -148,7 +172,7 @@ def trio(rig: Rig, source: Source, t: np.ndarray, warm: Pose | None = None
     h = FD_STEP_S
     n = len(t)
     inp_all, ps = pose(rig, source, np.concatenate([t - h, t, t + h]), warm)
-    inp = Inputs(**{k: getattr(inp_all, k)[n:2 * n] for k in Inputs.__dataclass_fields__})
+    inp = inp_all.take(slice(n, 2 * n))
     return inp, _split(ps, n, 0), _split(ps, n, 1), _split(ps, n, 2), ps
 
 
@@ -172,7 +196,8 @@ def evaluate(rig: Rig, source: Source, times: np.ndarray, *, with_zmp: bool = Tr
         frames3 = (lo.frames, ps.frames, hi.frames)
         zmp = multibody_zmp(rig.body, frames3, h)
         if servo is not None:
-            torque = joint_torques(rig.body, frames3, h, inp.feet, inp.contact, zmp)
+            torque = joint_torques(rig.body, frames3, h, inp.feet, inp.contact, zmp,
+                                   inp.inset_m, inp.zmp_ref)
             qd = (hi.q - lo.q) / (2 * h)
             qdd = (hi.q - 2 * ps.q + lo.q) / (h * h)
             command = np.degrees(servo.command(ps.q, qd, qdd, torque))

@@ -1,41 +1,55 @@
-"""Starting from standing still and stopping: boundary-value problems of the pendulum.
+"""Starting from standing still, stopping, and changing from one walk to another:
+boundary-value problems of the pendulum.
 
-A walk of n cycles (n >= 2) in run time u:
+Windows (each a finite stretch with its own footsteps, ZMP reference and pendulum; times
+window-local, x in the window's own frame):
 
-- start window [0, U_s]: standing on both feet side by side (the COM at rest over the
+- start (:func:`plan_start`): standing on both feet side by side (the COM at rest over the
   middle of the sole centres), a double support of ``start_duration_s`` whose last
   ``APA_S`` shift the weight (as a person's anticipatory postural adjustment), the left
   foot's first (half-length) step, the right foot's first full step; it ends where the
-  periodic cycle 0 ends (the right foot's strike).
-- the periodic walk (:class:`~biped.gait.planner.RobotGait`) in between;
-- stop window: from the right foot's strike of the last cycle: the left foot's last full
-  step, the right foot's half-length step beside it, a double support of
-  ``stop_duration_s`` in which the COM comes to rest over the middle of the soles, then
-  ``SETTLE_S`` of standing.
+  periodic cycle 0 ends (the right foot's strike, x = one stride).
+- stop (:func:`plan_stop`): from a strike of the periodic walk (the right foot's, or the
+  left's: the same with the sides swapped): the other foot's last full step, the first
+  foot's half-length step beside it, a double support of ``stop_duration_s`` in which the
+  COM comes to rest over the middle of the soles, then ``SETTLE_S`` of standing.
+- change (:func:`plan_change`): from the right foot's strike of walk A to the right
+  foot's strike of walk B, one cycle: the left foot's step halfway between A's and B's
+  (its length the mean of the two half strides, its time the mean of the two half
+  cycles, its double support share and clearance the means), then the right foot's step
+  as B's; the upper body and the torso blend from A's to B's (minimum jerk) on a common
+  phase that runs from A's cadence to B's (a cubic with A's rate at the start and B's at
+  the end).
 
 In each window the ZMP reference is the nominal one (as in the cycle) except at a few
 free knots (start: three in the weight shift, one late in the last single support; stop:
-three in the last single support, two in the last double support).  Their values change
-least from the nominal, within boxes that keep them ``zmp_margin_m`` inside the support
-polygon, such that the pendulum meets exact conditions on its divergent and convergent
-parts (x +- v / omega): at the window's end the orbit's state (start) or rest over the
-middle of the feet (stop), and for the start also the orbit's sideways convergent part at
-the first lift-off (so the first step leaves swinging as a walking step does, not from a
-static lean).  So the COM leaves rest and joins the orbit, or leaves it and ends at rest,
-with the ZMP exactly on the (changed) reference; a window whose conditions cannot be met
-within the boxes is refused (more ``start_s`` / ``stop_s``, a slower cadence or a shorter
-stride).  The second stage (multi-body ZMP correction) runs on each window as on the
-cycle, the correction held at the periodic one where a window meets the cycle and at zero
-while standing.  The arms' and the pelvis' swings fade in over the start window and out
-over the stop's steps (a minimum-jerk envelope: zero velocity and acceleration at both
-ends).
+three in the last single support, two in the last double support; change: two in each
+single support).  Their values change least from the nominal, within boxes that keep
+them ``zmp_margin_m`` inside the support polygon, such that the pendulum meets exact
+conditions on its divergent and convergent parts (x +- v / omega): at the window's end
+the orbit's state (start; change: B's orbit) or rest over the middle of the feet (stop),
+and for the start also the orbit's sideways convergent part at the first lift-off (so the
+first step leaves swinging as a walking step does, not from a static lean).  So the COM
+leaves rest and joins the orbit, goes from one orbit to the other, or leaves it and ends
+at rest, with the ZMP exactly on the (changed) reference; a window whose conditions
+cannot be met within the boxes is refused (more ``start_s`` / ``stop_s``, a slower
+cadence or a shorter stride).  The second stage (multi-body ZMP correction) runs on each
+window as on the cycle, the correction held at the periodic one where a window meets a
+cycle and at zero while standing.  The arms' and the pelvis' swings fade in over the
+start window and out over the stop's steps (a minimum-jerk envelope: zero velocity and
+acceleration at both ends).
+
+:class:`WalkRun` is the start, ``cycles - 2`` cycles and the right foot's stop, sampled
+directly (slow: every frame solves the body); :mod:`biped.gait.track` tabulates windows
+and cycles for playing.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Iterator, Protocol
 
 import numpy as np
 
@@ -46,40 +60,116 @@ from biped.gait.frames import GaitChecks, GaitFrames
 from biped.gait.lipm import Lipm, end_state_map, solve_lipm
 from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
                                 joint_checks, omega, sample_chunks, support_point)
-from biped.gait.rig import SIDES, Rig
+from biped.gait.rig import SIDES, Posture, Rig
 from biped.gait.servo import ServoModel
-from biped.gait.sources import Inputs, evaluate, mb_zmp, support_margin, tracks_at
+from biped.gait.sources import (Inputs, evaluate, mb_zmp, merge_inputs, support_margin,
+                                tracks_at)
 from biped.gait.zmp import polygon_margin
 from biped.validate import positive
 
-__all__ = ["WalkRun", "plan_walk", "SETTLE_S"]
+__all__ = ["WalkRun", "Window", "plan_walk", "plan_start", "plan_stop", "plan_change",
+           "SETTLE_S", "APA_S"]
 
 SETTLE_S = 0.4
 APA_S = 0.5  # the start's weight shift before the first lift-off (at most)
 _MAX_PASSES = 25
 
 
-@dataclass(frozen=True)
-class _Window:
-    """A finite stretch with its own footsteps and a boundary-value pendulum.  Times are
-    window-local; ``x_shift`` moves everything forward; before 0 the COM rests at
-    ``rest_start`` (if given), from ``lipm_end`` on at ``rest_end`` (if given)."""
+class WindowPosture(Protocol):
+    def at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(upper (N, J), torso rpy (N, 3), phase (N,)) at window times ``t``."""
 
+
+@dataclass(frozen=True)
+class FadePosture:
+    """A walk's posture at the phase ``phase0 + t / period_s``, its swings faded in (or
+    out) by a minimum-jerk envelope from ``t0`` to ``t1``."""
+
+    posture: Posture
+    phase0: float
+    period_s: float
+    t0: float
+    t1: float
+    rising: bool
+
+    def envelope(self, t: np.ndarray) -> np.ndarray:
+        env = minimum_jerk(np.clip((t - self.t0) / (self.t1 - self.t0), 0.0, 1.0))
+        return env if self.rising else 1.0 - env
+
+    def at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        phase = self.phase0 + t / self.period_s
+        upper, rpy = self.posture.at(phase % 1.0, self.envelope(t))
+        return upper, rpy, phase
+
+
+@dataclass(frozen=True)
+class BlendPosture:
+    """From walk A's posture to walk B's over ``duration`` s (weight: minimum jerk), both
+    at one phase that runs from 0 to 1 with A's cadence at the start and B's at the end
+    (a cubic Hermite: zero jumps in the arms' speed at either end)."""
+
+    a: Posture
+    b: Posture
+    period_a: float
+    period_b: float
+    duration: float
+
+    def phase(self, t: np.ndarray) -> np.ndarray:
+        s = np.clip(t / self.duration, 0.0, 1.0)
+        m0, m1 = self.duration / self.period_a, self.duration / self.period_b
+        h10 = s * (1 - s) ** 2
+        h01 = s * s * (3 - 2 * s)
+        h11 = s * s * (s - 1)
+        out = m0 * h10 + h01 + m1 * h11
+        # beyond the window each walk's own rate
+        out = np.where(t < 0, t / self.period_a, out)
+        return np.where(t > self.duration, 1.0 + (t - self.duration) / self.period_b, out)
+
+    def weight(self, t: np.ndarray) -> np.ndarray:
+        return minimum_jerk(np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0))
+
+    def at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        phase = self.phase(t)
+        w = self.weight(t)[:, None]
+        ones = np.ones(len(phase))
+        ua, ra = self.a.at(phase % 1.0, ones)
+        ub, rb = self.b.at(phase % 1.0, ones)
+        return ua + w * (ub - ua), ra + w * (rb - ra), phase
+
+
+@dataclass(frozen=True)
+class Window:
+    """A finite stretch with its own footsteps and a boundary-value pendulum.  Times are
+    window-local, clamped to [0, ``duration``] (standing still before a start and after a
+    stop); ``x_shift`` moves everything forward; before 0 the COM rests at ``rest_start``
+    (if given), from ``lipm_end`` on at ``rest_end`` (if given).
+
+    ``kind``: "start", "stop" or "change"; ``advance_m``: how far the window's end is
+    ahead of its start in x (the walk it ends in continues from there); ``diverge_s``:
+    until then a stop is the cycle it leaves (a track may splice it in there);
+    ``first_lift_s``/``last_strike_s``: the start's first lift-off, the stop's last
+    strike."""
+
+    kind: str
     rig: Rig
-    double_support: float
     tracks: tuple[FootTrack, FootTrack]
     ref: ZmpKnots
     lipm: Lipm
     lipm_end: float
     rest_start: np.ndarray | None
     rest_end: np.ndarray | None
-    phase0: float
-    period_s: float
-    fade: tuple[float, float, bool]  # the swings' envelope: from t0 to t1, rising or not
+    posture: WindowPosture
+    inset_m: float
+    duration: float
+    advance_m: float
+    diverge_s: float = 0.0
+    first_lift_s: float = 0.0
+    last_strike_s: float = 0.0
+    passes: int = 0
     x_shift: float = 0.0
 
     def inputs(self, t: np.ndarray) -> Inputs:
-        t = np.asarray(t, dtype=float)
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
         feet, pitch, contact = tracks_at(self.tracks, t, self.rig)
         com = self.lipm.com(np.clip(t, self.lipm.t[0], self.lipm_end))[0]
         if self.rest_start is not None:
@@ -87,22 +177,37 @@ class _Window:
         if self.rest_end is not None:
             com[t >= self.lipm_end] = self.rest_end
         zmp = self.ref.at(t)
-        t0, t1, rising = self.fade
-        env = minimum_jerk(np.clip((t - t0) / (t1 - t0), 0.0, 1.0))
-        if not rising:
-            env = 1.0 - env
+        upper, rpy, phase = self.posture.at(t)
         feet[:, :, 0] += self.x_shift
         com[:, 0] += self.x_shift
         zmp[:, 0] += self.x_shift
         return Inputs(feet=feet, foot_pitch=pitch, contact=contact, com_xy=com, zmp_ref=zmp,
-                      phase=self.phase0 + t / self.period_s, envelope=env)
+                      phase=phase, upper=upper, torso_rpy=rpy,
+                      inset_m=np.full(len(t), self.inset_m))
+
+    def sample(self, times_s: np.ndarray, *, with_zmp: bool = True,
+               servo: ServoModel | None = None) -> GaitFrames:
+        """Frames at window times (see :meth:`RobotGait.sample`)."""
+        return evaluate(self.rig, self, times_s, with_zmp=with_zmp, servo=servo)
+
+    def check_reference(self, margin_m: float, knob: str) -> None:
+        """The solved free knots must leave the ZMP reference inside with the margin."""
+        t = np.linspace(0.0, self.duration, int(self.duration / CHECK_STEP_S) + 1)
+        inp = self.inputs(t)
+        _, margin = support_margin(self.rig, inp.feet, inp.contact, inp.zmp_ref)
+        i = int(np.argmin(margin))
+        if margin[i] < margin_m:
+            raise GaitPlanError(
+                f"the {self.kind}'s ZMP reference comes {margin[i] * 1000:.1f} mm from the "
+                f"support polygon's edge at t = {t[i]:.3f} s (margin "
+                f"{margin_m * 1000:.1f} mm); give it more time or a smaller step", key=knob)
 
 
 @dataclass(frozen=True)
 class _Spec:
     """A window before its pendulum is solved."""
 
-    name: str  # "start" or "stop"
+    name: str  # "start", "stop" or "change"
     knob: str  # the parameter that gives it more time
     tracks: tuple[FootTrack, FootTrack]
     knot_t: np.ndarray
@@ -122,10 +227,13 @@ class _Spec:
     corr_end_at: float  # correction pinned from here on
     corr_end: np.ndarray
     corr_guess: tuple[np.ndarray, np.ndarray]  # (times, (n, 2) values): the first guess
-    phase0: float
-    fade: tuple[float, float, bool]
+    posture: WindowPosture
     rest_start: np.ndarray | None
     rest_end: np.ndarray | None
+    advance_m: float
+    diverge_s: float = 0.0
+    first_lift_s: float = 0.0
+    last_strike_s: float = 0.0
 
 
 def _least_change(a: np.ndarray, r: np.ndarray, nom: np.ndarray, sigma: np.ndarray,
@@ -219,8 +327,7 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
     return ZmpKnots(spec.knot_t, values), lipm, ok
 
 
-def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
-    p = rig.params
+def _window(rig: Rig, spec: _Spec, x_shift: float = 0.0) -> Window:
     n = max(16, int(math.ceil(spec.duration / GRID_STEP_S)))
     grid = np.arange(n + 1) * (spec.duration / n)
     gt, gv = spec.corr_guess
@@ -231,16 +338,20 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
     free = ~(head | tail)
     passes = 0
     warm = None
+    win = None
     for passes in range(1, _MAX_PASSES + 1):
         ref, lipm, ok = _solve_window(rig, spec, grid, corr)
         if not ok:
             raise GaitPlanError(f"the {spec.name} needs a ZMP beyond the support polygon's "
                                 f"margin; give it more time ({spec.knob}), or a slower "
                                 "cadence or a shorter stride", key=spec.knob)
-        win = _Window(rig=rig, double_support=p.double_support, tracks=spec.tracks, ref=ref,
-                      lipm=lipm, lipm_end=spec.end_t, rest_start=spec.rest_start,
-                      rest_end=spec.rest_end, phase0=spec.phase0, period_s=p.period_s,
-                      fade=spec.fade, x_shift=x_shift)
+        win = Window(kind=spec.name, rig=rig, tracks=spec.tracks, ref=ref, lipm=lipm,
+                     lipm_end=spec.end_t, rest_start=spec.rest_start,
+                     rest_end=spec.rest_end, posture=spec.posture,
+                     inset_m=rig.params.zmp_inset_m, duration=spec.duration,
+                     advance_m=spec.advance_m, diverge_s=spec.diverge_s,
+                     first_lift_s=spec.first_lift_s, last_strike_s=spec.last_strike_s,
+                     passes=passes, x_shift=x_shift)
         zr = ref.at(grid[free])
         zr[:, 0] += x_shift
         zmp, warm = mb_zmp(rig, win, grid[free], warm)
@@ -248,7 +359,9 @@ def _window(rig: Rig, spec: _Spec, x_shift: float) -> tuple[_Window, int]:
         if np.max(np.abs(err)) < ZMP_TOL_M:
             break
         corr[free] += err
-    return win, passes
+    assert win is not None
+    win.check_reference(rig.params.zmp_margin_m, spec.knob)
+    return win
 
 
 def _sole_box(rig: Rig) -> np.ndarray:
@@ -269,6 +382,20 @@ def _sole_box(rig: Rig) -> np.ndarray:
 
 def _box(centre: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return centre - half, centre + half
+
+
+def _periodic_correction(gait: RobotGait, t: np.ndarray) -> np.ndarray:
+    """The periodic plan's ZMP target minus its reference at cycle times ``t`` (any, the
+    cycle repeats)."""
+    src = gait.source
+    t = np.mod(t, gait.period_s)
+    return src.lipm.zmp(t) - src.ref.at(t)
+
+
+def _orbit(gait: RobotGait, t: float) -> np.ndarray:
+    """(2, 2) the periodic pendulum's [x, v] at cycle time ``t`` in [0, T]."""
+    x, v, _ = gait.source.lipm.com(np.array([t]))
+    return np.stack([x[0], v[0]])
 
 
 def _start_spec(gait: RobotGait) -> _Spec:
@@ -299,12 +426,10 @@ def _start_spec(gait: RobotGait) -> _Spec:
     on_left = _box(np.array([L, w]), half)
     lo = np.array([both[0]] * 3 + [on_left[0]])
     hi = np.array([both[1]] * 3 + [on_left[1]])
-    per = gait.source.lipm
-    end = np.stack([per.x[0] + [S, 0.0], per.v[0]])  # the orbit at the cycle's end
+    end = _orbit(gait, 0.0) + [[S, 0.0], [0.0, 0.0]]  # the orbit at the cycle's end
     # at the first lift-off the pendulum's convergent part is the orbit's there, so the
     # first step leaves as a walking step does (not from a static lean over the foot)
-    x_lo, v_lo, _ = per.com(np.array([d * T]))
-    mid = np.stack([x_lo[0], v_lo[0]])
+    mid = _orbit(gait, d * T)
     # first guess: the cycle's correction where the feet move as in the cycle, fading in
     # over the weight shift.  Before the weight shift the robot stands still: no
     # correction there (any would push the pendulum off rest long before a knot is free)
@@ -319,63 +444,140 @@ def _start_spec(gait: RobotGait) -> _Spec:
                  s0=np.stack([rest, np.zeros(2)]), s_end=end, mid_t=ti, s_mid=mid,
                  corr_start_until=t_a, corr_end_at=u0 + T,
                  corr_end=_periodic_correction(gait, np.array([T]))[0], corr_guess=guess,
-                 phase0=-u0 / T, fade=(t_a, u0 + T, True), rest_start=rest,
-                 rest_end=None)
+                 posture=FadePosture(rig.posture, -u0 / T, T, t_a, u0 + T, True),
+                 rest_start=rest, rest_end=None, advance_m=S, first_lift_s=u0 + d * T)
 
 
-def _stop_spec(gait: RobotGait) -> _Spec:
+def _mirror(p: np.ndarray, first: Side) -> np.ndarray:
+    """A point of the right foot's stop as the left foot's stop has it (y mirrored)."""
+    p = np.array(p, dtype=float)
+    if first is Side.LEFT:
+        p[..., 1] = -p[..., 1]
+    return p
+
+
+def _stop_spec(gait: RobotGait, first: Side = Side.RIGHT) -> _Spec:
+    """The stop from the ``first`` foot's strike (window x = 0 at that footprint)."""
     rig, p = gait.rig, gait.params
     T, S, d = p.period_s, p.stride_m, p.double_support / 2.0
     L, w = S / 2.0, rig.foot_spacing_m / 2.0
     tf = p.stop_duration_s
-    left = FootTrack(Side.LEFT, (-L, w), (Swing(d * T, 0.5 * T, (-L, w), (L, w)),))
-    right = FootTrack(Side.RIGHT, (0.0, -w), (Swing((0.5 + d) * T, T, (0.0, -w), (L, -w)),))
+    trail = Side.LEFT if first is Side.RIGHT else Side.RIGHT
+    ys, yf = trail.sign * w, first.sign * w
+    trail_t = FootTrack(trail, (-L, ys), (Swing(d * T, 0.5 * T, (-L, ys), (L, ys)),))
+    first_t = FootTrack(first, (0.0, yf), (Swing((0.5 + d) * T, T, (0.0, yf), (L, yf)),))
+    tracks = (trail_t, first_t) if trail is Side.LEFT else (first_t, trail_t)
     rest = np.array([L, 0.0])
     # The time reverse of the start: in the first APA_S of the last double support three
     # free knots take the COM's sway and speed (the pendulum's divergent part to rest),
-    # one late knot the rest (its convergent part); the nominal ZMP goes from the left
+    # one late knot the rest (its convergent part); the nominal ZMP goes from the trailing
     # sole to the middle of the feet in that time and stays there.  Two knots of the last
     # single support are spares, used (at a higher cost) only when the double support
     # alone cannot stop the COM within the margin (a fast or long step: braking on the
-    # left sole).
+    # trailing sole).
     shift = min(0.8 * tf, APA_S)
     late = T + shift + 0.5 * (tf - shift)
     ss0, ss = (0.5 + d) * T, (0.5 - d) * T
     knots_t = [0.0, d * T, 0.5 * T, ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
                T + 0.25 * shift, T + 0.5 * shift, T + 0.75 * shift, T + shift, late, T + tf,
                T + tf + SETTLE_S]
-    ls, le = support_point(rig, Side.LEFT, L, False), support_point(rig, Side.LEFT, L, True)
-    knots_p = [support_point(rig, Side.LEFT, -L, True),
-               support_point(rig, Side.RIGHT, 0.0, False),
-               support_point(rig, Side.RIGHT, 0.0, True), ls, ls + (le - ls) / 3,
+    ls, le = support_point(rig, trail, L, False), support_point(rig, trail, L, True)
+    knots_p = [support_point(rig, trail, -L, True),
+               support_point(rig, first, 0.0, False),
+               support_point(rig, first, 0.0, True), ls, ls + (le - ls) / 3,
                ls + 2 * (le - ls) / 3, le, le + 0.25 * (rest - le), le + 0.5 * (rest - le),
                le + 0.75 * (rest - le), rest, rest, rest, rest]
     half = _sole_box(rig)
-    on_left = _box(np.array([L, w]), half)
+    on_trail = _box(np.array([L, ys]), half)
     both = _box(rest, half + [0.0, w])
-    lo = np.array([on_left[0]] * 2 + [both[0]] * 4)
-    hi = np.array([on_left[1]] * 2 + [both[1]] * 4)
-    per = gait.source.lipm
+    lo = np.array([on_trail[0]] * 2 + [both[0]] * 4)
+    hi = np.array([on_trail[1]] * 2 + [both[1]] * 4)
+    t_in = 0.0 if first is Side.RIGHT else 0.5 * T  # the cycle time of the window's 0
+    s0 = _orbit(gait, t_in) - ([[0.0, 0.0], [0.0, 0.0]] if first is Side.RIGHT
+                               else [[L, 0.0], [0.0, 0.0]])
     gt = np.linspace(0.0, T, 200)
     guess = (np.concatenate([gt, [T + tf / 2]]),
-             np.concatenate([_periodic_correction(gait, gt), np.zeros((1, 2))]))
-    return _Spec(name="stop", knob="stop_s", tracks=(left, right),
+             np.concatenate([_periodic_correction(gait, gt + t_in), np.zeros((1, 2))]))
+    return _Spec(name="stop", knob="stop_s", tracks=tracks,
                  knot_t=np.array(knots_t), knot_p=np.array(knots_p),
                  free=np.array([4, 5, 7, 8, 9, 11]),
                  free_scale=np.array([0.03, 0.03, 1.0, 1.0, 1.0, 0.1]), free_lo=lo, free_hi=hi,
                  spare=np.array([True, True, False, False, False, False]),
                  end_t=T + tf, duration=T + tf + SETTLE_S,
-                 s0=np.stack([per.x[0], per.v[0]]), s_end=np.stack([rest, np.zeros(2)]),
+                 s0=s0, s_end=np.stack([rest, np.zeros(2)]),
                  mid_t=None, s_mid=None, corr_start_until=ss0, corr_end_at=T + tf,
-                 corr_end=np.zeros(2), corr_guess=guess, phase0=0.0,
-                 fade=(ss0, T + tf, False),
-                 rest_start=None, rest_end=rest)
+                 corr_end=np.zeros(2), corr_guess=guess,
+                 posture=FadePosture(rig.posture, t_in / T, T, ss0, T + tf, False),
+                 rest_start=None, rest_end=rest, advance_m=L, diverge_s=ss0,
+                 last_strike_s=T)
 
 
-def _periodic_correction(gait: RobotGait, t: np.ndarray) -> np.ndarray:
-    """The periodic plan's ZMP target minus its reference at cycle times ``t``."""
-    src = gait.source
-    return src.lipm.zmp(t) - src.ref.at(t)
+def _change_spec(ga: RobotGait, gb: RobotGait) -> _Spec:
+    """From A's right strike (window x = 0 there) to B's (x = ``advance_m``)."""
+    pa, pb = ga.params, gb.params
+    rig = gb.rig
+    if abs(ga.rig.torso_height_m - rig.torso_height_m) > 1e-9 or \
+            abs(ga.rig.foot_spacing_m - rig.foot_spacing_m) > 1e-9:
+        raise GaitPlanError("walks with different crouch_m or foot_spacing_m do not change "
+                            "into each other; give both the same", key="crouch_m")
+    ta, tb, sa, sb = pa.period_s, pb.period_s, pa.stride_m, pb.stride_m
+    w = rig.foot_spacing_m / 2.0
+    h1, h2 = (ta + tb) / 4.0, tb / 2.0
+    d1, d2 = (pa.double_support + pb.double_support) / 2.0, pb.double_support
+    x_l = (sa + sb) / 4.0  # the left foot's step: the mean of the two half strides
+    x_r = x_l + sb / 2.0  # the right foot's: B's
+    dur = h1 + h2
+    lift_l, lift_r = d1 * h1, h1 + d2 * h2
+    mean = lambda x, y: (x + y) / 2.0  # noqa: E731
+    left = FootTrack(Side.LEFT, (-sa / 2.0, w), (Swing(
+        lift_l, h1, (-sa / 2.0, w), (x_l, w), height_m=mean(pa.step_height_m, pb.step_height_m),
+        pitch_rad=math.radians(mean(pa.swing_pitch_deg, pb.swing_pitch_deg))),))
+    right = FootTrack(Side.RIGHT, (0.0, -w), (Swing(
+        lift_r, dur, (0.0, -w), (x_r, -w), height_m=pb.step_height_m,
+        pitch_rad=math.radians(pb.swing_pitch_deg)),))
+    rs, re_ = support_point(rig, Side.RIGHT, 0.0, False), support_point(rig, Side.RIGHT, 0.0, True)
+    ls, le = support_point(rig, Side.LEFT, x_l, False), support_point(rig, Side.LEFT, x_l, True)
+    ss1, ss2 = h1 - lift_l, dur - lift_r
+    knots_t = [0.0, lift_l, lift_l + ss1 / 3, lift_l + 2 * ss1 / 3, h1,
+               lift_r, lift_r + ss2 / 3, lift_r + 2 * ss2 / 3, dur]
+    knots_p = [support_point(ga.rig, Side.LEFT, -sa / 2.0, True), rs, rs + (re_ - rs) / 3,
+               rs + 2 * (re_ - rs) / 3, re_, ls, ls + (le - ls) / 3, ls + 2 * (le - ls) / 3, le]
+    half = _sole_box(rig)
+    on_r, on_l = _box(np.array([0.0, -w]), half), _box(np.array([x_l, w]), half)
+    lo = np.array([on_r[0]] * 2 + [on_l[0]] * 2)
+    hi = np.array([on_r[1]] * 2 + [on_l[1]] * 2)
+    end = _orbit(gb, 0.0) + [[x_r, 0.0], [0.0, 0.0]]
+    # first guess: A's correction over the first half (time-stretched to it), B's over
+    # the second
+    g1 = np.linspace(0.0, h1, 100)
+    g2 = np.linspace(h1, dur, 100)
+    gv = np.concatenate([_periodic_correction(ga, g1 * (ta / 2.0) / h1),
+                         _periodic_correction(gb, tb / 2.0 + (g2 - h1))])
+    return _Spec(name="change", knob="period_s", tracks=(left, right),
+                 knot_t=np.array(knots_t), knot_p=np.array(knots_p),
+                 free=np.array([2, 3, 6, 7]), free_scale=np.ones(4), free_lo=lo, free_hi=hi,
+                 spare=np.zeros(4, dtype=bool), end_t=dur, duration=dur,
+                 s0=_orbit(ga, 0.0), s_end=end, mid_t=None, s_mid=None,
+                 corr_start_until=0.0, corr_end_at=dur,
+                 corr_end=_periodic_correction(gb, np.array([0.0]))[0],
+                 corr_guess=(np.concatenate([g1, g2]), gv),
+                 posture=BlendPosture(ga.rig.posture, rig.posture, ta, tb, dur),
+                 rest_start=None, rest_end=None, advance_m=x_r)
+
+
+def plan_start(gait: RobotGait) -> Window:
+    """The start window of ``gait`` (see the module)."""
+    return _window(gait.rig, _start_spec(gait))
+
+
+def plan_stop(gait: RobotGait, first: Side = Side.RIGHT) -> Window:
+    """The stop from the ``first`` foot's strike (window x = 0 at its footprint)."""
+    return _window(gait.rig, _stop_spec(gait, first))
+
+
+def plan_change(a: RobotGait, b: RobotGait) -> Window:
+    """One cycle from ``a``'s right strike to ``b``'s (see the module)."""
+    return _window(b.rig, _change_spec(a, b))
 
 
 class WalkRun:
@@ -393,36 +595,24 @@ class WalkRun:
         self.cycles = cycles
         p = gait.params
         T, S = p.period_s, p.stride_m
-        self.double_support = p.double_support
-        start = _start_spec(gait)
-        stop = _stop_spec(gait)
-        self.u0 = start.duration - T  # run time of the periodic t = 0
-        self.start, self.start_passes = _window(self.rig, start, 0.0)
+        self.start = plan_start(gait)
+        self.u0 = self.start.duration - T  # run time of the periodic t = 0
         self.stop_at = self.u0 + (cycles - 1) * T
-        self.stop, self.stop_passes = _window(self.rig, stop, (cycles - 1) * S)
-        self.start_end = start.duration
-        self.duration_s = self.stop_at + stop.duration
+        stop = plan_stop(gait)
+        self.stop = dataclasses.replace(stop, x_shift=(cycles - 1) * S)
+        self.start_passes, self.stop_passes = self.start.passes, self.stop.passes
+        self.start_end = self.start.duration
+        self.duration_s = self.stop_at + self.stop.duration
         self.planned_advance_m = (cycles - 1) * S + S / 2.0
-        self._check_reference()
         self.checks = self._checks()
 
     def inputs(self, u: np.ndarray) -> Inputs:
         u = np.asarray(u, dtype=float)
         parts = [(u < self.start_end, self.start, u),
                  ((u >= self.start_end) & (u < self.stop_at), self.gait.source, u - self.u0),
-                 (u >= self.stop_at, self.stop, np.minimum(u - self.stop_at,
-                                                           self.duration_s - self.stop_at))]
-        out: dict[str, np.ndarray] = {}
-        for mask, src, t in parts:
-            if not mask.any():
-                continue
-            inp = src.inputs(np.maximum(t[mask], 0.0) if src is self.start else t[mask])
-            for k in ("feet", "foot_pitch", "contact", "com_xy", "zmp_ref", "phase", "envelope"):
-                v = getattr(inp, k)
-                if k not in out:
-                    out[k] = np.empty((len(u),) + v.shape[1:], dtype=v.dtype)
-                out[k][mask] = v
-        return Inputs(**out)
+                 (u >= self.stop_at, self.stop, u - self.stop_at)]
+        return merge_inputs(len(u), [(mask, src.inputs(t[mask])) for mask, src, t in parts
+                                     if mask.any()])
 
     def sample(self, times_s: np.ndarray, *, with_zmp: bool = True,
                servo: ServoModel | None = None) -> GaitFrames:
@@ -445,22 +635,6 @@ class WalkRun:
     def end_pose_deg(self) -> np.ndarray:
         """(J,) the standing pose the walk ends in (degrees)."""
         return self.sample(np.array([self.duration_s]), with_zmp=False).angles_deg[0]
-
-    def _check_reference(self) -> None:
-        """The solved free knots must leave the ZMP reference inside with the margin."""
-        p = self.gait.params
-        for name, t0, t1 in (("start", 0.0, self.start_end),
-                             ("stop", self.stop_at, self.duration_s)):
-            t = np.linspace(t0, t1, int((t1 - t0) / CHECK_STEP_S) + 1)
-            inp = self.inputs(t)
-            _, margin = support_margin(self.rig, inp.feet, inp.contact, inp.zmp_ref)
-            i = int(np.argmin(margin))
-            if margin[i] < p.zmp_margin_m:
-                knob = "start_s" if name == "start" else "stop_s"
-                raise GaitPlanError(
-                    f"the {name}'s ZMP reference comes {margin[i] * 1000:.1f} mm from "
-                    f"the support polygon's edge at t = {t[i]:.3f} s (margin "
-                    f"{p.zmp_margin_m * 1000:.1f} mm); give the {name} more time", key=knob)
 
     def _checks(self) -> GaitChecks:
         frames = []
