@@ -62,8 +62,8 @@ from biped.gait.planner import (CHECK_STEP_S, GRID_STEP_S, ZMP_TOL_M, RobotGait,
                                 joint_checks, omega, sample_chunks, support_point)
 from biped.gait.rig import SIDES, Posture, Rig
 from biped.gait.servo import ServoModel
-from biped.gait.sources import (Inputs, evaluate, mb_zmp, merge_inputs, support_margin,
-                                tracks_at)
+from biped.gait.sources import (Inputs, Source, evaluate, mb_zmp, merge_inputs,
+                                support_margin, tracks_at)
 from biped.gait.zmp import polygon_margin
 from biped.validate import positive
 
@@ -148,7 +148,12 @@ class Window:
     ahead of its start in x (the walk it ends in continues from there); ``diverge_s``:
     until then a stop is the cycle it leaves (a track may splice it in there);
     ``first_lift_s``/``last_strike_s``: the start's first lift-off, the stop's last
-    strike."""
+    strike.  ``before``/``after``: the walk it comes from / goes into, as (source, time
+    offset, x offset) in the window's frame: times before ``begin_s`` or after
+    ``duration`` are that walk's (so central differences at the window's ends see the
+    real neighbours), or the window's end pose where there is none (standing).  A stop
+    begins (``begin_s``) where it leaves the cycle, at the first foot's last lift-off:
+    before that it is the cycle itself, exactly."""
 
     kind: str
     rig: Rig
@@ -167,13 +172,34 @@ class Window:
     last_strike_s: float = 0.0
     passes: int = 0
     x_shift: float = 0.0
+    before: tuple[Source, float, float] | None = None
+    after: tuple[Source, float, float] | None = None
+    begin_s: float = 0.0
 
     def inputs(self, t: np.ndarray) -> Inputs:
-        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+        t = np.asarray(t, dtype=float)
+        parts = []
+        inside = np.ones(len(t), dtype=bool)
+        for mask, side in ((t < self.begin_s, self.before), (t > self.duration, self.after)):
+            if side is None or not mask.any():
+                continue
+            src, dt, dx = side
+            inp = src.inputs(t[mask] + dt)
+            for a in (inp.feet[:, :, 0], inp.com_xy[:, 0], inp.zmp_ref[:, 0]):
+                a += dx + self.x_shift
+            parts.append((mask, inp))
+            inside &= ~mask
+        if not parts:
+            return self._inputs(t)
+        parts.append((inside, self._inputs(t[inside])))
+        return merge_inputs(len(t), parts)
+
+    def _inputs(self, t: np.ndarray) -> Inputs:
+        t = np.clip(t, self.begin_s, self.duration)
         feet, pitch, contact = tracks_at(self.tracks, t, self.rig)
         com = self.lipm.com(np.clip(t, self.lipm.t[0], self.lipm_end))[0]
         if self.rest_start is not None:
-            com[t <= 0] = self.rest_start
+            com[t <= self.begin_s] = self.rest_start
         if self.rest_end is not None:
             com[t >= self.lipm_end] = self.rest_end
         zmp = self.ref.at(t)
@@ -192,7 +218,8 @@ class Window:
 
     def check_reference(self, margin_m: float, knob: str) -> None:
         """The solved free knots must leave the ZMP reference inside with the margin."""
-        t = np.linspace(0.0, self.duration, int(self.duration / CHECK_STEP_S) + 1)
+        span = self.duration - self.begin_s
+        t = np.linspace(self.begin_s, self.duration, int(span / CHECK_STEP_S) + 1)
         inp = self.inputs(t)
         _, margin = support_margin(self.rig, inp.feet, inp.contact, inp.zmp_ref)
         i = int(np.argmin(margin))
@@ -234,6 +261,9 @@ class _Spec:
     diverge_s: float = 0.0
     first_lift_s: float = 0.0
     last_strike_s: float = 0.0
+    before: tuple[Source, float, float] | None = None
+    after: tuple[Source, float, float] | None = None
+    begin_s: float = 0.0  # where its knots (and its pendulum's state s0) begin
 
 
 def _least_change(a: np.ndarray, r: np.ndarray, nom: np.ndarray, sigma: np.ndarray,
@@ -328,8 +358,9 @@ def _solve_window(rig: Rig, spec: _Spec, grid: np.ndarray, corr: np.ndarray
 
 
 def _window(rig: Rig, spec: _Spec, x_shift: float = 0.0) -> Window:
-    n = max(16, int(math.ceil(spec.duration / GRID_STEP_S)))
-    grid = np.arange(n + 1) * (spec.duration / n)
+    span = spec.duration - spec.begin_s
+    n = max(16, int(math.ceil(span / GRID_STEP_S)))
+    grid = spec.begin_s + np.arange(n + 1) * (span / n)
     gt, gv = spec.corr_guess
     corr = np.column_stack([np.interp(grid, gt, gv[:, 0]), np.interp(grid, gt, gv[:, 1])])
     head = grid <= spec.corr_start_until + 1e-12
@@ -351,7 +382,8 @@ def _window(rig: Rig, spec: _Spec, x_shift: float = 0.0) -> Window:
                      inset_m=rig.params.zmp_inset_m, duration=spec.duration,
                      advance_m=spec.advance_m, diverge_s=spec.diverge_s,
                      first_lift_s=spec.first_lift_s, last_strike_s=spec.last_strike_s,
-                     passes=passes, x_shift=x_shift)
+                     passes=passes, x_shift=x_shift, before=spec.before, after=spec.after,
+                     begin_s=spec.begin_s)
         zr = ref.at(grid[free])
         zr[:, 0] += x_shift
         zmp, warm = mb_zmp(rig, win, grid[free], warm)
@@ -393,9 +425,13 @@ def _periodic_correction(gait: RobotGait, t: np.ndarray) -> np.ndarray:
 
 
 def _orbit(gait: RobotGait, t: float) -> np.ndarray:
-    """(2, 2) the periodic pendulum's [x, v] at cycle time ``t`` in [0, T]."""
-    x, v, _ = gait.source.lipm.com(np.array([t]))
-    return np.stack([x[0], v[0]])
+    """(2, 2) the periodic pendulum's [x, v] at time ``t`` of the walk (cycle-0 frame; a
+    later cycle is a stride further)."""
+    k = math.floor(t / gait.period_s)
+    if t - k * gait.period_s < 1e-12 and k > 0:  # a cycle's end is the next one's start
+        k -= 1
+    x, v, _ = gait.source.lipm.com(np.array([t - k * gait.period_s]))
+    return np.stack([x[0] + [k * gait.stride_m, 0.0], v[0]])
 
 
 def _start_spec(gait: RobotGait) -> _Spec:
@@ -445,7 +481,8 @@ def _start_spec(gait: RobotGait) -> _Spec:
                  corr_start_until=t_a, corr_end_at=u0 + T,
                  corr_end=_periodic_correction(gait, np.array([T]))[0], corr_guess=guess,
                  posture=FadePosture(rig.posture, -u0 / T, T, t_a, u0 + T, True),
-                 rest_start=rest, rest_end=None, advance_m=S, first_lift_s=u0 + d * T)
+                 rest_start=rest, rest_end=None, advance_m=S, first_lift_s=u0 + d * T,
+                 after=(gait.source, T - (u0 + T), 0.0))
 
 
 def _mirror(p: np.ndarray, first: Side) -> np.ndarray:
@@ -478,13 +515,11 @@ def _stop_spec(gait: RobotGait, first: Side = Side.RIGHT) -> _Spec:
     shift = min(0.8 * tf, APA_S)
     late = T + shift + 0.5 * (tf - shift)
     ss0, ss = (0.5 + d) * T, (0.5 - d) * T
-    knots_t = [0.0, d * T, 0.5 * T, ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
+    knots_t = [ss0, ss0 + ss / 3, ss0 + 2 * ss / 3, T,
                T + 0.25 * shift, T + 0.5 * shift, T + 0.75 * shift, T + shift, late, T + tf,
                T + tf + SETTLE_S]
     ls, le = support_point(rig, trail, L, False), support_point(rig, trail, L, True)
-    knots_p = [support_point(rig, trail, -L, True),
-               support_point(rig, first, 0.0, False),
-               support_point(rig, first, 0.0, True), ls, ls + (le - ls) / 3,
+    knots_p = [ls, ls + (le - ls) / 3,
                ls + 2 * (le - ls) / 3, le, le + 0.25 * (rest - le), le + 0.5 * (rest - le),
                le + 0.75 * (rest - le), rest, rest, rest, rest]
     half = _sole_box(rig)
@@ -493,14 +528,15 @@ def _stop_spec(gait: RobotGait, first: Side = Side.RIGHT) -> _Spec:
     lo = np.array([on_trail[0]] * 2 + [both[0]] * 4)
     hi = np.array([on_trail[1]] * 2 + [both[1]] * 4)
     t_in = 0.0 if first is Side.RIGHT else 0.5 * T  # the cycle time of the window's 0
-    s0 = _orbit(gait, t_in) - ([[0.0, 0.0], [0.0, 0.0]] if first is Side.RIGHT
-                               else [[L, 0.0], [0.0, 0.0]])
-    gt = np.linspace(0.0, T, 200)
+    dx = -(t_in / T) * S  # the window's x = 0 at the first foot's footprint
+    # from the first foot's last lift-off on: the cycle until then, exactly
+    s0 = _orbit(gait, t_in + ss0) + [[dx, 0.0], [0.0, 0.0]]
+    gt = np.linspace(ss0, T, 100)
     guess = (np.concatenate([gt, [T + tf / 2]]),
              np.concatenate([_periodic_correction(gait, gt + t_in), np.zeros((1, 2))]))
     return _Spec(name="stop", knob="stop_s", tracks=tracks,
                  knot_t=np.array(knots_t), knot_p=np.array(knots_p),
-                 free=np.array([4, 5, 7, 8, 9, 11]),
+                 free=np.array([1, 2, 4, 5, 6, 8]),
                  free_scale=np.array([0.03, 0.03, 1.0, 1.0, 1.0, 0.1]), free_lo=lo, free_hi=hi,
                  spare=np.array([True, True, False, False, False, False]),
                  end_t=T + tf, duration=T + tf + SETTLE_S,
@@ -509,7 +545,7 @@ def _stop_spec(gait: RobotGait, first: Side = Side.RIGHT) -> _Spec:
                  corr_end=np.zeros(2), corr_guess=guess,
                  posture=FadePosture(rig.posture, t_in / T, T, ss0, T + tf, False),
                  rest_start=None, rest_end=rest, advance_m=L, diverge_s=ss0,
-                 last_strike_s=T)
+                 last_strike_s=T, before=(gait.source, t_in, dx), begin_s=ss0)
 
 
 def _change_spec(ga: RobotGait, gb: RobotGait) -> _Spec:
@@ -562,7 +598,8 @@ def _change_spec(ga: RobotGait, gb: RobotGait) -> _Spec:
                  corr_end=_periodic_correction(gb, np.array([0.0]))[0],
                  corr_guess=(np.concatenate([g1, g2]), gv),
                  posture=BlendPosture(ga.rig.posture, rig.posture, ta, tb, dur),
-                 rest_start=None, rest_end=None, advance_m=x_r)
+                 rest_start=None, rest_end=None, advance_m=x_r,
+                 before=(ga.source, 0.0, 0.0), after=(gb.source, -dur, x_r))
 
 
 def plan_start(gait: RobotGait) -> Window:
