@@ -14,6 +14,8 @@ File layout (every key optional: a mood inherits from ``normal`` unless it names
     base: normal              # a mood name or a path relative to this file
     cycle_s: 1.10             # cycle duration for human proportions, seconds; other
                               # proportions scale it by sqrt(leg length / human leg length)
+    double_support: 0.2       # share of the cycle with both feet down, for a walk that
+                              # has any (a robot's; the paper's walk has none)
     support:                  # lists are [extended, recoil, passing, anticipation]
       thigh.x: [19.3, 17.2, 6.9, -10.0]
       shin.x: [0.5, 17.3, 7.9, 12.5]
@@ -34,6 +36,14 @@ File layout (every key optional: a mood inherits from ``normal`` unless it names
 The values are for the human body (the ``human`` proportions); on another body (a robot
 config's proportions) :mod:`biped.synthesis.bodyfit` derives the values that body needs from
 them, so one file walks on every body.
+
+``double_support`` is read only by a walk with both feet down around each strike (the
+balanced robot walk of :mod:`biped.gait`), never by the paper's walk.  It is the mood's
+own value, or its base's when the mood keeps its base's ``cycle_s``; a mood that sets its
+own ``cycle_s`` without it gets ``default_double_support(cycle_s)``: 0.2 times
+(cycle_s / normal's cycle_s) ** 1.5, within 0.1 .. 0.4 -- the trend of the shipped moods'
+values (human walkers' double support is about 20 % of the cycle at free speed and grows
+as they slow down), so a mood with tired's cadence gets about tired's share.
 
 Entries that the rules of the paper's section 4 determine may be left ``~`` (or out):
 the support heel at recoil and passing (foot flat), the support toe (0, then flat at
@@ -58,13 +68,14 @@ from biped.errors import MoodError
 from biped.yamlio import YamlMap, did_you_mean, key_lines, read_yaml
 
 __all__ = ["Mood", "load_mood", "list_moods", "blend", "MOOD_DIR", "KEYFRAMES", "LEG_DOFS",
-           "POSTURE_DOFS", "DERIVED", "mood_names"]
+           "POSTURE_DOFS", "DERIVED", "mood_names", "default_double_support"]
 
 MOOD_DIR = Path(__file__).with_name("moods")
 KEYFRAMES: tuple[str, ...] = ("extended", "recoil", "passing", "anticipation")
 LEG_DOFS: tuple[str, ...] = ("thigh.x", "shin.x", "heel.x", "toe.x")
 ARMS: tuple[str, ...] = ("right", "left")
-TOP_KEYS = ("description", "base", "cycle_s", "support", "airborne", "pelvis", "hands", "posture")
+TOP_KEYS = ("description", "base", "cycle_s", "double_support", "support", "airborne", "pelvis",
+            "hands", "posture")
 
 # (leg, dof, keyframe index) entries the rules derive when left out.
 DERIVED: frozenset[tuple[str, str, int]] = frozenset({
@@ -91,7 +102,9 @@ class Mood:
     ``support``/``airborne`` map each of LEG_DOFS to 4 values (None = derived by a rule);
     ``pelvis_y``/``pelvis_z`` have 4 values; ``hands`` maps "right"/"left" to 4 targets
     (x, y, z) in arm lengths; ``posture`` maps POSTURE_DOFS to constant degrees;
-    ``origin`` maps a key path ("support.shin.x[2]") to the (file, line) it came from.
+    ``origin`` maps a key path ("support.shin.x[2]") to the (file, line) it came from;
+    ``double_support`` the share of the cycle with both feet down for a walk that has any
+    (None: :func:`default_double_support` of ``cycle_s``).
     """
 
     name: str
@@ -105,6 +118,14 @@ class Mood:
     posture: Mapping[str, float]
     file: str | None = None
     origin: Mapping[str, Origin] = field(default_factory=dict, compare=False, repr=False)
+    double_support: float | None = None  # None: default_double_support(cycle_s)
+
+    @property
+    def double_support_share(self) -> float:
+        """``double_support``, or the default for the mood's cycle."""
+        if self.double_support is not None:
+            return self.double_support
+        return default_double_support(self.cycle_s)
 
     def leg(self, which: str) -> Mapping[str, tuple[float | None, ...]]:
         return self.support if which == "support" else self.airborne
@@ -242,6 +263,7 @@ def _apply(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None, name: str) -> 
     origin.update({k: (ctx.file, ln) for k, ln in ctx.lines.items()})
     return Mood(name=name, description=_description(ctx, data, base),
                 cycle_s=_cycle(ctx, data, base),
+                double_support=_double_support(ctx, data, base),
                 support=MappingProxyType(legs["support"]),
                 airborne=MappingProxyType(legs["airborne"]),
                 pelvis_y=pelvis["y"], pelvis_z=pelvis["z"],
@@ -263,6 +285,29 @@ def _cycle(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None) -> float:
     if not 0.2 <= cycle <= 5.0:
         raise ctx.err("cycle_s", f"{cycle:g} s is out of range; valid: 0.2..5 s")
     return cycle
+
+
+DOUBLE_SUPPORT_RANGE = (0.05, 0.6)
+
+
+def default_double_support(cycle_s: float) -> float:
+    """The double-support share of a mood that does not give one: 0.2 (human walkers at
+    free speed) times (cycle_s / normal's cycle_s) ** 1.5, within 0.1 .. 0.4."""
+    normal = _resolve(MOOD_DIR / "normal.yaml").cycle_s
+    return float(min(0.4, max(0.1, 0.2 * (cycle_s / normal) ** 1.5)))
+
+
+def _double_support(ctx: _Ctx, data: Mapping[str, Any], base: Mood | None) -> float | None:
+    if "double_support" not in data:
+        if base is None or "cycle_s" in data:
+            return None  # its own cadence: the default for it
+        return base.double_support
+    v = ctx.number(data["double_support"], "double_support")
+    lo, hi = DOUBLE_SUPPORT_RANGE
+    if not lo <= v <= hi:
+        raise ctx.err("double_support", f"{v:g} is out of range; valid: {lo:g}..{hi:g} (a "
+                                        "share of the cycle)")
+    return v
 
 
 def _leg(ctx: _Ctx, leg: str, raw: Any, base: Mood | None) -> dict[str, Four]:
@@ -388,6 +433,8 @@ def blend(a: Mood, b: Mood, weight: float, *, name: str | None = None) -> Mood:
     return Mood(name=name or f"{b.name}:{w:g}",
                 description=f"{w:g} of the way from {a.name} to {b.name}",
                 cycle_s=a.cycle_s + w * (b.cycle_s - a.cycle_s),
+                double_support=a.double_support_share
+                + w * (b.double_support_share - a.double_support_share),
                 support=legs(a.support, b.support), airborne=legs(a.airborne, b.airborne),
                 pelvis_y=tuple(mix(x, y) for x, y in zip(a.pelvis_y, b.pelvis_y)),
                 pelvis_z=tuple(mix(x, y) for x, y in zip(a.pelvis_z, b.pelvis_z)),

@@ -3,6 +3,7 @@
 description: dawdling, swaying, slouched, head tilted aside, arms still
 base: normal
 cycle_s: 1.30
+double_support: 0.25   # longer: a slow, dawdling walk
 support:
   thigh.x: [17.5, 15.6, 4.8, -10.4]
   shin.x: [5.4, 16.3, 6.5, 12.6]

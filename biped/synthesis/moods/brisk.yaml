@@ -3,6 +3,7 @@
 description: fast and purposeful, long strides, elbows bent, big arm swing
 base: normal
 cycle_s: 0.95
+double_support: 0.16   # shorter: a fast walk spends less of its cycle on both feet
 support:
   thigh.x: [26.9, 19.9, 6.0, -11.0]
   shin.x: [6.5, 20.0, 11.0, 12.0]

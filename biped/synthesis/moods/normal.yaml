@@ -8,6 +8,7 @@
 # values to it (biped/synthesis/bodyfit.py).
 description: humanlike walk at free speed, close to the mean of typical adult walkers
 cycle_s: 1.10
+double_support: 0.20   # both feet down ~20 % of the cycle at free speed (human walkers)
 support:            # [extended, recoil, passing, anticipation]
   thigh.x: [19.3, 17.2, 6.9, -10.0]
   shin.x: [0.5, 17.3, 7.9, 12.5]

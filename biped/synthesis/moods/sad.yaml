@@ -3,6 +3,7 @@
 description: slow and heavy, head hung low, chest caved in, arms limp
 base: normal
 cycle_s: 1.50
+double_support: 0.32   # longest: slow, heavy steps
 support:
   thigh.x: [12.8, 10.2, 5.0, -8.4]
   shin.x: [1.6, 11.3, 7.1, 14.5]

@@ -5,6 +5,7 @@
 description: slow, short, shuffling steps, bent forward, arms hanging
 base: normal
 cycle_s: 1.40
+double_support: 0.29   # longer: slow steps, the weight moved over with care
 support:
   thigh.x: [18.7, 13.5, 6.4, -8.8]
   shin.x: [4.8, 14.3, 8.3, 12.4]

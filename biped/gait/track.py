@@ -1,0 +1,681 @@
+"""A playable walk: a schedule of walks from standing still to standing still, tabulated
+once and sampled by interpolation (microseconds a frame, the same curves at any rate).
+
+    track = GaitTrack(body, [("normal", 3), ("tired", None)], config=config)
+    fr = track.sample(np.arange(0, 2.0, 1 / 125))
+    fr.command_deg        # (N, J) servo commands, body joint order, sag/lag compensated
+    fr.angles_deg         # (N, J) the planned angles
+    fr.cycles, fr.entry, fr.weight, track.label(fr.entry[i], fr.weight[i])
+    end = track.request_stop(t)   # the walk ends standing at `end`
+
+Timeline (each part one cycle unless periodic): the start (standing, the weight shift,
+the first two steps) in entry 0's walk; its cycles; at each change of entry one change
+window (:func:`~biped.gait.transitions.plan_change`: footsteps, cadence, posture and the
+pendulum from one orbit to the other) that counts as the new entry's first cycle; the
+new entry's cycles; and the stop (:func:`~biped.gait.transitions.plan_stop`) as the
+last cycle of the last entry when every entry has a count (a last entry whose only
+cycle is its change window gets the stop as one more cycle).  An entry's count is
+rounded to whole cycles (at least 1): a change or a stop begins at a strike.
+
+``cycles`` (walked, continuous): 0 while standing and shifting the weight, 1 at the end
+of the start window (its first lift-off to its end), +1 per cycle or change window, and
+during the stop 0 -> 1 from its strike to its last strike (constant while it settles).
+
+What is tabulated (:mod:`biped.gait.table`): the start window, one cycle of each entry's
+walk, each change window and each walk's two stops (from the right foot's strike and
+from the left's), every one computed when the track is built (a stop can be asked at any
+time) and cached (:mod:`biped.gait.cache`, in this process and on disk).
+
+:meth:`GaitTrack.request_stop` at t: the stop begins at the strike of the periodic walk
+that ends the step in progress, the earliest such that nothing planned before
+t + ``STOP_NOTICE_S`` changes (the stop is the cycle itself until the first foot's last
+lift-off, so it may begin at a strike already past); a stop asked during a start or a
+change window begins at the next periodic strike that allows it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from biped.errors import InputError
+from biped.gait import cache
+from biped.gait.body import Body, Side, convex_hull
+from biped.gait.errors import GaitPlanError
+from biped.gait.footsteps import minimum_jerk
+from biped.gait.params import GaitParams
+from biped.gait.planner import RobotGait, plan_gait
+from biped.gait.rig import SIDES
+from biped.gait.servo import ServoModel
+from biped.gait.sources import FD_STEP_S
+from biped.gait.table import FIELDS, STEP_S, Table, tabulate
+from biped.gait.transitions import SETTLE_S, FadePosture, Window, plan_change, plan_start, plan_stop
+from biped.gait.zmp import polygon_margin
+
+__all__ = ["GaitTrack", "TrackFrames", "TrackChecks", "TrackEntry", "STOP_NOTICE_S"]
+
+#: a stop never changes what was planned before its request time plus this (the player
+#: maps 0.1 s ahead)
+STOP_NOTICE_S = 0.15
+_CHECK_RATE_HZ = 1000.0  # joint speeds and limits
+_MARGIN_RATE_HZ = 250.0  # the ZMP's margin
+
+
+@dataclass(frozen=True)
+class TrackEntry:
+    """One entry of the schedule: its walk, its whole cycles (None: until stopped) and
+    the label shown for it (the mood's name)."""
+
+    params: GaitParams
+    cycles: int | None
+    label: str
+
+
+@dataclass(frozen=True)
+class TrackFrames:
+    """N frames of a track (world frame: x forward, y left, z up, metres, degrees).
+
+    ``command_deg``/``angles_deg`` (N, J) in ``joint_names`` order; ``cycles`` walked
+    (N,); ``entry`` (N,) the schedule entry in force and ``weight`` (N,) how far its
+    change window has blended into it (1: settled); ``phase`` (N,) of the cycle;
+    ``com`` (N, 3) the planned whole-body COM; ``zmp`` (N, 2) its multi-body ZMP,
+    ``zmp_plan`` the reference; ``foot_pos`` (N, 2, 3) sole centres [left, right],
+    ``contact`` (N, 2); ``torso_pos`` (N, 3), ``torso_rpy_deg`` (N, 3).  ``support``
+    (the support polygons) and ``zmp_margin_m`` are computed when asked."""
+
+    time_s: np.ndarray
+    joint_names: tuple[str, ...]
+    command_deg: np.ndarray
+    angles_deg: np.ndarray
+    cycles: np.ndarray
+    entry: np.ndarray
+    weight: np.ndarray
+    phase: np.ndarray
+    com: np.ndarray
+    zmp: np.ndarray
+    zmp_plan: np.ndarray
+    foot_pos: np.ndarray
+    contact: np.ndarray
+    torso_pos: np.ndarray
+    torso_rpy_deg: np.ndarray
+    polygons: tuple[np.ndarray, np.ndarray]  # each sole's hull (K, 2) about its centre
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    @property
+    def support(self) -> tuple[np.ndarray, ...]:
+        """The support polygon of each frame (K_i, 2), counter-clockwise."""
+        out, seen = [], {}
+        for i in range(len(self)):
+            down = tuple(k for k in range(2) if self.contact[i, k])
+            key = (down,) + tuple(np.round(self.foot_pos[i, list(down), :2], 9).ravel())
+            if key not in seen:
+                pts = [self.polygons[k] + self.foot_pos[i, k, :2] for k in down]
+                seen[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else \
+                    (pts[0] if pts else np.zeros((0, 2)))
+            out.append(seen[key])
+        return tuple(out)
+
+    @property
+    def zmp_margin_m(self) -> np.ndarray:
+        """(N,) how far the multi-body ZMP is inside the support polygon (negative:
+        outside)."""
+        return _margins(self.zmp, self.foot_pos, self.contact, self.polygons)
+
+
+def _margins(zmp: np.ndarray, feet: np.ndarray, contact: np.ndarray,
+             polygons: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """(N,) the signed distance of ``zmp`` inside each frame's support polygon."""
+    out = np.full(len(zmp), -np.inf)
+    hulls: dict = {}
+    for i in range(len(zmp)):
+        down = tuple(k for k in range(2) if contact[i, k])
+        if not down:
+            continue
+        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel())
+        if key not in hulls:
+            pts = [polygons[k] + feet[i, k, :2] for k in down]
+            hulls[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else pts[0]
+        out[i] = polygon_margin(zmp[i:i + 1], hulls[key])[0]
+    return out
+
+
+@dataclass(frozen=True)
+class TrackChecks:
+    """Figures over everything the track planned (every table, sampled at 1 kHz): the
+    least ZMP margin (m), where (``part``, its time), and per joint the fastest command
+    and planned angle (deg/s) and how far the commands and angles go beyond the joint's
+    limits (deg, 0 within)."""
+
+    min_zmp_margin_m: float
+    where: str
+    joints: tuple[str, ...]
+    max_command_speed_dps: np.ndarray
+    max_angle_speed_dps: np.ndarray
+    command_excess_deg: np.ndarray
+    angle_excess_deg: np.ndarray
+    speed_limit_dps: np.ndarray | None
+
+    @property
+    def within_limits(self) -> bool:
+        return bool((self.command_excess_deg <= 0).all() and (self.angle_excess_deg <= 0).all())
+
+    def speed_ratio(self) -> float:
+        """The fastest command as a share of its joint's speed limit (nan: no limits)."""
+        if self.speed_limit_dps is None:
+            return math.nan
+        return float(np.max(self.max_command_speed_dps / self.speed_limit_dps))
+
+    def __str__(self) -> str:
+        j = int(np.argmax(self.max_command_speed_dps if self.speed_limit_dps is None else
+                          self.max_command_speed_dps / self.speed_limit_dps))
+        over = [f"{n} {max(c, a):.2f} deg" for n, c, a in
+                zip(self.joints, self.command_excess_deg, self.angle_excess_deg)
+                if max(c, a) > 0]
+        return (f"least ZMP margin {self.min_zmp_margin_m * 1000:.1f} mm ({self.where}); "
+                f"fastest command {self.joints[j]} {self.max_command_speed_dps[j]:.0f} deg/s"
+                + (f" of {self.speed_limit_dps[j]:.0f}" if self.speed_limit_dps is not None
+                   else "")
+                + ("; beyond the limits: " + ", ".join(over) if over else "; within the limits"))
+
+
+# ------------------------------------------------------------------------------ tables
+
+
+@dataclass(frozen=True)
+class _Part:
+    """A tabulated stretch with what the timeline needs of it."""
+
+    table: Table
+    duration: float  # local time where it ends (the table holds its last values after)
+    advance_m: float = 0.0  # x of its end in its own frame
+    diverge_s: float = 0.0  # a stop: where it leaves the cycle
+    first_lift_s: float = 0.0
+    last_strike_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class _Walk:
+    """One entry's walk: its plan (None when everything came from the cache), its cycle
+    and its two stops."""
+
+    params: GaitParams
+    gait: RobotGait | None
+    cycle: _Part
+    stops: dict[Side, _Part]
+
+
+def _swing_events(tracks) -> list[float]:
+    return sorted({x for tr in tracks for s in tr.swings for x in (s.t_lift, s.t_land)})
+
+
+def _window_events(w: Window) -> tuple[list[float], list[float]]:
+    plain = list(w.ref.t) + [w.lipm_end, w.begin_s]
+    if isinstance(w.posture, FadePosture):
+        plain += [w.posture.t0, w.posture.t1]
+    return plain, _swing_events(w.tracks)
+
+
+def _table_key(body_key: str, servo: ServoModel, step: float, *what: Any) -> str:
+    return cache.digest(body_key, servo, step, *what)
+
+
+def _cached_part(key: str, kind: str, build) -> _Part:
+    hit = cache.memo(key)
+    if hit is not None:
+        return hit
+    disk = cache.load(key, kind)
+    if disk is not None:
+        arrays, meta = disk
+        part = _Part(table=Table.from_arrays(arrays), **meta)
+        cache.remember(key, part)
+        return part
+    part = build()
+    meta = {f.name: getattr(part, f.name) for f in dataclasses.fields(part) if f.name != "table"}
+    cache.store(key, kind, part.table.arrays(), meta, value=part)
+    return part
+
+
+def _window_part(w: Window, servo: ServoModel, step: float, t0: float | None = None,
+                 t1: float | None = None) -> _Part:
+    plain, fd = _window_events(w)
+    a = w.begin_s if t0 is None else t0
+    b = w.duration if t1 is None else t1
+    table = tabulate(w.rig, w, a, b, events=plain, fd_events=fd, servo=servo, step_s=step)
+    return _Part(table=table, duration=float(w.duration), advance_m=float(w.advance_m),
+                 diverge_s=float(w.diverge_s), first_lift_s=float(w.first_lift_s),
+                 last_strike_s=float(w.last_strike_s))
+
+
+# ------------------------------------------------------------------------------ timeline
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """[t0, t1) of the timeline from ``part`` (local time ``local0`` at t0; a periodic
+    part repeats every ``period`` s, ``stride`` further each time), ``x0`` the part's
+    frame in the world, ``cycles0`` cycles walked at t0."""
+
+    kind: str  # "start", "cycle", "change", "stop"
+    t0: float
+    t1: float
+    part: _Part
+    local0: float
+    x0: float
+    entry: int
+    cycles0: float
+    period: float = 0.0
+    stride: float = 0.0
+    walk: int = -1  # index of the walk (periodic parts and stops)
+    blend_s: float = 0.0  # a change window's duration (its weight runs over it)
+
+    def local(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(table time, x offset) at track times ``t``."""
+        u = self.local0 + (t - self.t0)
+        if self.kind != "cycle":
+            return u, np.full(len(t), self.x0)
+        k = np.floor(u / self.period)
+        return u - k * self.period, self.x0 + k * self.stride
+
+    def cycles(self, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+        p = self.part
+        if self.kind == "start":
+            return self.cycles0 + np.clip((u - p.first_lift_s) / (p.duration - p.first_lift_s),
+                                          0.0, 1.0)
+        if self.kind == "stop":
+            return self.cycles0 + np.clip(u / p.last_strike_s, 0.0, 1.0)
+        if self.kind == "change":
+            return self.cycles0 + np.clip(u / self.blend_s, 0.0, 1.0)
+        return self.cycles0 + (t - self.t0) / self.period
+
+
+class GaitTrack:
+    """A schedule of walks on ``body``, tabulated; see the module.
+
+    ``entries``: a sequence of (walk, cycles): walk a :class:`GaitParams` or a mood (a
+    name, ``name:weight``, a path or a :class:`~biped.synthesis.mood.Mood`; needs
+    ``config``), cycles a number (rounded to whole cycles, >= 1) or None (until stopped;
+    only the last).  ``config``: the robot config (joint limits and speed limits for
+    :attr:`checks`, and what turns a mood into parameters: :func:`biped.gait.moodgait.gait_params`).
+    ``servo``: the servo model the commands are for (default: the robot file's).
+    """
+
+    def __init__(self, body: Body, entries: Sequence[tuple[Any, float | None]], *,
+                 config=None, servo: ServoModel | None = None, step_s: float = STEP_S,
+                 strict: bool = True):
+        if not entries:
+            raise InputError("a track needs at least one entry", key="schedule")
+        self.body = body
+        self.config = config
+        self.servo = servo if servo is not None else ServoModel.from_body(body)
+        self.step_s = float(step_s)
+        self.joint_names = body.joint_names
+        self.polygons = tuple(body.legs[s].sole.polygon for s in SIDES)
+        self._body_key = cache.digest(Path(body.file).read_bytes() if Path(body.file).is_file()
+                                      else body.file)
+        self.entries = tuple(e if isinstance(e, TrackEntry) else
+                             self._entry(i, e[0], e[1], len(entries))
+                             for i, e in enumerate(entries))
+        self.limits_deg, self.speed_limits_dps = _limits(body, config)
+        self._walks: list[_Walk] = []
+        index: dict[GaitParams, int] = {}
+        for e in self.entries:
+            if e.params not in index:
+                index[e.params] = len(self._walks)
+                self._walks.append(self._walk(e))
+        self._walk_of = [index[e.params] for e in self.entries]
+        self._start = self._start_part()
+        self._changes: dict[tuple[int, int], _Part] = {}
+        for a, b in zip(self._walk_of[:-1], self._walk_of[1:]):
+            if a != b and (a, b) not in self._changes:
+                self._changes[(a, b)] = self._change_part(a, b)
+        self._segments = self._timeline()
+        self._stopped = self._segments[-1].kind == "stop"
+        self.checks = self._checks()
+        if strict:
+            self._refuse_if_unsafe()
+
+    # ---------------------------------------------------------------- building
+
+    def _entry(self, i: int, walk: Any, cycles: float | None, n: int) -> TrackEntry:
+        if cycles is None:
+            if i < n - 1:
+                raise InputError(f"entry {i + 1} needs a number of cycles (only the last may "
+                                 "go on until stopped)", key="schedule")
+            count = None
+        else:
+            c = float(cycles)
+            if not (math.isfinite(c) and c > 0):
+                raise InputError(f"entry {i + 1}: {cycles!r} cycles; valid: a number > 0",
+                                 key="schedule")
+            count = max(1, int(math.floor(c + 0.5)))
+        if isinstance(walk, GaitParams):
+            return TrackEntry(walk, count, f"walk {i + 1}")
+        if self.config is None:
+            raise InputError(f"entry {i + 1}: a mood needs the robot config (its limits)",
+                             key="schedule")
+        from biped.gait.moodgait import gait_params
+        from biped.synthesis.mood import load_mood
+
+        mood = load_mood(walk)
+        return TrackEntry(gait_params(mood, self.body, self.config), count, mood.name)
+
+    def _plan(self, e: TrackEntry) -> RobotGait:
+        try:
+            return plan_gait(self.body, e.params)
+        except GaitPlanError as err:
+            raise GaitPlanError(f"{e.label}: {err.message}", key=err.key) from None
+
+    def _walk(self, e: TrackEntry) -> _Walk:
+        p = e.params
+        gait: list[RobotGait] = []
+
+        def plan() -> RobotGait:
+            if not gait:
+                gait.append(self._plan(e))
+            return gait[0]
+
+        T, d = p.period_s, p.double_support / 2
+        ev = [0.0, d * T, 0.5 * T, (0.5 + d) * T, T]
+
+        def cycle() -> _Part:
+            g = plan()
+            t = tabulate(g.rig, g.source, 0.0, T, events=ev, fd_events=ev, servo=self.servo,
+                         step_s=self.step_s)
+            return _Part(table=t, duration=T, advance_m=p.stride_m)
+
+        key = _table_key(self._body_key, self.servo, self.step_s, p)
+        part = _cached_part(key + "c", "cycle", cycle)
+        stops = {}
+        for side in SIDES:
+            def stop(side=side) -> _Part:
+                try:
+                    w = plan_stop(plan(), side)
+                except GaitPlanError as err:
+                    raise GaitPlanError(f"{e.label}: {err.message}", key=err.key) from None
+                return _window_part(w, self.servo, self.step_s, t1=w.lipm_end)
+            stops[side] = _cached_part(key + "s" + side.name, "stop", stop)
+        return _Walk(params=p, gait=gait[0] if gait else None, cycle=part, stops=stops)
+
+    def _gait(self, w: int) -> RobotGait:
+        walk = self._walks[w]
+        if walk.gait is None:
+            e = next(e for e in self.entries if e.params == walk.params)
+            self._walks[w] = dataclasses.replace(walk, gait=self._plan(e))
+        return self._walks[w].gait  # type: ignore[return-value]
+
+    def _start_part(self) -> _Part:
+        w = self._walk_of[0]
+        p = self._walks[w].params
+        key = _table_key(self._body_key, self.servo, self.step_s, p) + "start"
+
+        def build() -> _Part:
+            try:
+                win = plan_start(self._gait(w))
+            except GaitPlanError as err:
+                raise GaitPlanError(f"{self.entries[0].label}: {err.message}",
+                                    key=err.key) from None
+            return _window_part(win, self.servo, self.step_s)
+        return _cached_part(key, "start", build)
+
+    def _change_part(self, a: int, b: int) -> _Part:
+        pa, pb = self._walks[a].params, self._walks[b].params
+        key = _table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
+
+        def build() -> _Part:
+            try:
+                win = plan_change(self._gait(a), self._gait(b))
+            except GaitPlanError as err:
+                la = next(e.label for e in self.entries if e.params == pa)
+                lb = next(e.label for e in self.entries if e.params == pb)
+                raise GaitPlanError(f"{la} -> {lb}: {err.message}", key=err.key) from None
+            return _window_part(win, self.servo, self.step_s)
+        return _cached_part(key, "change", build)
+
+    def _timeline(self) -> list[_Segment]:
+        segs: list[_Segment] = []
+        t, x, c = 0.0, 0.0, 0.0
+        start = self._start
+        segs.append(_Segment("start", 0.0, start.duration, start, 0.0, 0.0, 0, 0.0))
+        t, x, c = start.duration, start.advance_m, 1.0
+        n = len(self.entries)
+        for i, e in enumerate(self.entries):
+            w = self._walk_of[i]
+            walk = self._walks[w]
+            left = None if e.cycles is None else e.cycles - 1  # the first is start/change
+            if i > 0 and self._walk_of[i - 1] != w:
+                ch = self._changes[(self._walk_of[i - 1], w)]
+                segs.append(_Segment("change", t, t + ch.duration, ch, 0.0, x, i, c,
+                                     blend_s=ch.duration))
+                t, x, c = t + ch.duration, x + ch.advance_m, c + 1.0
+            elif i > 0 and left is not None:
+                left += 1  # the same walk again: no change window, all its cycles periodic
+            last = i == n - 1
+            if left is None:
+                segs.append(_Segment("cycle", t, math.inf, walk.cycle, 0.0, x, i, c,
+                                     period=walk.params.period_s,
+                                     stride=walk.params.stride_m, walk=w))
+                break
+            cycles = left - 1 if last and left >= 1 else left
+            T, S = walk.params.period_s, walk.params.stride_m
+            if cycles > 0:
+                segs.append(_Segment("cycle", t, t + cycles * T, walk.cycle, 0.0, x, i, c,
+                                     period=T, stride=S, walk=w))
+                t, x, c = t + cycles * T, x + cycles * S, c + cycles
+            if last:
+                # the stop is the cycle until it leaves it: that stretch from the cycle
+                if segs[-1].kind == "cycle":
+                    segs[-1] = dataclasses.replace(segs[-1], t1=math.inf)
+                else:
+                    segs.append(_Segment("cycle", t, math.inf, walk.cycle, 0.0, x, i, c,
+                                         period=T, stride=S, walk=w))
+                segs = self._with_stop(segs, len(segs) - 1, t, x, c, Side.RIGHT)
+        return segs
+
+    def _with_stop(self, segs: list[_Segment], k: int, t_strike: float, x_strike: float,
+                   c: float, side: Side) -> list[_Segment]:
+        """``segs`` up to the cycle segment ``k``, which walks on to the stop's strike at
+        ``t_strike`` (the striking foot at ``x_strike``, ``c`` cycles walked) and until
+        the stop leaves the cycle; then the stop."""
+        seg = segs[k]
+        st = self._walks[seg.walk].stops[side]
+        t0 = t_strike + st.diverge_s
+        stop = _Segment("stop", t0, t_strike + st.duration, st, st.diverge_s, x_strike,
+                        seg.entry, c, walk=seg.walk)
+        return segs[:k] + [dataclasses.replace(seg, t1=t0), stop]
+
+    # ---------------------------------------------------------------- the API
+
+    @property
+    def duration_s(self) -> float | None:
+        """Where the walk ends standing (None while open-ended)."""
+        return self._segments[-1].t1 if self._stopped else None
+
+    def label(self, entry: int, weight: float) -> str:
+        """The status line's mood: ``tired`` or, inside a change, ``normal->tired 40%``."""
+        if entry == 0 or weight >= 1.0:
+            return self.entries[entry].label
+        return f"{self.entries[entry - 1].label}->{self.entries[entry].label} {weight:.0%}"
+
+    def request_stop(self, t_s: float) -> float:
+        """Stop the walk: it walks on to the end of the step in progress at ``t_s`` (the
+        right or the left foot's strike), never changing a frame before
+        ``t_s + STOP_NOTICE_S``, then stops to standing.  Returns the time it stands
+        still (the same when the track already stops)."""
+        if self._stopped:
+            return self._segments[-1].t1
+        notice = float(t_s) + STOP_NOTICE_S
+        for k, seg in enumerate(self._segments):
+            if seg.kind != "cycle":
+                continue
+            half = seg.period / 2.0
+            diverge = self._walks[seg.walk].stops[Side.RIGHT].diverge_s
+            # the first strike s with s + diverge >= notice: the stop is the cycle up to
+            # there, so nothing planned before the notice changes -- unless the stretch
+            # ends first (a change window follows), which must then be after the notice
+            j = max(0, math.ceil((notice - diverge - seg.t0) / half - 1e-9))
+            s = seg.t0 + j * half
+            if s >= seg.t1 - 1e-9 or min(s + diverge, seg.t1) < notice - 1e-9:
+                continue
+            side = Side.RIGHT if j % 2 == 0 else Side.LEFT
+            x = seg.x0 + (j // 2) * seg.stride + (0.0 if side is Side.RIGHT else seg.stride / 2)
+            segs = self._segments[:k + 1]
+            segs[k] = dataclasses.replace(seg, t1=math.inf)
+            self._segments = self._with_stop(segs, k, s, x, seg.cycles0 + 0.5 * j, side)
+            self._stopped = True
+            return self._segments[-1].t1
+        raise GaitPlanError("no strike of a periodic walk is left to stop at", key="stop")
+
+    @property
+    def start_pose_deg(self) -> np.ndarray:
+        """(J,) the planned angles standing before the start (degrees)."""
+        return self.sample(np.zeros(1)).angles_deg[0]
+
+    @property
+    def end_pose_deg(self) -> np.ndarray:
+        """(J,) the planned angles standing at the end (degrees): the stop's of the walk
+        in force when it stops (the last entry's while open-ended)."""
+        if self._stopped:
+            return self.sample(np.array([self._segments[-1].t1])).angles_deg[0]
+        st = self._walks[self._walk_of[-1]].stops[Side.RIGHT]
+        return st.table.values["angles_deg"][-1].copy()
+
+    def planned_advance_m(self, t_s: float | None = None) -> float:
+        """How far forward the middle of the soles is at ``t_s`` (default: the end) from
+        where it stood at the start (m)."""
+        if t_s is None:
+            if not self._stopped:
+                raise GaitPlanError("the walk has no end yet; give a time or stop it",
+                                    key="planned_advance_m")
+            t_s = self._segments[-1].t1
+        fr = self.sample(np.array([0.0, float(t_s)]))
+        mid = fr.foot_pos[:, :, 0].mean(axis=1)
+        return float(mid[1] - mid[0])
+
+    def sample(self, times_s: Iterable[float] | np.ndarray | float) -> TrackFrames:
+        """Frames at track times ``times_s`` (seconds from the start; any rate, any
+        order; before 0 the start pose, after the end the end pose)."""
+        t = np.atleast_1d(np.asarray(times_s, dtype=float))
+        n = len(t)
+        j = len(self.joint_names)
+        out = {f: np.empty((n,) + self._shape(f, j)) for f in FIELDS}
+        contact = np.empty((n, 2), dtype=bool)
+        cycles = np.empty(n)
+        entry = np.empty(n, dtype=np.int64)
+        weight = np.ones(n)
+        starts = np.array([s.t0 for s in self._segments])
+        which = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        for k in np.unique(which):
+            seg = self._segments[k]
+            m = which == k
+            u, dx = seg.local(t[m])
+            vals, con = seg.part.table.sample(u)
+            for f in FIELDS:
+                v = vals[f]
+                if f in ("com", "com_plan", "torso_pos"):
+                    v[:, 0] += dx
+                elif f in ("zmp", "zmp_plan"):
+                    v[:, 0] += dx
+                elif f == "foot_pos":
+                    v[:, :, 0] += dx[:, None]
+                out[f][m] = v
+            contact[m] = con
+            cycles[m] = seg.cycles(t[m], u)
+            entry[m] = seg.entry
+            if seg.kind == "change":
+                weight[m] = minimum_jerk(np.clip(u / seg.blend_s, 0.0, 1.0))
+        return TrackFrames(time_s=t, joint_names=self.joint_names,
+                           command_deg=out["command_deg"], angles_deg=out["angles_deg"],
+                           cycles=cycles, entry=entry, weight=weight,
+                           phase=np.mod(out["phase"], 1.0), com=out["com"], zmp=out["zmp"],
+                           zmp_plan=out["zmp_plan"], foot_pos=out["foot_pos"], contact=contact,
+                           torso_pos=out["torso_pos"], torso_rpy_deg=out["torso_rpy_deg"],
+                           polygons=self.polygons)
+
+    @staticmethod
+    def _shape(field: str, j: int) -> tuple[int, ...]:
+        return {"command_deg": (j,), "angles_deg": (j,), "com": (3,), "com_plan": (3,),
+                "zmp": (2,), "zmp_plan": (2,), "foot_pos": (2, 3), "torso_pos": (3,),
+                "torso_rpy_deg": (3,), "phase": ()}[field]
+
+    # ---------------------------------------------------------------- checks
+
+    def parts(self) -> list[tuple[str, _Part]]:
+        """Every tabulated stretch, named (for checks and plots)."""
+        out = [(f"start ({self.entries[0].label})", self._start)]
+        for w, walk in enumerate(self._walks):
+            name = next(e.label for e in self.entries if e.params == walk.params)
+            out.append((f"cycle ({name})", walk.cycle))
+            for side, st in walk.stops.items():
+                out.append((f"stop from the {side.name.lower()} foot ({name})", st))
+        for (a, b), ch in self._changes.items():
+            la = next(e.label for e in self.entries if e.params == self._walks[a].params)
+            lb = next(e.label for e in self.entries if e.params == self._walks[b].params)
+            out.append((f"change {la}->{lb}", ch))
+        return out
+
+    def _checks(self) -> TrackChecks:
+        j = len(self.joint_names)
+        best = (math.inf, "")
+        cmd_speed, ang_speed = np.zeros(j), np.zeros(j)
+        lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in self.joint_names])
+        hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in self.joint_names])
+        cmd_ex, ang_ex = np.zeros(j), np.zeros(j)
+        for name, part in self.parts():
+            tab = part.table
+            tm = np.arange(tab.start_s, tab.end_s, 1.0 / _MARGIN_RATE_HZ)
+            vals, con = tab.sample(tm, ("zmp", "foot_pos"))
+            margin = _margins(vals["zmp"], vals["foot_pos"], con, self.polygons)
+            i = int(np.argmin(margin))
+            if margin[i] < best[0]:
+                best = (float(margin[i]), f"{name} at {tm[i]:.3f} s")
+            tt = np.arange(tab.start_s, tab.end_s, 1.0 / _CHECK_RATE_HZ)
+            vals, _ = tab.sample(tt, ("command_deg", "angles_deg"))
+            for arr, sp, ex in ((vals["command_deg"], cmd_speed, cmd_ex),
+                                (vals["angles_deg"], ang_speed, ang_ex)):
+                np.maximum(sp, np.abs(np.diff(arr, axis=0)).max(axis=0) * _CHECK_RATE_HZ, out=sp)
+                np.maximum(ex, np.maximum(arr.max(axis=0) - hi, lo - arr.min(axis=0)), out=ex)
+        return TrackChecks(min_zmp_margin_m=best[0], where=best[1], joints=self.joint_names,
+                           max_command_speed_dps=cmd_speed, max_angle_speed_dps=ang_speed,
+                           command_excess_deg=np.maximum(cmd_ex, 0.0),
+                           angle_excess_deg=np.maximum(ang_ex, 0.0),
+                           speed_limit_dps=self.speed_limits_dps)
+
+    def _refuse_if_unsafe(self) -> None:
+        """A track whose commands go beyond a joint's limit is refused (one line naming
+        the joint; every mood that walks at the default factors passes)."""
+        c = self.checks
+        bad = [(n, max(a, b)) for n, a, b in zip(c.joints, c.command_excess_deg,
+                                                  c.angle_excess_deg) if max(a, b) > 0]
+        if bad:
+            n, ex = max(bad, key=lambda x: x[1])
+            labels = ", ".join(e.label for e in self.entries)
+            raise GaitPlanError(f"{labels}: {n} would go {ex:.2f} deg beyond its limits "
+                                f"{self.limits_deg[n][0]:g}..{self.limits_deg[n][1]:g}; "
+                                "a shorter stride or a smaller swing", key="stride_m")
+
+
+def _limits(body: Body, config) -> tuple[dict[str, tuple[float, float]], np.ndarray | None]:
+    """Joint limits (degrees: the model's ranges within the config's servo limits) and the
+    config's speed limits (deg/s) per joint in the body's order (None without a config)."""
+    lim = {n: (float(np.degrees(r[0])), float(np.degrees(r[1])))
+           for n, r in zip(body.joint_names, body.range_rad) if r is not None}
+    if config is None:
+        return lim, None
+    from biped.servo.mapping import ServoMap
+
+    smap = ServoMap(config)
+    speed = np.full(body.n_joints, np.inf)
+    for i, name in enumerate(smap.joints):
+        if name in body.joint_index:
+            j = body.joint_index[name]
+            lo, hi = lim.get(name, (-np.inf, np.inf))
+            lim[name] = (max(lo, float(smap.lower_deg[i])), min(hi, float(smap.upper_deg[i])))
+            speed[j] = float(smap.speed_limit_dps[i])
+    return lim, speed
