@@ -23,9 +23,9 @@ window-local, x in the window's own frame):
 
 In each window the ZMP reference is the nominal one (as in the cycle) except at a few
 free knots (start: three in the weight shift, one late in the last single support; stop:
-three in the last single support, two in the last double support; change: two in each
-single support).  Their values change least from the nominal, within boxes that keep
-them ``zmp_margin_m`` inside the support polygon, such that the pendulum meets exact
+three in the last single support, two in the last double support; change: one in each
+double support, two in each single support).  Their values change least from the
+nominal, within boxes that keep them ``zmp_margin_m`` inside the support polygon, such that the pendulum meets exact
 conditions on its divergent and convergent parts (x +- v / omega): at the window's end
 the orbit's state (start; change: B's orbit) or rest over the middle of the feet (stop),
 and for the start also the orbit's sideways convergent part at the first lift-off (so the
@@ -573,15 +573,20 @@ def _change_spec(ga: RobotGait, gb: RobotGait) -> _Spec:
         pitch_rad=math.radians(pb.swing_pitch_deg)),))
     rs, re_ = support_point(rig, Side.RIGHT, 0.0, False), support_point(rig, Side.RIGHT, 0.0, True)
     ls, le = support_point(rig, Side.LEFT, x_l, False), support_point(rig, Side.LEFT, x_l, True)
+    p0 = support_point(ga.rig, Side.LEFT, -sa / 2.0, True)
     ss1, ss2 = h1 - lift_l, dur - lift_r
-    knots_t = [0.0, lift_l, lift_l + ss1 / 3, lift_l + 2 * ss1 / 3, h1,
-               lift_r, lift_r + ss2 / 3, lift_r + 2 * ss2 / 3, dur]
-    knots_p = [support_point(ga.rig, Side.LEFT, -sa / 2.0, True), rs, rs + (re_ - rs) / 3,
-               rs + 2 * (re_ - rs) / 3, re_, ls, ls + (le - ls) / 3, ls + 2 * (le - ls) / 3, le]
+    # free: one knot in the middle of each double support (between the two soles) and two
+    # in each single support (on the support sole)
+    knots_t = [0.0, lift_l / 2, lift_l, lift_l + ss1 / 3, lift_l + 2 * ss1 / 3, h1,
+               (h1 + lift_r) / 2, lift_r, lift_r + ss2 / 3, lift_r + 2 * ss2 / 3, dur]
+    knots_p = [p0, (p0 + rs) / 2, rs, rs + (re_ - rs) / 3, rs + 2 * (re_ - rs) / 3, re_,
+               (re_ + ls) / 2, ls, ls + (le - ls) / 3, ls + 2 * (le - ls) / 3, le]
     half = _sole_box(rig)
     on_r, on_l = _box(np.array([0.0, -w]), half), _box(np.array([x_l, w]), half)
-    lo = np.array([on_r[0]] * 2 + [on_l[0]] * 2)
-    hi = np.array([on_r[1]] * 2 + [on_l[1]] * 2)
+    between1 = _box(np.array([-sa / 4.0, 0.0]), np.array([half[0] / 2, w / 2]))
+    between2 = _box(np.array([x_l / 2, 0.0]), np.array([half[0] / 2, w / 2]))
+    lo = np.array([between1[0], on_r[0], on_r[0], between2[0], on_l[0], on_l[0]])
+    hi = np.array([between1[1], on_r[1], on_r[1], between2[1], on_l[1], on_l[1]])
     end = _orbit(gb, 0.0) + [[x_r, 0.0], [0.0, 0.0]]
     # first guess: A's correction over the first half (time-stretched to it), B's over
     # the second
@@ -591,8 +596,8 @@ def _change_spec(ga: RobotGait, gb: RobotGait) -> _Spec:
                          _periodic_correction(gb, tb / 2.0 + (g2 - h1))])
     return _Spec(name="change", knob="period_s", tracks=(left, right),
                  knot_t=np.array(knots_t), knot_p=np.array(knots_p),
-                 free=np.array([2, 3, 6, 7]), free_scale=np.ones(4), free_lo=lo, free_hi=hi,
-                 spare=np.zeros(4, dtype=bool), end_t=dur, duration=dur,
+                 free=np.array([1, 3, 4, 6, 8, 9]), free_scale=np.ones(6), free_lo=lo,
+                 free_hi=hi, spare=np.zeros(6, dtype=bool), end_t=dur, duration=dur,
                  s0=_orbit(ga, 0.0), s_end=end, mid_t=None, s_mid=None,
                  corr_start_until=0.0, corr_end_at=dur,
                  corr_end=_periodic_correction(gb, np.array([0.0]))[0],

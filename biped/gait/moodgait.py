@@ -1,0 +1,426 @@
+"""The mood on a robot: gait parameters for a body from the mood's own paper walk.
+
+    params = gait_params("tired", body, config)          # a GaitParams
+    f = robot_factors(body, config)                        # the two shared factors
+
+What a mood gives (:func:`mood_figures`), from its paper walk on the human body
+(``build_walk(mood, "human")``): the cycle T_h, the stride S_h (advance per cycle), the
+swing clearance H_h (the highest the airborne foot's lowest point rises over its swing,
+both feet's mean), the trunk lean (abdomen.x + chest.x: the OP3's trunk is rigid, so the
+whole torso leans and the hips hold it, a hip-pitch offset), the pelvis list and turn
+(half the range of pelvis.y and pelvis.z over the cycle); from the mood file its
+``double_support``; from its paper walk on the ROBOT's proportions (the config's; the
+arms solved for the robot's own arm by :mod:`biped.synthesis.arm_ik`), the arm and head
+joints as curves of the cycle's phase (servo angles through the config's map; the head's
+tilt is neck.x + head.x, its pan neck.z + head.z, the head relative to the trunk), fitted
+by their first harmonics (:class:`~biped.gait.curves.JointCurves`).
+
+Scaled by the body (Froude similarity; L = the hip pitch axes' height above the soles with
+the legs straight, against the human proportions' leg length; lambda = L / L_human):
+
+    period_s      = T_h * sqrt(lambda) / tempo
+    stride_m      = S_h * lambda * spatial
+    step_height_m = H_h * lambda * spatial
+    the swings that go with the stride (each arm joint about its mean over the cycle, the
+    pelvis list and turn) times ``spatial``
+
+and the postures as they are (the trunk's lean, the head, where the arms hang and how
+the elbows bend).  A walk scaled to ``spatial`` of its stride on legs of the same length
+swings its joints about ``spatial`` as far, and people swing their arms less as their
+steps shorten; the arms' swing at the human amplitude would also set the cadence alone
+(brisk's 90 deg shoulder swing needs over 270 deg/s at a 1 s cycle, more than an
+XM430-W350 turns).  ``spatial`` and ``tempo`` are
+ONE pair for every mood on the body, so the moods keep their ratios to each other (a mood
+is a difference from the normal walk: Unuma, Anjyo & Takeuchi 1995).  The program derives
+them (:func:`robot_factors`), not a table per robot or per mood:
+
+- spatial: the largest <= 1 for which the longest shipped stride is at most
+  ``STRIDE_LEGS`` leg lengths (the longest strides measured to walk, open-loop, on the
+  MuJoCo OP3 in every world: 0.12 m per cycle on its 0.25 m legs) and every shipped mood
+  plans (its multi-body ZMP ``zmp_margin_m`` inside the support polygon) with its planned
+  angles and servo commands ``LIMIT_MARGIN_DEG`` inside every joint's limits (the
+  config's servo limits within the model's ranges);
+- tempo: the largest <= 1 for which every shipped mood's commands (sag and lag
+  compensated for the robot file's servos) turn no servo faster than ``SPEED_SHARE`` of
+  its config speed limit.
+
+Both are found by a few secant steps on plans of the five shipped moods (the joint
+excursions grow with the stride, the speeds with the cadence), ~1.5 s of CPU a step on
+the OP3; the result is cached in this process and on disk (:mod:`biped.gait.cache`,
+keyed by the robot file, the config's proportions and limits, and the shipped mood
+files).  A user's robot gets its own factors the same way; a user's mood walks with the
+shipped moods' factors.
+
+Robot-walk choices that are not the mood's, the same for every mood (fractions of the
+body, as measured to walk on the OP3): the crouch (``CROUCH_LEGS`` leg lengths), the
+ZMP margin (``MARGIN_SOLE`` sole lengths) and inset (``INSET_SOLE`` sole widths), the
+swing sole's toe-down pitch.  Arm and head curves beyond a joint's limits are moved
+(shifted, or scaled about their mean when their range does not fit) to
+``LIMIT_MARGIN_DEG`` inside them, and :attr:`MoodFigures.notes` says so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from biped.gait import cache
+from biped.gait.body import Body, Side
+from biped.gait.curves import JointCurves
+from biped.gait.errors import GaitPlanError
+from biped.gait.params import GaitParams
+from biped.gait.planner import plan_gait
+from biped.gait.servo import ServoModel
+from biped.gait.table import tabulate
+
+__all__ = ["gait_params", "robot_factors", "mood_figures", "RobotFactors", "MoodFigures",
+           "leg_length_m", "STRIDE_LEGS", "SPEED_SHARE", "LIMIT_MARGIN_DEG"]
+
+STRIDE_LEGS = 0.48
+SPEED_SHARE = 0.9
+LIMIT_MARGIN_DEG = 1.0
+CROUCH_LEGS = 0.06
+MARGIN_SOLE = 0.08
+INSET_SOLE = 0.25
+SWING_PITCH_DEG = 6.0
+_SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
+_MAX_STEPS = 12
+
+
+@dataclass(frozen=True)
+class MoodFigures:
+    """A mood's walk, body-independent except the arm and head curves (see the module).
+    ``notes``: the curves moved into the joint limits."""
+
+    name: str
+    period_s: float
+    stride_m: float
+    clearance_m: float
+    lean_deg: float
+    list_deg: float
+    turn_deg: float
+    double_support: float
+    upper: JointCurves
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class RobotFactors:
+    """The body's scale (``leg_ratio`` = lambda) and the two shared factors, with what
+    set each (``spatial_by``, ``tempo_by``: the mood and joint, or the stride cap)."""
+
+    leg_ratio: float
+    spatial: float
+    tempo: float
+    spatial_by: str
+    tempo_by: str
+
+    def __str__(self) -> str:
+        return (f"leg ratio {self.leg_ratio:.3f}; spatial factor {self.spatial:.3f} "
+                f"({self.spatial_by}); tempo factor {self.tempo:.3f} ({self.tempo_by})")
+
+
+def leg_length_m(body: Body) -> float:
+    """The hip pitch axes' height above the soles with the legs straight (m)."""
+    zero = body.forward(np.zeros((1, body.n_joints)))
+    axes, anchors = body.joint_axes(zero)
+    out = []
+    for s in (Side.LEFT, Side.RIGHT):
+        leg = body.legs[s]
+        hip = leg.joints[leg.pitch[0]]
+        sole = body.sole_pose(zero, leg.sole)[0][0]
+        out.append(float(anchors[0, hip, 2] - sole[2]))
+    return float(np.mean(out))
+
+
+# ------------------------------------------------------------------ the mood's walk
+
+
+def _servo_map(config):
+    from biped.servo.mapping import ServoMap
+
+    return ServoMap(config)
+
+
+def _swing_clearance(walk) -> float:
+    n = 1024
+    ph = (np.arange(n) + 0.5) / n
+    fr = walk.sample(ph * walk.period_s)
+    low = np.stack([fr.foot_points[:, 0:2, 2].min(axis=1),  # left: heel, toe
+                    fr.foot_points[:, 2:4, 2].min(axis=1)], axis=1)
+    left_air = ph < 0.5  # the right foot supports the first half
+    return float(0.5 * (low[left_air, 0].max() + low[~left_air, 1].max()))
+
+
+def mood_figures(mood, body: Body, config) -> MoodFigures:
+    """What ``mood`` (a name, ``name:weight``, a path or a Mood) walks like, for
+    ``body`` and ``config`` (see the module)."""
+    from biped.synthesis import skeleton
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
+
+    m = load_mood(mood)
+    human = build_walk(m, "human")
+    a = human.angles_at(np.arange(_SAMPLES) / _SAMPLES)
+    ix = skeleton.DOF_INDEX
+    lean = float(np.mean(a[:, ix["abdomen.x"]] + a[:, ix["chest.x"]]))
+    list_deg = float(np.ptp(a[:, ix["pelvis.y"]]) / 2)
+    turn_deg = float(np.ptp(a[:, ix["pelvis.z"]]) / 2)
+    robot = build_walk(m, config.proportions, interp="smooth")
+    r = robot.angles_at(np.arange(_SAMPLES) / _SAMPLES).copy()
+    r[:, ix["head.x"]] += r[:, ix["neck.x"]]  # the head relative to the trunk
+    r[:, ix["head.z"]] += r[:, ix["neck.z"]]
+    smap = _servo_map(config)
+    servo_deg = smap.joint_degrees(r)
+    joints = [j for arm in body.arms.values() for j in arm.joints]
+    if body.head is not None:
+        joints += list(body.head.joints)
+    names = [body.joint_names[j] for j in joints if body.joint_names[j] in smap.joints]
+    cols = [smap.joints.index(n) for n in names]
+    curves = JointCurves.fit(tuple(names), servo_deg[:, cols])
+    curves, notes = _within_limits(curves, smap, body)
+    return MoodFigures(name=m.name, period_s=human.period_s, stride_m=human.stride_m,
+                       clearance_m=_swing_clearance(human), lean_deg=lean, list_deg=list_deg,
+                       turn_deg=turn_deg, double_support=m.double_support_share,
+                       upper=curves, notes=tuple(notes))
+
+
+def _within_limits(curves: JointCurves, smap, body: Body) -> tuple[JointCurves, list[str]]:
+    lo_c, hi_c = curves.extremes_deg()
+    shift = np.zeros(len(curves.joints))
+    scale = np.ones(len(curves.joints))
+    notes = []
+    for k, name in enumerate(curves.joints):
+        i = smap.joints.index(name)
+        lo, hi = smap.lower_deg[i] + LIMIT_MARGIN_DEG, smap.upper_deg[i] - LIMIT_MARGIN_DEG
+        j = body.joint_index[name]
+        rng = body.range_rad[j]
+        if rng is not None:
+            lo, hi = max(lo, math.degrees(rng[0]) + LIMIT_MARGIN_DEG), \
+                min(hi, math.degrees(rng[1]) - LIMIT_MARGIN_DEG)
+        a, b = lo_c[k], hi_c[k]
+        if b - a > hi - lo:
+            scale[k] = (hi - lo) / (b - a)
+            mean = curves.coef[k][0]
+            a, b = mean + (a - mean) * scale[k], mean + (b - mean) * scale[k]
+            notes.append(f"{name}: swing scaled by {scale[k]:.2f} to fit {lo:g}..{hi:g} deg")
+        if b > hi:
+            shift[k] = hi - b - 0.05  # a little more: the room checks use the same margin
+        elif a < lo:
+            shift[k] = lo - a + 0.05
+        if shift[k]:
+            notes.append(f"{name}: moved {shift[k]:+.1f} deg into {lo:g}..{hi:g} deg")
+    return curves.moved(shift, scale), notes
+
+
+def _sole_size(body: Body) -> tuple[float, float]:
+    """(length, width) of the smaller sole's hull."""
+    sizes = [np.ptp(body.legs[s].sole.polygon, axis=0) for s in (Side.LEFT, Side.RIGHT)]
+    return float(min(s[0] for s in sizes)), float(min(s[1] for s in sizes))
+
+
+def params_from(fig: MoodFigures, body: Body, factors: RobotFactors) -> GaitParams:
+    """The gait parameters of a mood's figures on ``body`` with ``factors``."""
+    lam = factors.leg_ratio
+    L = leg_length_m(body)
+    length, width = _sole_size(body)
+    return GaitParams(period_s=fig.period_s * math.sqrt(lam) / factors.tempo,
+                      stride_m=fig.stride_m * lam * factors.spatial,
+                      step_height_m=fig.clearance_m * lam * factors.spatial,
+                      double_support=fig.double_support, crouch_m=CROUCH_LEGS * L,
+                      torso_pitch_deg=fig.lean_deg,
+                      torso_roll_deg=fig.list_deg * factors.spatial,
+                      torso_yaw_deg=fig.turn_deg * factors.spatial,
+                      zmp_margin_m=MARGIN_SOLE * length, zmp_inset_m=INSET_SOLE * width,
+                      swing_pitch_deg=SWING_PITCH_DEG,
+                      upper=fig.upper.moved(np.zeros(len(fig.upper.joints)),
+                                            np.full(len(fig.upper.joints), factors.spatial)))
+
+
+# ------------------------------------------------------------------ the factors
+
+
+def _config_key(config) -> tuple:
+    """What of a config the factors depend on (not where the file is)."""
+    import dataclasses
+
+    p = config.proportions
+    props = tuple((f.name, getattr(p, f.name)) for f in dataclasses.fields(p) if f.compare)
+    return (props, tuple((s.joint, s.dof, s.sign, s.offset_deg, s.min_deg, s.max_deg,
+                          s.speed_limit_dps) for s in config.servos))
+
+
+def _shipped_key() -> tuple:
+    from biped.synthesis.mood import MOOD_DIR, mood_names
+
+    return tuple((n, (MOOD_DIR / f"{n}.yaml").read_bytes()) for n in mood_names())
+
+
+def _body_bytes(body: Body) -> bytes:
+    p = Path(body.file)
+    return p.read_bytes() if p.is_file() else body.file.encode()
+
+
+@dataclass(frozen=True)
+class _Trial:
+    """Every shipped mood planned at one (spatial, tempo): the least room to a joint
+    limit (deg) and the fastest command over its limit's allowed share, each with who."""
+
+    slack_deg: float
+    slack_by: str
+    speed_ratio: float
+    speed_by: str
+
+
+def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
+           servo: ServoModel) -> _Trial:
+    from biped.gait.track import _limits
+
+    lim, speed = _limits(body, config)
+    lo = np.array([lim.get(n, (-np.inf, np.inf))[0] for n in body.joint_names])
+    hi = np.array([lim.get(n, (-np.inf, np.inf))[1] for n in body.joint_names])
+    slack, slack_by, ratio, ratio_by = math.inf, "", 0.0, ""
+    for fig in figs:
+        p = params_from(fig, body, factors)
+        try:
+            g = plan_gait(body, p, strict=False)
+            if g.checks.min_zmp_margin_m < p.zmp_margin_m:
+                raise GaitPlanError("the ZMP leaves the margin", key="zmp_margin_m")
+        except (GaitPlanError, np.linalg.LinAlgError) as err:
+            return _Trial(-math.inf, f"{fig.name}: {err}", math.inf, f"{fig.name}: {err}")
+        T, d = p.period_s, p.double_support / 2
+        ev = [0.0, d * T, 0.5 * T, (0.5 + d) * T, T]
+        tab = tabulate(g.rig, g.source, 0.0, T, events=ev, fd_events=ev, servo=servo)
+        tt = np.arange(0.0, T, 1e-3)
+        vals, _ = tab.sample(tt, ("command_deg", "angles_deg"))
+        # the arm and head curves were placed LIMIT_MARGIN_DEG inside: for them the room
+        # to the limit itself counts (a shifted head is not the stride's doing)
+        margin = np.full(body.n_joints, LIMIT_MARGIN_DEG)
+        margin[[body.joint_index[n] for n in fig.upper.joints]] = 0.0
+        for arr in (vals["command_deg"], vals["angles_deg"]):
+            room = np.minimum(hi - arr.max(axis=0), arr.min(axis=0) - lo) - margin
+            j = int(np.argmin(room))
+            if room[j] < slack:
+                slack, slack_by = float(room[j]), f"{fig.name}: {body.joint_names[j]}"
+        cmd = np.concatenate([vals["command_deg"], vals["command_deg"][:1]])
+        sp = np.abs(np.diff(cmd, axis=0)).max(axis=0) * 1e3 / (SPEED_SHARE * speed)
+        j = int(np.argmax(sp))
+        if sp[j] > ratio:
+            ratio, ratio_by = float(sp[j]), f"{fig.name}: {body.joint_names[j]}"
+    return _Trial(slack, slack_by, ratio, ratio_by)
+
+
+def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
+    """Secant steps on the two factors at once: the tempo scales the joint speeds about
+    in proportion, the spatial factor the joint excursions about linearly."""
+    from biped.synthesis.proportions import load_proportions
+
+    L = leg_length_m(body)
+    lam = L / load_proportions("human").leg_length
+    servo = ServoModel.from_body(body)
+    longest = max(figs, key=lambda f: f.stride_m)
+    cap = min(1.0, STRIDE_LEGS * L / (longest.stride_m * lam))
+    spatial, tempo = cap, 0.5
+    spatial_by = f"the stride cap: {longest.name} {STRIDE_LEGS:g} leg lengths"
+    feasible, bad = 0.0, math.inf  # the largest spatial factor seen to keep the limits,
+    history: list[tuple[float, float]] = []  # the smallest seen not to; (factor, room)
+    speeds: list[tuple[float, float]] = []  # (tempo, speed ratio)
+    for _ in range(_MAX_STEPS):
+        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", ""), servo)
+        if tr.slack_deg >= -1e-6:
+            feasible = max(feasible, spatial)
+        else:
+            bad = min(bad, spatial)
+        if tr.slack_deg < 0.0 or spatial < cap:
+            spatial_by = (f"the joint limits: {tr.slack_by}" if math.isfinite(tr.slack_deg)
+                          else f"the plan: {tr.slack_by}")
+        # done when no larger factor is left to try: at the cap, or within 1 % of one seen
+        # to break a limit
+        spatial_done = tr.slack_deg >= -1e-6 and (spatial >= cap or bad - spatial < 0.02 * spatial
+                                                  or tr.slack_deg < 0.3)
+        tempo_done = tr.speed_ratio <= 1.0 and (tr.speed_ratio > 0.97 or tempo >= 1.0)
+        if spatial_done and tempo_done:
+            by = f"the servo speeds: {tr.speed_by}" if tempo < 1.0 else "Froude's cadence"
+            return RobotFactors(lam, spatial, tempo, spatial_by, by)
+        # the speeds grow faster than the cadence (the compensation's inertial terms go
+        # with its square): a power law through the last two trials, exponent 2 at first
+        if math.isfinite(tr.speed_ratio) and tr.speed_ratio > 0:
+            speeds.append((tempo, tr.speed_ratio))
+            power = 2.0
+            if len(speeds) >= 2 and abs(math.log(speeds[-1][0] / speeds[-2][0])) > 1e-3:
+                (t0, r0), (t1, r1) = speeds[-2], speeds[-1]
+                power = min(4.0, max(1.0, math.log(r1 / r0) / math.log(t1 / t0)))
+            tempo = min(1.0, tempo * (0.985 / tr.speed_ratio) ** (1.0 / power))
+        else:
+            tempo *= 0.8
+        if spatial_done:
+            continue
+        if not math.isfinite(tr.slack_deg):
+            nxt = (feasible + spatial) / 2 if feasible > 0 else spatial * 0.8
+        else:
+            history.append((spatial, tr.slack_deg))
+            if len(history) >= 2 and abs(history[-1][0] - history[-2][0]) > 1e-6 \
+                    and history[-1][1] != history[-2][1]:
+                (s0, r0), (s1, r1) = history[-2], history[-1]
+                nxt = s1 + (0.15 - r1) * (s1 - s0) / (r1 - r0)  # aim a little inside
+            else:
+                nxt = spatial * (0.9 if tr.slack_deg < 0 else 1.1)
+        nxt = min(max(nxt, 0.7 * spatial), 1.3 * spatial, cap)
+        if nxt <= feasible or nxt >= bad:  # keep within what is known
+            nxt = (feasible + min(bad, cap)) / 2 if feasible > 0 else min(nxt, 0.9 * bad)
+        spatial = nxt
+    raise GaitPlanError(f"no spatial and tempo factors make every shipped mood walk on "
+                        f"{body.file} within its limits ({spatial_by})", key="factors")
+
+
+def robot_factors(body: Body, config) -> RobotFactors:
+    """The body's spatial and tempo factors (see the module); cached."""
+    key = cache.digest(_body_bytes(body), _config_key(config), _shipped_key(), "factors")
+    hit = cache.memo(key)
+    if hit is not None:
+        return hit
+    disk = cache.load(key, "factors")
+    if disk is not None:
+        f = RobotFactors(**disk[1])
+        cache.remember(key, f)
+        return f
+    from biped.synthesis.mood import mood_names
+
+    figs = [figures(n, body, config) for n in mood_names()]
+    f = _derive(body, config, figs)
+    cache.store(key, "factors", {}, f.__dict__, value=f)
+    return f
+
+
+def figures(mood, body: Body, config) -> MoodFigures:
+    """:func:`mood_figures`, cached in this process."""
+    from biped.synthesis.mood import Mood
+
+    if isinstance(mood, Mood):
+        return mood_figures(mood, body, config)
+    key = cache.digest(_body_bytes(body), _config_key(config), _mood_key(mood), "figures")
+    hit = cache.memo(key)
+    if hit is None:
+        hit = mood_figures(mood, body, config)
+        cache.remember(key, hit)
+    return hit
+
+
+def _mood_key(spec: str) -> tuple:
+    """A mood spec with the bytes of the files it reads (a shipped mood or a path)."""
+    from biped.synthesis.mood import MOOD_DIR
+
+    files = sorted(MOOD_DIR.glob("*.yaml"))
+    path = Path(spec.rsplit(":", 1)[0]).expanduser()
+    extra = [path.read_bytes()] if path.is_file() else []
+    return (spec, tuple(f.read_bytes() for f in files), tuple(extra))
+
+
+def gait_params(mood, body: Body, config, factors: RobotFactors | None = None) -> GaitParams:
+    """The gait parameters of ``mood`` on ``body`` (see the module); ``factors``: default
+    :func:`robot_factors` of the body and config."""
+    f = factors if factors is not None else robot_factors(body, config)
+    return params_from(figures(mood, body, config), body, f)
