@@ -3,8 +3,9 @@ files under ``$XDG_CACHE_HOME/biped/gait``, else ``~/.cache/biped/gait``;
 ``$BIPED_CACHE_DIR`` overrides, an empty value turns the disk cache off).
 
 A key is the SHA-256 of everything the result depends on (the robot file's bytes, the
-parameters, the servo model, the config's limits, :data:`VERSION`), so a changed input is
-a new entry and a stale one is never read.  Writes go to a temporary file renamed into
+parameters, the servo model, the config's limits, and the source of the code that
+computes it: :data:`VERSION` and the gait, synthesis and servo-map modules), so a changed
+input or a changed program is a new entry and a stale one is never read.  Writes go to a temporary file renamed into
 place: a reader sees a whole file or none.  A file that cannot be read or written is
 ignored (the result is computed again): the cache only saves time.
 """
@@ -23,8 +24,28 @@ import numpy as np
 
 __all__ = ["VERSION", "cache_dir", "digest", "load", "store", "memo", "remember"]
 
-#: Bump when a change to the gait code changes what is cached.
+#: A name for the cached format (the code's own source is hashed into every key too).
 VERSION = "gait-track-1"
+_CODE_DIRS = ("gait", "synthesis")
+_CODE_FILES = ("servo/mapping.py",)
+
+
+def _code_hash() -> bytes:
+    """SHA-256 of the source the cached results come from."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    files = sorted(p for d in _CODE_DIRS for p in (root / d).rglob("*") if p.suffix in
+                   (".py", ".yaml")) + [root / f for f in _CODE_FILES]
+    for p in files:
+        try:
+            h.update(p.relative_to(root).as_posix().encode())
+            h.update(p.read_bytes())
+        except OSError:
+            pass
+    return h.digest()
+
+
+_CODE = _code_hash()
 
 _MEMORY: dict[str, Any] = {}
 
@@ -40,7 +61,7 @@ def cache_dir() -> Path | None:
 
 def digest(*parts: Any) -> str:
     """A key for ``parts`` (bytes taken as they are, anything else by its repr)."""
-    h = hashlib.sha256(VERSION.encode())
+    h = hashlib.sha256(VERSION.encode() + _CODE)
     for p in parts:
         b = p if isinstance(p, bytes) else repr(p).encode()
         h.update(len(b).to_bytes(8, "little"))

@@ -277,7 +277,7 @@ class _Trial:
 
 def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
            servo: ServoModel) -> _Trial:
-    from biped.gait.track import _limits
+    from biped.gait.track import _limits, _margins
 
     lim, speed = _limits(body, config)
     lo = np.array([lim.get(n, (-np.inf, np.inf))[0] for n in body.joint_names])
@@ -287,13 +287,16 @@ def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
         p = params_from(fig, body, factors)
         try:
             g = plan_gait(body, p, strict=False)
-            if g.checks.min_zmp_margin_m < p.zmp_margin_m:
-                raise GaitPlanError("the ZMP leaves the margin", key="zmp_margin_m")
+            T, d = p.period_s, p.double_support / 2
+            ev = [0.0, d * T, 0.5 * T, (0.5 + d) * T, T]
+            tab = tabulate(g.rig, g.source, 0.0, T, events=ev, fd_events=ev, servo=servo)
+            tm = np.arange(0.0, T, 4e-3)
+            z, con = tab.sample(tm, ("zmp", "foot_pos"))
+            polys = tuple(body.legs[s].sole.polygon for s in (Side.LEFT, Side.RIGHT))
+            if _margins(z["zmp"], z["foot_pos"], con, polys).min() < p.zmp_margin_m:
+                raise GaitPlanError("the multi-body ZMP leaves the margin", key="zmp_margin_m")
         except (GaitPlanError, np.linalg.LinAlgError) as err:
             return _Trial(-math.inf, f"{fig.name}: {err}", math.inf, f"{fig.name}: {err}")
-        T, d = p.period_s, p.double_support / 2
-        ev = [0.0, d * T, 0.5 * T, (0.5 + d) * T, T]
-        tab = tabulate(g.rig, g.source, 0.0, T, events=ev, fd_events=ev, servo=servo)
         tt = np.arange(0.0, T, 1e-3)
         vals, _ = tab.sample(tt, ("command_deg", "angles_deg"))
         # the arm and head curves were placed LIMIT_MARGIN_DEG inside: for them the room
