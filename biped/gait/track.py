@@ -336,7 +336,8 @@ class GaitTrack:
             if a != b and (a, b) not in self._changes:
                 self._changes[(a, b)] = self._change_part(a, b)
         self._segments = self._timeline()
-        self._stopped = self._segments[-1].kind == "stop"
+        self._stopped = self._segments[-1].kind == "stop"  # the timeline ends standing
+        self._stop_asked = False
         self.checks = self._checks()
         if strict:
             self._refuse_if_unsafe()
@@ -507,9 +508,11 @@ class GaitTrack:
         """Stop the walk: it walks on to the end of the step in progress at ``t_s`` (the
         right or the left foot's strike), never changing a frame before
         ``t_s + STOP_NOTICE_S``, then stops to standing.  Returns the time it stands
-        still (the same when the track already stops)."""
-        if self._stopped:
+        still.  A schedule with counts stops there or earlier; asked again, the first
+        stop holds."""
+        if self._stop_asked:
             return self._segments[-1].t1
+        self._stop_asked = True
         notice = float(t_s) + STOP_NOTICE_S
         for k, seg in enumerate(self._segments):
             if seg.kind != "cycle":
@@ -521,7 +524,13 @@ class GaitTrack:
             # ends first (a change window follows), which must then be after the notice
             j = max(0, math.ceil((notice - diverge - seg.t0) / half - 1e-9))
             s = seg.t0 + j * half
-            if s >= seg.t1 - 1e-9 or min(s + diverge, seg.t1) < notice - 1e-9:
+            nxt = self._segments[k + 1] if k + 1 < len(self._segments) else None
+            if nxt is not None and nxt.kind == "stop":  # the schedule's own stop: no later
+                if s > nxt.t0 - nxt.local0 + 1e-9:
+                    continue
+            elif s >= seg.t1 - 1e-9:
+                continue  # after this stretch: the next periodic one
+            if min(s + diverge, seg.t1) < notice - 1e-9:
                 continue
             side = Side.RIGHT if j % 2 == 0 else Side.LEFT
             x = seg.x0 + (j // 2) * seg.stride + (0.0 if side is Side.RIGHT else seg.stride / 2)
@@ -529,6 +538,8 @@ class GaitTrack:
             segs[k] = dataclasses.replace(seg, t1=math.inf)
             self._segments = self._with_stop(segs, k, s, x, seg.cycles0 + 0.5 * j, side)
             self._stopped = True
+            return self._segments[-1].t1
+        if self._stopped:  # too late to stop before the schedule's own end
             return self._segments[-1].t1
         raise GaitPlanError("no strike of a periodic walk is left to stop at", key="stop")
 
