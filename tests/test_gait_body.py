@@ -11,6 +11,7 @@ from biped.errors import ConfigError
 from biped.gait.body import Side, convex_hull, load_body
 from biped.gait.errors import ModelFileError
 from biped.gait.rotation import quat_to_matrix
+from biped.gait.servo import ServoModel
 
 # the MuJoCo Menagerie's OP3 sits next to the repository (its parent dir / shared / ...);
 # BIPED_REFERENCE_DIR points elsewhere (a git worktree one level deeper)
@@ -252,3 +253,51 @@ def test_a_robot_without_soles_or_with_a_short_leg_is_refused(tmp_path):
 def test_a_missing_file_is_one_line(tmp_path):
     with pytest.raises(ModelFileError, match="cannot read the model file"):
         load_body(tmp_path / "nothing.xml")
+
+
+ACTUATORS = """  <actuator>
+    {items}
+  </actuator>
+</mujoco>"""
+
+
+def _with_servos(tmp_path, items: str):
+    path = _robot(tmp_path, replace={
+        "</mujoco>": ACTUATORS.format(items=items),
+        '<joint damping="1"/>': '<joint damping="1" armature="0.02" frictionloss="0.01"/>'
+                                '<position kp="7"/>'})
+    return load_body(path)
+
+
+def test_the_servos_are_read_from_the_actuators_and_joints(tmp_path):
+    names = [f"{s}{j}" for s in ("l_", "r_")
+             for j in ("yaw", "roll", "pitch", "knee", "ank_pitch", "ank_roll")]
+    items = "\n    ".join(f'<position joint="{n}"' + (' kp="30" kv="0.5"' if n == "l_knee" else "")
+                          + ' forcerange="-3 3"/>' for n in names)
+    body = _with_servos(tmp_path, items)
+    s = ServoModel.from_body(body)
+    k = body.joint_index["l_knee"]
+    assert s.stiffness_nm_per_rad[k] == 30.0 and s.damping_nms_per_rad[k] == pytest.approx(1.5)
+    assert s.stiffness_nm_per_rad[body.joint_index["r_knee"]] == 7.0  # the default class
+    assert s.armature_kgm2 == pytest.approx((0.02,) * body.n_joints)
+    assert body.frictionloss == pytest.approx([0.01] * body.n_joints)
+    assert body.actuators["l_knee"].forcerange == (-3.0, 3.0)
+
+
+@pytest.mark.parametrize("items,rule", [
+    ('<motor joint="l_knee"/>', "<motor> on joint 'l_knee': the gait's servo model needs a "
+                                "<position> actuator"),
+    ('<position joint="elbow"/>', 'joint="elbow" is not a hinge of the robot'),
+    ('<position joint="l_knee"/><position joint="l_knee"/>', "has a second actuator"),
+    ('<position joint="l_knee" kp="-2"/>', 'kp="-2" must be > 0'),
+])
+def test_bad_servos_are_one_line(tmp_path, items, rule):
+    with pytest.raises(ModelFileError) as e:
+        _with_servos(tmp_path, items)
+    assert rule in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_joint_without_a_servo_is_named(tmp_path):
+    body = _with_servos(tmp_path, '<position joint="l_knee"/>')
+    with pytest.raises(ModelFileError, match="no <position> actuator for joint.*l_yaw"):
+        ServoModel.from_body(body)

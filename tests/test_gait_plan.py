@@ -298,3 +298,37 @@ def test_servo_commands_add_the_sag_and_lag_of_the_planned_load(gaits):
     stiff = g.sample(t, servo=ServoModel(2100.0))
     assert np.abs(stiff.command_deg - stiff.angles_deg).max() < 0.05
     assert g.sample(t, with_zmp=False).command_deg is None
+
+
+def test_arm_and_head_curves_are_followed_and_balanced(op3):
+    """Joint curves of the phase drive the arms and head; the planner balances their mass
+    (the multi-body ZMP still follows its reference), and they fade to their mean when
+    standing."""
+    from biped.gait.curves import JointCurves
+
+    ph = np.arange(64) / 64
+    swing = np.column_stack([35 * np.cos(2 * np.pi * ph), -35 * np.cos(2 * np.pi * ph),
+                             np.full(64, -10.0)])
+    cur = JointCurves.fit(("r_sho_pitch", "l_sho_pitch", "head_tilt"), swing)
+    base = GaitParams(period_s=1.2, stride_m=0.06, zmp_inset_m=0.015)
+    import dataclasses
+
+    g = plan_gait(op3, dataclasses.replace(base, upper=cur))
+    plain = plan_gait(op3, base)
+    t = np.linspace(0.0, g.period_s, 50, endpoint=False)
+    fr = g.sample(t)
+    want = cur.at(t / g.period_s)
+    for k, name in enumerate(cur.joints):
+        assert np.abs(fr.angle(name) - want[:, k]).max() < 1e-9
+    assert np.abs(fr.zmp - fr.zmp_plan).max() < 1e-3
+    assert fr.zmp_margin_m.min() >= base.zmp_margin_m
+    # the arms' swing moves the torso: the same footsteps, another torso path
+    other = plain.sample(t, with_zmp=False)
+    assert np.abs(fr.torso_pos - other.torso_pos).max() > 1e-3
+    run = g.walk(2)
+    stand = run.sample(np.array([0.0, run.duration_s]), with_zmp=False)
+    for k, name in enumerate(cur.joints):
+        assert stand.angle(name) == pytest.approx([cur.mean_deg[k]] * 2, abs=1e-9)
+    with pytest.raises(GaitPlanError, match="upper: 'r_knee' is a leg joint"):
+        plan_gait(op3, dataclasses.replace(base, upper=JointCurves.fit(("r_knee",),
+                                                                     swing[:, :1])))
