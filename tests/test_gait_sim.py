@@ -1,0 +1,41 @@
+"""The balanced walk in MuJoCo, short: a few cycles of normal and tired on biped's OP3
+(tools/bench_track_sim.py --fast; the whole bench walks every mood 30 cycles in 3 worlds).
+A physics result counts only from the simulation: upright, forward >= 80 % of the plan,
+little drift and turn, no command beyond a joint limit."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def bench(tmp_path_factory):
+    pytest.importorskip("mujoco")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("BIPED_CACHE_DIR", str(tmp_path_factory.mktemp("gait-cache")))
+    spec = importlib.util.spec_from_file_location("bench_gait", ROOT / "tools" / "bench_track_sim.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["bench_gait"] = mod  # its dataclasses look their module up
+    spec.loader.exec_module(mod)
+    yield mod
+    mp.undo()
+
+
+@pytest.mark.parametrize("mood", ["normal", "tired"])
+def test_a_few_cycles_walk_upright_and_straight(bench, mood):
+    from biped.gait.body import load_body
+    from biped.gait.track import GaitTrack
+    from biped.servo.config import load_config
+
+    body, config = load_body(bench.OP3_XML), load_config(bench.OP3_YAML)
+    track = GaitTrack(body, bench.entries(mood, 4), config=config)
+    r = bench.simulate(track, mood, "nominal", config)
+    assert r.fell_at_s is None
+    assert r.forward_m >= 0.8 * r.planned_m
+    assert abs(r.drift_m) <= 0.1 * r.forward_m and abs(r.turn_deg) <= 10.0
+    assert r.beyond_limits == 0 and r.passed
+    assert r.lean_deg == pytest.approx(track.entries[0].params.torso_pitch_deg, abs=1.0)
