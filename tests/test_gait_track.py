@@ -19,7 +19,7 @@ from biped.gait.params import GaitParams
 from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
 from biped.gait.track import STOP_NOTICE_S, GaitTrack, TrackEntry
-from biped.gait.transitions import plan_change, plan_start, plan_stop
+from biped.gait.transitions import plan_start, plan_stop
 from biped.servo.config import load_config
 from biped.synthesis.mood import mood_names
 

@@ -95,10 +95,10 @@ def _place(world, rpy_deg) -> None:
 
     m, d = world.model, world.data
     r, p, y = np.radians(rpy_deg) / 2
-    q = np.array([math.cos(r) * math.cos(p) * math.cos(y) + math.sin(r) * math.sin(p) * math.sin(y),
-                  math.sin(r) * math.cos(p) * math.cos(y) - math.cos(r) * math.sin(p) * math.sin(y),
-                  math.cos(r) * math.sin(p) * math.cos(y) + math.sin(r) * math.cos(p) * math.sin(y),
-                  math.cos(r) * math.cos(p) * math.sin(y) - math.sin(r) * math.sin(p) * math.cos(y)])
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
+                              math.cos(y), math.sin(y))
+    q = np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                  cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
     a = int(m.jnt_qposadr[m.body("body_link").jntadr[0]])
     d.qpos[a + 3:a + 7] = q
     d.qvel[:] = 0.0

@@ -5,8 +5,8 @@ files under ``$XDG_CACHE_HOME/biped/gait``, else ``~/.cache/biped/gait``;
 A key is the SHA-256 of everything the result depends on (the robot file's bytes, the
 parameters, the servo model, the config's limits, and the source of the code that
 computes it: :data:`VERSION` and the gait, synthesis and servo-map modules), so a changed
-input or a changed program is a new entry and a stale one is never read.  Writes go to a temporary file renamed into
-place: a reader sees a whole file or none.  A file that cannot be read or written is
+input or a changed program is a new entry and a stale one is never read.  Writes go to a
+temporary file renamed into place: a reader sees a whole file or none.  A file that cannot be read or written is
 ignored (the result is computed again): the cache only saves time.
 """
 

@@ -62,7 +62,7 @@ swing sole's toe-down pitch.  Arm and head curves beyond a joint's limits are mo
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np

@@ -39,7 +39,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
@@ -52,9 +52,8 @@ from biped.gait.params import GaitParams
 from biped.gait.planner import RobotGait, plan_gait
 from biped.gait.rig import SIDES
 from biped.gait.servo import ServoModel
-from biped.gait.sources import FD_STEP_S
 from biped.gait.table import FIELDS, STEP_S, Table, tabulate
-from biped.gait.transitions import SETTLE_S, FadePosture, Window, plan_change, plan_start, plan_stop
+from biped.gait.transitions import FadePosture, Window, plan_change, plan_start, plan_stop
 from biped.gait.zmp import polygon_margin
 
 __all__ = ["GaitTrack", "TrackFrames", "TrackChecks", "TrackEntry", "STOP_NOTICE_S"]
@@ -302,7 +301,8 @@ class GaitTrack:
     name, ``name:weight``, a path or a :class:`~biped.synthesis.mood.Mood`; needs
     ``config``), cycles a number (rounded to whole cycles, >= 1) or None (until stopped;
     only the last).  ``config``: the robot config (joint limits and speed limits for
-    :attr:`checks`, and what turns a mood into parameters: :func:`biped.gait.moodgait.gait_params`).
+    :attr:`checks`, and what turns a mood into parameters:
+    :func:`biped.gait.moodgait.gait_params`).
     ``servo``: the servo model the commands are for (default: the robot file's).
     """
 

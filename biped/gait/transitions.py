@@ -25,8 +25,8 @@ In each window the ZMP reference is the nominal one (as in the cycle) except at 
 free knots (start: three in the weight shift, one late in the last single support; stop:
 three in the last single support, two in the last double support; change: one in each
 double support, two in each single support).  Their values change least from the
-nominal, within boxes that keep them ``zmp_margin_m`` inside the support polygon, such that the pendulum meets exact
-conditions on its divergent and convergent parts (x +- v / omega): at the window's end
+nominal, within boxes that keep them ``zmp_margin_m`` inside the support polygon, such
+that the pendulum meets exact conditions on its divergent and convergent parts (x +- v / omega): at the window's end
 the orbit's state (start; change: B's orbit) or rest over the middle of the feet (stop),
 and for the start also the orbit's sideways convergent part at the first lift-off (so the
 first step leaves swinging as a walking step does, not from a static lean).  So the COM
