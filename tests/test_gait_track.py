@@ -19,7 +19,7 @@ from biped.gait.params import GaitParams
 from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
 from biped.gait.track import STOP_NOTICE_S, GaitTrack, TrackEntry
-from biped.gait.transitions import plan_start, plan_stop
+from biped.gait.transitions import plan_change, plan_start, plan_stop
 from biped.servo.config import load_config
 from biped.synthesis.mood import mood_names
 
@@ -94,6 +94,17 @@ def test_the_tables_read_back_within_0_05_deg_of_the_engine(op3):
         ref = win.sample(tt, servo=servo)
         assert np.abs(vals["angles_deg"] - ref.angles_deg).max() < 0.05
         assert np.abs(vals["command_deg"] - ref.command_deg).max() < 0.05
+    # and a change of mood
+    q = gait_params("tired", body, config)
+    both = GaitTrack(body, [TrackEntry(p, 2, "brisk"), TrackEntry(q, 2, "tired")],
+                     config=config)
+    win = plan_change(g, plan_gait(body, q))
+    part = next(pt for name, pt in both.parts() if name.startswith("change"))
+    tt = rng.uniform(0.0, win.duration, 200)
+    vals, _ = part.table.sample(tt)
+    ref = win.sample(tt, servo=servo)
+    assert np.abs(vals["angles_deg"] - ref.angles_deg).max() < 0.05
+    assert np.abs(vals["command_deg"] - ref.command_deg).max() < 0.05
 
 
 def test_cycles_entries_and_labels(schedule):
