@@ -17,9 +17,9 @@ def bench(tmp_path_factory):
     pytest.importorskip("mujoco")
     mp = pytest.MonkeyPatch()
     mp.setenv("BIPED_CACHE_DIR", str(tmp_path_factory.mktemp("gait-cache")))
-    spec = importlib.util.spec_from_file_location("bench_gait", ROOT / "tools" / "bench_track_sim.py")
+    spec = importlib.util.spec_from_file_location("bench_track_sim", ROOT / "tools" / "bench_track_sim.py")
     mod = importlib.util.module_from_spec(spec)
-    sys.modules["bench_gait"] = mod  # its dataclasses look their module up
+    sys.modules["bench_track_sim"] = mod  # its dataclasses look their module up
     spec.loader.exec_module(mod)
     yield mod
     mp.undo()

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""The balanced walk in physics: every shipped mood, a blend and a schedule on biped's
-MuJoCo OP3, in three worlds; pass/fail per walk and world, and the moods' figures as
-measured in the simulation.
+"""The balanced walk in physics, straight from the track: every shipped mood, a blend and
+a schedule on biped's MuJoCo OP3, in three worlds; pass/fail per walk and world, and the
+moods' figures as measured in the simulation.  (tools/bench_gait.py runs the same walks
+through the whole driver path, ``biped play --sim``; this one sends the track's commands
+to the simulated servos directly, to tell the gait from the path.)
 
 What is sent: the track's servo commands (biped.gait.track.GaitTrack, sag and lag
 compensated for the robot file's servos), 125 Hz, held between frames, each servo's
@@ -19,8 +21,8 @@ cadence (steps a minute), cycle, stride (from the right sole's strikes, a strike
 its lowest corner back under 0.3 mm after rising over 1 mm), swing-foot height (the
 lowest sole corner's highest point in a swing) and torso lean (its pitch).
 
-    python3 tools/bench_gait.py [--cycles 30] [--walks normal,tired,...] [--worlds ...]
-    python3 tools/bench_gait.py --fast        # 4 cycles of normal and tired, nominal world
+    python3 tools/bench_track_sim.py [--cycles 30] [--walks normal,tired,...] [--worlds ...]
+    python3 tools/bench_track_sim.py --fast        # 4 cycles of normal and tired, nominal world
 """
 
 from __future__ import annotations
