@@ -287,7 +287,6 @@ def test_the_servos_are_read_from_the_actuators_and_joints(tmp_path):
 @pytest.mark.parametrize("items,rule", [
     ('<motor joint="l_knee"/>', "<motor> on joint 'l_knee': the gait's servo model needs a "
                                 "<position> actuator"),
-    ('<position joint="elbow"/>', 'joint="elbow" is not a hinge of the robot'),
     ('<position joint="l_knee"/><position joint="l_knee"/>', "has a second actuator"),
     ('<position joint="l_knee" kp="-2"/>', 'kp="-2" must be > 0'),
 ])

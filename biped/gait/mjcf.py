@@ -19,7 +19,8 @@ one line naming the file, the line, the element and the rule):
   hinge's ``damping``, ``armature`` and ``frictionloss`` (MJCF defaults 0), and the
   ``<actuator>`` section's ``<position joint kp kv forcerange>`` elements (MJCF defaults:
   kp 1, kv 0; ``class`` and the ``<default>`` classes apply).  Other actuator kinds are
-  refused for a joint; a joint without an actuator has none.
+  refused for a hinge; a hinge without an actuator has none; an actuator on anything but
+  a hinge of the robot is ignored.
 - Other geoms, sites, cameras, lights, assets and contact settings are ignored.
 """
 
@@ -303,10 +304,11 @@ class _Reader:
         for section in root.findall("actuator"):
             for el in section:
                 target = el.get("joint")
-                if target is None:
-                    continue  # not a joint's servo (a tendon, a site): not the gait's concern
-                if target not in joints:
-                    raise self.error(el, f"joint=\"{target}\" is not a hinge of the robot")
+                if target is None or target not in joints:
+                    # not a servo of one of the robot's hinges (a tendon's, a site's, or a
+                    # joint the robot does not have, which its config check names): not
+                    # what the servo model reads
+                    continue
                 if el.tag != "position":
                     raise self.error(el, f"<{el.tag}> on joint {target!r}: the gait's servo "
                                          "model needs a <position> actuator")
