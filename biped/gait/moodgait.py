@@ -340,8 +340,8 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
         if tr.slack_deg < 0.0 or spatial < cap:
             spatial_by = (f"the joint limits: {tr.slack_by}" if math.isfinite(tr.slack_deg)
                           else f"the plan: {tr.slack_by}")
-        # done when no larger factor is left to try: at the cap, or within 1 % of one seen
-        # to break a limit
+        # done when no larger factor is left to try: at the cap, within 2 % of one seen
+        # to break a limit, or less than 0.3 deg from the nearest limit
         spatial_done = tr.slack_deg >= -1e-6 and (spatial >= cap or bad - spatial < 0.02 * spatial
                                                   or tr.slack_deg < 0.3)
         tempo_done = tr.speed_ratio <= 1.0 and (tr.speed_ratio > 0.97 or tempo >= 1.0)
