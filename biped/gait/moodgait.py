@@ -48,9 +48,9 @@ Both are found by a few secant steps on plans of the five shipped moods' cycles 
 joint excursions grow with the stride, the speeds with the cadence), to within 3 % of the
 speed share and 0.3 deg (or 2 % of the factor) of the nearest limit; ~1.2 s of CPU a step,
 six steps on the OP3 (the start, stop and change windows are checked when a track is
-built: :class:`~biped.gait.track.GaitTrack` refuses commands beyond a joint limit); the result is cached in this process and on disk (:mod:`biped.gait.cache`,
-keyed by the robot file, the config's proportions and limits, and the shipped mood
-files).  A user's robot gets its own factors the same way; a user's mood walks with the
+built: :class:`~biped.gait.track.GaitTrack` refuses commands beyond a joint limit).  The
+result is cached in this process and on disk (:mod:`biped.gait.cache`, keyed by the
+robot file, the config's proportions and limits, and the shipped mood files).  A user's robot gets its own factors the same way; a user's mood walks with the
 shipped moods' factors.
 
 Robot-walk choices that are not the mood's, the same for every mood (fractions of the
