@@ -40,7 +40,7 @@ class Gait(enum.Enum):
 
 
 #: the walk ``play`` and ``dump --space servo`` use
-GAIT: Final = Gait.PAPER
+GAIT: Final = Gait.ROBOT
 
 #: ramps (soft start and stop) move no joint faster than this fraction of its speed limit
 RAMP_FRACTION: Final = 0.5

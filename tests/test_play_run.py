@@ -38,6 +38,7 @@ def _play(config, tmp_path, *, emu=None, clock=None, on_frame=None, **kw):
     kw.setdefault("mood", "normal")
     kw.setdefault("cycles", 2)
     kw.setdefault("speed", 1.0)  # the mood's own tempo: the expected goals are sampled at it
+    kw.setdefault("gait", "paper")  # ... from the paper's walk (the robot gait: test_play_gait)
     # the test's own virtual clock: nothing waits, and a walk may go on until a hook or a
     # fault ends it (`fast`, the command line's no-waiting, insists on an end)
     req = PlayRequest(dry_run=True, rate_hz=RATE, telemetry=tmp_path / "t.csv",
@@ -102,7 +103,8 @@ def test_speed_and_rate_change_the_sample_times(config, tmp_path):
     rate = 50.0
     clock = VirtualClock(0.0)
     emu = _emulated(config, clock)
-    req = PlayRequest(mood="normal", dry_run=True, fast=True, rate_hz=rate, cycles=1, speed=2.0)
+    req = PlayRequest(mood="normal", dry_run=True, fast=True, rate_hz=rate, cycles=1, speed=2.0,
+                      gait="paper")
     result = play(req, out=io.StringIO(), err=io.StringIO(), emulated=emu, clock=clock)
     walk = build_walk(load_mood("normal"), config.proportions)
     n = result.stats.walk_frames

@@ -92,7 +92,7 @@ def run_once(config, *, rate_hz: float, seconds: float, mood: str, read_every: i
         marks["frames"] = player.stats.walk_frames
 
     req = PlayRequest(mood=mood, dry_run=device is None, port=device, rate_hz=rate_hz,
-                      speed=1.0,  # the mood's own tempo, as the figures in the README were taken
+                      speed=1.0, gait="paper",  # the figures in the README: the paper walk at its tempo
                       duration_s=seconds, read_every=read_every, realtime=REALTIME)
     result = play(req, out=io.StringIO(), err=io.StringIO(), emulated=emu, clock=clock, on_frame=hook)
     if result.error is not None:

@@ -41,7 +41,9 @@ class WalkFrames:
         if self._mapped is None or not 0 <= i < len(self._frames):
             times = (k + np.arange(self.chunk)) / self.rate_hz
             self._frames = self.walk.at_many(times)
-            self._mapped = self.map.map(np.stack([f.angles for f in self._frames]),
-                                        rate_hz=self.rate_hz, previous_deg=previous_deg)
+            angles = np.stack([f.angles for f in self._frames])
+            # the paper's walk is in skeleton angles, the robot gait's already in servo angles
+            to_servos = self.map.map_joints if self.walk.joint_space else self.map.map
+            self._mapped = to_servos(angles, rate_hz=self.rate_hz, previous_deg=previous_deg)
             self._start, i = k, 0
         return self._frames[i], self._mapped.frame(i)

@@ -40,7 +40,7 @@ from biped.play.schedule import ScheduledWalk
 from biped.play.servos import DrivenServos
 from biped.play.start import START_LIMIT_SLACK_DEG, StartGuard
 from biped.play.status import PlayStats, StatusLine, summary_text
-from biped.play.stop import ENDINGS, EXIT_INTERRUPTED, Aborted, StopControl, WalkEnd, stop_signals
+from biped.play.stop import ENDINGS, EXIT_INTERRUPTED, Aborted, StopControl, stop_signals
 from biped.play.telemetry import Telemetry
 from biped.play.torque import TorqueControl, TorqueState
 
@@ -193,8 +193,8 @@ class Player:
 
     def _walk(self) -> str:
         """Walk until the cycles are done or an ending is asked for, then to the step's end."""
-        end = WalkEnd(self.stop, self.opts.rate_hz, cycles=self.opts.cycles,
-                      duration_s=self.opts.duration_s)
+        end = self.walk.end(self.stop, self.opts.rate_hz, cycles=self.opts.cycles,
+                            duration_s=self.opts.duration_s)
         active = self.servos.active
         k, previous = 0, None
         while True:

@@ -121,6 +121,9 @@ class ScheduledWalk:
     Call :meth:`at` with non-decreasing times.
     """
 
+    #: frames are skeleton angles (the servo map turns them into servo angles)
+    joint_space = False
+
     def __init__(self, walks: Sequence, cycles: Sequence[float | None], *, speed: float = 1.0,
                  labels: Sequence[str] | None = None) -> None:
         if len(walks) != len(cycles) or not walks:
@@ -220,7 +223,20 @@ class ScheduledWalk:
             out.append(ScheduledFrame(time_s=t, cycles=cycles, entry=i, weight=w, angles=angles))
         return out
 
-    def planned_advance_m(self, cycles: float) -> float:
+    def end(self, stop, rate_hz: float, *, cycles: float | None, duration_s: float | None):
+        """Where the walk ends: :class:`~biped.play.stop.WalkEnd`."""
+        from biped.play.stop import WalkEnd
+
+        return WalkEnd(stop, rate_hz, cycles=cycles, duration_s=duration_s)
+
+    def longest_walk_s(self, cycles: float | None, duration_s: float | None) -> float:
+        """The walking time, at most: ``duration_s``, else ``cycles`` of the slowest walk."""
+        if duration_s is not None:
+            return float(duration_s)
+        assert cycles is not None
+        return cycles * max(self.periods) / self.speed
+
+    def planned_advance_m(self, *, cycles: float, walking_s: float = 0.0) -> float:
         """How far the walks themselves carry the body in ``cycles`` (each cycle advances
         by its walk's stride; in a crossfade by the blend of the two, with its weight)."""
         n = max(2, int(math.ceil(cycles * 200)) + 1)

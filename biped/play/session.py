@@ -7,6 +7,7 @@ request, build the walks, open the bus, find the servos to drive, play, report.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -85,10 +86,14 @@ def play(
     check_has_end(request, cycles)
     config = load_config(request.config)
     servomap = ServoMap(config)
-    speed = resolve_speed(request.speed, config, request.interp, out)
-    swalk = build_walks(request, schedule, config.proportions, speed)
-    check_fast_walk(request, swalk, cycles)
-    warn_lagging_joints(swalk, servomap, speed, warn)
+    if defaults.Gait(request.gait) is defaults.Gait.ROBOT:
+        swalk = build_robot_walk(request, schedule, config, cycles, out)
+    else:
+        speed = resolve_speed(request.speed, config, request.interp, out)
+        swalk = build_walks(request, schedule, config.proportions, speed)
+        if request.fast:
+            check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s), cycles)
+        warn_lagging_joints(swalk, servomap, speed, warn)
     clock = clock if clock is not None else (
         VirtualClock(time.monotonic()) if request.fast else RealClock())
     sim = open_sim(request, config, clock) if request.sim and emulated is None else None
@@ -211,6 +216,53 @@ def build_walks(request: PlayRequest, schedule: Schedule, proportions,
                          labels=[e.spec for e in schedule.entries])
 
 
+def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: float | None,
+                     out: TextIO):
+    """The schedule as the robot gait of ``config``'s body (:mod:`biped.gait`): balanced
+    walks from standing still to standing still.  The last entry is open (until stopped)
+    when the request ends the walk itself (``--cycles`` over a schedule, ``--duration``), or
+    walks ``--cycles`` whole cycles for a single mood."""
+    from biped.gait import GaitTrack, TrackEntry, load_body
+    from biped.gait.moodgait import robot_factors
+    from biped.play.robot_walk import RobotWalk
+
+    if config.body is None:
+        where = "" if config.path is None else f"{config.path}: "
+        raise UsageError(f"{where}the config has no body (its key body: names the robot's "
+                         "MJCF model), so biped cannot plan a walk that balances it; give it "
+                         "one, or play the paper's walk with --gait paper (a robot on a stand)",
+                         key="--gait")
+    body = load_body(config.body)
+    factors = robot_factors(body, config)
+    if request.speed != defaults.AUTO:
+        factors = dataclasses.replace(factors, tempo=float(request.speed),
+                                      tempo_by="--speed")
+    entries = [(e.spec, e.cycles) for e in schedule.entries]
+    single = len(entries) == 1
+    if request.duration_s is not None or (request.cycles is not None and not single):
+        entries[-1] = (entries[-1][0], None)
+    elif request.cycles is not None:
+        entries[-1] = (entries[-1][0], request.cycles)
+    params = [gait_entry(spec, body, config, factors) for spec, _ in entries]
+    if request.fast:  # bounded before the (longer) planning of the whole track
+        slowest = max(p.period_s for p in params)
+        walking_s = (float(request.duration_s) if request.duration_s is not None
+                     else (cycles or 0.0) * slowest) + 2 * slowest  # and its start and stop
+        check_fast_walk(request, walking_s, cycles)
+    track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
+                             for p, (spec, n) in zip(params, entries)], config=config)
+    print(f"gait: the robot's own, balanced ({factors})", file=out)
+    return RobotWalk(track, config, labels=[e.spec for e in schedule.entries])
+
+
+def gait_entry(spec: str, body, config, factors):
+    """A schedule entry's walk: the mood's gait parameters for the body, with its label."""
+    from biped.gait.moodgait import gait_params
+    from biped.synthesis.mood import load_mood
+
+    return gait_params(load_mood(spec), body, config, factors)
+
+
 def build_schedule(request: PlayRequest, proportions,
                    speed: float | None = None) -> tuple[ScheduledWalk, float | None]:
     """The scheduled walk and the number of cycles to walk (None: until stopped); ``speed``
@@ -220,19 +272,17 @@ def build_schedule(request: PlayRequest, proportions,
                        float(request.speed if speed is None else speed)), cycles
 
 
-def check_fast_walk(request: PlayRequest, swalk: ScheduledWalk, cycles: float | None) -> None:
-    """With ``fast``, at most :data:`biped.defaults.FAST_MAX_WALK_S` of walking time."""
+def check_fast_walk(request: PlayRequest, walking_s: float, cycles: float | None) -> None:
+    """With ``fast``, at most :data:`biped.defaults.FAST_MAX_WALK_S` of walking time
+    (``walking_s``: the most the request can walk)."""
     if not request.fast:
         return
     limit = defaults.FAST_MAX_WALK_S
-    longest_cycle_s = max(swalk.periods) / swalk.speed
     if request.duration_s is not None:
-        key, walking_s = "--duration", float(request.duration_s)
-        asked = f"{walking_s:g} s of walking"
+        key, asked = "--duration", f"{float(request.duration_s):g} s of walking"
     else:
         assert cycles is not None  # check_has_end refused a walk without an end
         key = "--cycles" if request.cycles is not None else "--schedule"
-        walking_s = cycles * longest_cycle_s
         asked = f"{cycles:g} cycles are up to {walking_s:.3g} s of walking"
     if walking_s > limit:
         raise UsageError(f"{asked}; with --fast a walk is at most {limit:g} s ({limit / 60:g} "
@@ -323,8 +373,8 @@ def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
         start = end = sim.now
     else:
         start, end = st.first_walk_due, st.last_walk_due + 1.0 / rate_hz
-    report = sim.report(start, end, planned_m=swalk.planned_advance_m(st.cycles),
-                        clamped_frames=st.clamped_frames)
+    planned = swalk.planned_advance_m(cycles=st.cycles, walking_s=end - start)
+    report = sim.report(start, end, planned_m=planned, clamped_frames=st.clamped_frames)
     return report, sim.monitor.measures(sim.sim_time(start), sim.sim_time(end))
 
 
