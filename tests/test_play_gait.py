@@ -1,0 +1,181 @@
+"""biped play with the robot gait (the default): the balanced walk through the whole driver
+path, on the emulated bus and on the simulated OP3.  The paper's walk through play is
+pinned in test_play_run.py (``--gait paper``)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import biped
+from biped import cli
+from biped.emulator import EmulatedChain, EmulatedServo
+from biped.play.clock import VirtualClock
+from biped.play.session import PlayRequest, play
+from biped.servo.config import load_config
+from biped.servo.mapping import ServoMap
+
+RATE = 125.0
+ROBOTS = Path(biped.__file__).parent / "robots"  # the packaged configs
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config()
+
+
+def _play(config, tmp_path, *, on_frame=None, **kw):
+    clock = VirtualClock(0.0)
+    emu = EmulatedChain([EmulatedServo(s.id, s.model) for s in config.servos],
+                        protocol=config.bus.protocol, baudrate=config.bus.baudrate, clock=clock)
+    kw.setdefault("mood", "normal")
+    req = PlayRequest(dry_run=True, rate_hz=RATE, telemetry=tmp_path / "t.csv", **kw)
+    out, err = io.StringIO(), io.StringIO()
+    result = play(req, out=out, err=err, emulated=emu, clock=clock, on_frame=on_frame)
+    with (tmp_path / "t.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return result, emu, rows, out.getvalue()
+
+
+def _commands(config, rows):
+    return np.array([[int(r[f"{s.joint}.cmd.steps"]) for s in config.servos] for r in rows])
+
+
+def _speed_limit_steps(config):
+    return np.array([s.speed_limit_dps / s.model.range_deg * s.model.resolution / RATE
+                     for s in config.servos])
+
+
+def test_the_default_walk_is_the_robot_gait_inside_every_limit_without_a_jump(config, tmp_path):
+    result, emu, rows, out = _play(config, tmp_path, cycles=2)
+    assert result.exit_code == 0 and result.error is None
+    assert "gait: the robot's own, balanced" in out
+    st = result.stats
+    # "joint limits and speed limits hold without clamping at the default speed"
+    assert st.clamped_frames == 0
+    assert not any(r["clamped_joints"] or r["slowed_joints"] for r in rows if r["stage"] == "walk")
+    cmd = _commands(config, rows)
+    smap = ServoMap(config)
+    lo = smap.map_joints(smap.lower_deg, rate_hz=RATE).position
+    hi = smap.map_joints(smap.upper_deg, rate_hz=RATE).position
+    lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)  # a reversed servo counts down
+    assert np.all(cmd >= lo) and np.all(cmd <= hi)
+    assert np.all(np.abs(np.diff(cmd, axis=0)) <= _speed_limit_steps(config) + 1)
+    # what the servos received is what the telemetry says was sent
+    for i, s in enumerate(config.servos):
+        assert [g for _, g in emu.servo(s.id).history][1:] == cmd[:, i].tolist(), s.joint
+    assert all(not s.torque for s in emu.servos)
+
+
+def test_the_robot_walk_starts_and_ends_standing_still(config, tmp_path):
+    result, _, rows, _ = _play(config, tmp_path, cycles=2)
+    walk = _commands(config, [r for r in rows if r["stage"] == "walk"])
+    # two whole cycles between a start from standing and a stop to standing
+    assert result.stats.cycles == pytest.approx(2.0, abs=0.02)
+    # the first and last tenth of a second: the servos barely move (standing)
+    n = int(0.1 * RATE)
+    assert np.ptp(walk[:n], axis=0).max() <= 3
+    assert np.ptp(walk[-n:], axis=0).max() <= 3
+    # in between the legs walk: the hip pitch servos swing tens of degrees' worth of steps
+    legs = [i for i, s in enumerate(config.servos) if s.joint.endswith("hip_pitch")]
+    assert np.ptp(walk[:, legs], axis=0).min() > 50
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 0)])
+def test_a_signal_ends_the_walk_on_its_planned_stop_standing(config, tmp_path, signum, code):
+    at = {}
+
+    def hook(player, stage, index):
+        if stage == "walk" and "k" not in at and player.stats.walk_frames == 400:  # walking, past the start
+            at["k"] = player.stats.walk_frames
+            os.kill(os.getpid(), signum)
+
+    result, emu, rows, _ = _play(config, tmp_path, cycles=None, duration_s=None,
+                                 on_frame=hook)
+    assert result.exit_code == code and result.error is None
+    walk_rows = [r for r in rows if r["stage"] == "walk"]
+    walk = _commands(config, walk_rows)
+    # nothing sent before the signal differs from the walk that was never stopped
+    (tmp_path / "whole").mkdir()
+    _, _, whole, _ = _play(config, tmp_path / "whole", cycles=4)
+    unstopped = _commands(config, [r for r in whole if r["stage"] == "walk"])
+    assert np.array_equal(walk[:at["k"]], unstopped[:at["k"]])
+    # then the stop the track plans: the step in progress, a step that brings the feet
+    # together, and the body settling over them -- seconds, not a cut
+    after_s = (len(walk) - at["k"]) / RATE
+    assert 0.5 < after_s < 4.0
+    n = int(0.1 * RATE)
+    assert np.ptp(walk[-n:], axis=0).max() <= 3
+    assert np.all(np.abs(np.diff(walk, axis=0)) <= _speed_limit_steps(config) + 1)
+    assert all(not s.torque for s in emu.servos)
+
+
+def test_a_schedule_changes_mood_in_the_walk_and_labels_the_frames(config, tmp_path):
+    result, _, rows, _ = _play(config, tmp_path, mood=None, schedule="normal=1,tired=1")
+    assert result.exit_code == 0 and result.stats.clamped_frames == 0
+    moods = [r["mood"] for r in rows if r["stage"] == "walk"]
+    assert moods[0] == "normal" and moods[-1] == "tired"
+    assert any(m.startswith("normal->tired ") for m in moods)
+    # the labels run forward: normal, then the change, then tired, never back
+    order = {"normal": 0, "tired": 2}
+    stage = [order.get(m, 1) for m in moods]
+    assert stage == sorted(stage)
+
+
+def test_a_config_without_a_body_is_refused_for_the_robot_gait_with_one_line(capsys):
+    code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",
+                     "--config", str(ROBOTS / "bioloid-ax12.yaml")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert "--gait" in err[0] and "body" in err[0] and "--gait paper" in err[0]
+
+
+def test_speed_replaces_the_robot_tempo_and_walks_faster(config, tmp_path):
+    slow, _, _, out_slow = _play(config, tmp_path, cycles=1)
+    fast, _, _, out_fast = _play(config, tmp_path, cycles=1, speed=0.3)
+    # the auto tempo on the OP3 is below 0.3 (the servos' speed limit); a lower factor is slower
+    assert "--speed" in out_fast
+    assert fast.stats.walk_frames != slow.stats.walk_frames
+
+
+# --- on the simulated OP3 ------------------------------------------------------------------
+
+CYCLES = 3
+
+
+@pytest.fixture(scope="module")
+def walked():
+    pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
+    out = {}
+    for mood in ("normal", "tired"):
+        result = play(PlayRequest(mood=mood, sim=True, fast=True, cycles=CYCLES),
+                      out=io.StringIO(), err=io.StringIO())
+        assert result.exit_code == 0, result.error
+        out[mood] = result
+    return out
+
+
+@pytest.mark.parametrize("mood", ["normal", "tired"])
+def test_the_simulated_op3_walks_the_mood_upright_and_straight(walked, mood):
+    r = walked[mood].sim_report
+    assert not r.fell and r.fell_at_s is None
+    assert r.forward_m >= 0.8 * r.planned_m > 0.1
+    assert abs(r.lateral_m) <= 0.1 * r.forward_m
+    assert abs(r.yaw_deg) <= 10.0
+    assert r.clamped_frames == 0
+
+
+def test_tired_walks_slower_shorter_and_bent_forward_beside_normal_in_the_simulation(walked):
+    normal, tired = walked["normal"].sim_measures, walked["tired"].sim_measures
+    # the feet were seen to step (each lifts clear of the floor and strikes, every cycle)
+    assert normal.steps >= 2 * CYCLES and tired.steps >= 2 * CYCLES
+    assert tired.speed_mps < 0.85 * normal.speed_mps
+    assert tired.lean_deg > normal.lean_deg + 8.0
+    assert tired.stride_m < normal.stride_m
+    assert tired.cadence_steps_min < normal.cadence_steps_min
