@@ -48,3 +48,16 @@ def test_the_readme_mood_file_walks_for_the_human_and_the_robot(tmp_path):
     for proportions in ("human", "op3"):  # the robot's too: `biped play` walks it
         walk = build_walk(str(path), proportions)
         assert walk.mood.posture["chest.x"] == -5
+
+
+def _api_blocks():
+    section = README.split("## Python API", 1)[1].split("\n## ", 1)[0]
+    return re.findall(r"```python\n(.*?)```", section, re.S)
+
+
+@pytest.mark.parametrize("index", range(len(_api_blocks())))
+def test_the_python_api_examples_run(index, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # the examples write files where they run
+    monkeypatch.setenv("BIPED_CONFIG", str(ROOT / "config" / "servos.yaml"))
+    exec(compile(_api_blocks()[index], f"README.md python block {index}", "exec"), {})
+    assert capsys.readouterr().out.strip()  # each prints what it shows
