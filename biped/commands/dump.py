@@ -1,6 +1,10 @@
 """``biped dump``: write a mood's walk as CSV (joint or servo space) or BVH, to standard
 output by default.
 
+In servo space the walk is by default the robot gait (``--gait robot``): the frames
+``biped play`` sends while walking, from standing still to standing still; ``--gait paper``
+is the paper's walk, as it always was.  The joint space and BVH are the paper's walk only.
+
 Before the first row the size is estimated and checked against the free space where the
 file goes; on a terminal a progress bar shows the rows, bytes and time left of a long dump.
 """
@@ -12,7 +16,9 @@ import sys
 import warnings
 from typing import Any, Callable
 
-from biped.commands._walk import add_body_arguments, resolve_proportions
+from biped import defaults
+from biped.commands._walk import (GAIT_HELP, add_body_arguments, check_robot_options,
+                                  default_gait, resolve_proportions, robot_speed_option)
 from biped.errors import UsageError
 from biped.files.atomic import atomic_open, check_writable
 from biped.files.progress import CHUNK_ROWS, Progress, terminal_progress
@@ -29,11 +35,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              ".yaml file (default: normal)")
     span = parser.add_mutually_exclusive_group()
     # numbers are read by build(), so that every bad one gets the same kind of message
-    span.add_argument("--cycles", default=None, metavar="N", help="number of cycles (default 1)")
-    span.add_argument("--duration", default=None, metavar="S", help="seconds of walk instead")
+    span.add_argument("--cycles", default=None, metavar="N",
+                      help="number of cycles (default 1; the robot gait: whole cycles, the "
+                           "start and the stop counted, as `biped play --cycles N`)")
+    span.add_argument("--duration", default=None, metavar="S",
+                      help="seconds of walk instead (the robot gait: then on to the end of "
+                           "the step and standing still, as `biped play --duration S`)")
     rate = parser.add_mutually_exclusive_group()
     rate.add_argument("--frames-per-cycle", default=None, metavar="N",
-                      help="frames per cycle (default 32, the paper's)")
+                      help="frames per cycle (default 32, the paper's; the robot gait: "
+                           f"{defaults.RATE_HZ:g} frames per second, play's rate)")
     rate.add_argument("--rate", default=None, metavar="HZ", help="frames per second instead")
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
                         help="between keyframes: linear (the paper) or smooth (shape-"
@@ -44,7 +55,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed", default=None, metavar="FACTOR",
                         help="play the cycle this much faster (0.5: twice as long); auto: the "
                              "robot's speed, as `biped play` (default: auto with --space servo, "
-                             "else 1)")
+                             "else 1); the robot gait: its tempo factor, as `biped play`")
+    parser.add_argument("--gait", choices=[g.value for g in defaults.Gait], default=None,
+                        help=GAIT_HELP)
     add_body_arguments(parser)
     parser.add_argument("--nearest-reach", action="store_true",
                         help="hand targets out of reach: use the nearest reachable point "
@@ -83,6 +96,8 @@ def build(args: Any):
                                       ("cycles", "duration", "rate", "period"))
     fpc = getattr(args, "frames_per_cycle", None)
     fpc = None if fpc is None else whole(fpc, "--frames-per-cycle")
+    if default_gait(args) == defaults.Gait.ROBOT.value:
+        return build_robot(args, cycles, duration, rate, fpc)
     kw = {} if period is None else {"period_s": period}
     speed = speed_factor(args)  # first: a bad factor costs no walk
     walk = build_walk(args.mood, resolve_proportions(args), interp=args.interp,
@@ -95,6 +110,25 @@ def build(args: Any):
         rate = (fpc or 32) / walk.period_s
     if cycles is None and duration is None:
         cycles = 1.0
+    return walk, rate, cycles, duration
+
+
+def build_robot(args: Any, cycles: float | None, duration: float | None, rate: float | None,
+                fpc: int | None):
+    """The robot gait of ``--mood`` on the config's body, sampled as ``biped play`` sends
+    it: ``--cycles N`` whole cycles (default 1) or ``--duration S`` then the stop, at
+    ``--rate`` (default play's) or ``--frames-per-cycle`` of the mood's robot cycle."""
+    from biped.play.robot_walk import build_robot_walk
+    from biped.servo.config import load_config
+
+    check_robot_options(args)
+    speed = robot_speed_option(args)  # first: a bad factor costs no walk
+    if cycles is None and duration is None:
+        cycles = 1.0
+    walk = build_robot_walk(load_config(args.config),
+                            [(args.mood, None if duration is not None else cycles)], speed=speed)
+    if rate is None:
+        rate = defaults.RATE_HZ if fpc is None else fpc / walk.period_s
     return walk, rate, cycles, duration
 
 
@@ -182,6 +216,11 @@ def run(args: argparse.Namespace) -> int:
     if target is not None:
         check_writable(target)  # before the walk is built, so a bad --out costs nothing
     fmt = getattr(args, "format", "csv") or "csv"
+    if default_gait(args) == defaults.Gait.ROBOT.value and getattr(args, "space",
+                                                                   "joint") != "servo":
+        raise UsageError("the robot gait is planned as servo commands; valid: --gait robot "
+                         "with --space servo, --gait paper for the joint space and BVH",
+                         key="--gait")
     if getattr(args, "space", "joint") == "servo":
         if fmt != "csv":
             raise UsageError("servo space is written as csv only", key="--space")

@@ -6,6 +6,10 @@ column names its unit.
 The frames are those of ``walk.sample_rate``; the slew limiter's state is carried from
 chunk to chunk, so the result is the same as mapping the whole walk at once -- and the same
 as what ``biped play`` sends at that rate once its soft start has reached the first frame.
+A walk is the paper's (skeleton angles, mapped onto the servos; ``cycle`` and ``phase`` of
+its cycle) or the robot gait (:class:`~biped.play.robot_walk.RobotWalk`, ``joint_space``:
+servo angles already, only clamped, slew-limited and converted; ``cycle`` + ``phase`` the
+cycles walked, as ``biped play`` counts them).
 """
 
 from __future__ import annotations
@@ -27,10 +31,17 @@ def mapped_chunks(walk: Any, servo_map: ServoMap, rate_hz: float, *,
     """``(frames, mapped)`` per chunk of ``walk.sample_rate(rate_hz, ...)`` (``chunk=N``
     rows at most, if given)."""
     previous = None
+    to_servos = _to_servos(walk, servo_map)
     for frames in walk.sample_rate(rate_hz, cycles=cycles, duration_s=duration_s, **chunk):
-        mapped = servo_map.map(frames.angles, rate_hz=rate_hz, previous_deg=previous)
+        mapped = to_servos(frames.angles, rate_hz=rate_hz, previous_deg=previous)
         previous = mapped.last_deg
         yield frames, mapped
+
+
+def _to_servos(walk: Any, servo_map: ServoMap):
+    """The map for ``walk``'s angles: skeleton angles (the paper's walk) or servo angles
+    already (a walk with ``joint_space``, the robot gait)."""
+    return servo_map.map_joints if getattr(walk, "joint_space", False) else servo_map.map
 
 
 def format_rows(frames: Any, deg: np.ndarray, position: np.ndarray) -> str:
@@ -70,11 +81,12 @@ def estimate_bytes(walk: Any, config: Any, rate_hz: float, rows: int) -> int:
     of ``config``, from rows spread over the whole span (mapped one by one, with a servo
     map of their own so that the reported clamp counts stay those of the real rows)."""
     smap = ServoMap(config)
+    to_servos = _to_servos(walk, smap)
 
     def lines(k: np.ndarray) -> str:
         frames = walk.sample(k / rate_hz)
         # one by one: the rows are far apart, the slew limit is for neighbours
-        mapped = [smap.map(frames.angles[i:i + 1], rate_hz=rate_hz) for i in range(len(k))]
+        mapped = [to_servos(frames.angles[i:i + 1], rate_hz=rate_hz) for i in range(len(k))]
         return format_rows(frames, np.vstack([m.deg for m in mapped]),
                            np.vstack([m.position for m in mapped]))
 

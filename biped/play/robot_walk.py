@@ -6,19 +6,77 @@ The player asks the same of it as of the paper's :class:`~biped.play.schedule.Sc
 (frames at times, a mood label, where the walk ends); the frames' ``angles`` are servo
 commands in degrees in config order (the track's compensated commands), so the servo map only
 clamps, slews and converts them (:meth:`~biped.servo.mapping.ServoMap.map_joints`).
+
+:func:`build_robot_walk` is the one place a robot walk is made, for ``biped play``,
+``biped dump --space servo`` and ``biped plot``.  ``biped dump`` samples it as it samples the
+paper's walk (:meth:`RobotWalk.frame_count`, :meth:`RobotWalk.sample_rate`): frame k at
+k / rate from the first walking frame to the last one the player sends, which it finds by
+running the player's own end rule (:class:`TrackEnd`) over the frames.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
+from biped import defaults
+from biped.errors import UsageError
 from biped.play.schedule import ScheduledFrame
 from biped.play.stop import StopControl
 
-__all__ = ["RobotWalk", "TrackEnd"]
+__all__ = ["RobotWalk", "ServoFrames", "TrackEnd", "build_robot_walk", "require_body"]
+
+
+def require_body(config) -> None:
+    """The robot gait needs the config's body (its MJCF model); UsageError keyed --gait."""
+    if config.body is None:
+        where = "" if config.path is None else f"{config.path}: "
+        raise UsageError(f"{where}the config has no body (its key body: names the robot's "
+                         "MJCF model), so biped cannot plan a walk that balances it; give it "
+                         "one, or play the paper's walk with --gait paper (a robot on a stand)",
+                         key="--gait")
+
+
+def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
+                     speed: defaults.Speed = defaults.SPEED,
+                     check: Callable[[list], None] | None = None) -> "RobotWalk":
+    """The robot gait of ``config``'s body for ``entries`` (mood spec, whole cycles or None:
+    until stopped; only the last may be None): balanced walks from standing still to
+    standing still, at the body's :func:`~biped.gait.moodgait.robot_factors`, the tempo
+    factor replaced by ``speed`` unless it is "auto".  ``check`` is given the entries'
+    :class:`~biped.gait.params.GaitParams` before the (longer) planning of the track."""
+    from biped.gait import GaitTrack, TrackEntry, load_body
+    from biped.gait.moodgait import gait_params, robot_factors
+    from biped.synthesis.mood import load_mood
+
+    require_body(config)
+    body = load_body(config.body)
+    factors = robot_factors(body, config)
+    if speed != defaults.AUTO:
+        factors = dataclasses.replace(factors, tempo=float(speed), tempo_by="--speed")
+    params = [gait_params(load_mood(spec), body, config, factors) for spec, _ in entries]
+    if check is not None:
+        check(params)
+    track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
+                             for p, (spec, n) in zip(params, entries)], config=config)
+    return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors)
+
+
+@dataclass(frozen=True)
+class ServoFrames:
+    """N frames of a robot walk as ``biped dump`` writes them: ``time_s``; ``cycle`` (int)
+    and ``phase`` in [0, 1), whose sum is the cycles walked (the player's count: 0 while
+    standing and shifting the weight, constant while the stop settles); ``angles`` (N, S)
+    the servo commands in degrees, config order, before clamping and slew limiting."""
+
+    time_s: np.ndarray
+    cycle: np.ndarray
+    phase: np.ndarray
+    angles: np.ndarray
 
 
 class RobotWalk:
@@ -28,12 +86,69 @@ class RobotWalk:
     #: frames are servo angles, not skeleton angles
     joint_space = True
 
-    def __init__(self, track, config, *, labels: Sequence[str] | None = None) -> None:
+    def __init__(self, track, config, *, labels: Sequence[str] | None = None,
+                 factors=None) -> None:
         self.track = track
+        self.factors = factors
         names = list(track.joint_names)
         self.columns = np.array([names.index(s.joint) for s in config.servos], dtype=np.intp)
         self.labels = list(labels) if labels is not None else [e.label for e in track.entries]
         self.periods = [e.params.period_s for e in track.entries]
+        self._end: tuple[tuple, int] | None = None  # (the request, the frames) once known
+
+    @property
+    def period_s(self) -> float:
+        """The first entry's cycle (what ``--frames-per-cycle`` counts frames of)."""
+        return float(self.periods[0])
+
+    def describe(self) -> str:
+        """The line said before a dump: the moods, their cycles and the factors."""
+        moods = ", ".join(f"{label} (cycle {p:.3f} s)" for label, p in zip(self.labels,
+                                                                          self.periods))
+        return f"robot gait: {moods}; {self.factors}"
+
+    # --- sampled as biped dump samples a walk -------------------------------------------
+
+    def frame_count(self, rate_hz: float, *, cycles: float | None = None,
+                    duration_s: float | None = None) -> int:
+        """How many walking frames ``biped play`` sends at ``rate_hz`` with these
+        ``cycles`` / ``duration_s`` (its own end rule, :class:`TrackEnd`, run over the
+        frames).  The rule may ask the track's stop, which is asked once: asked again with
+        another request it raises."""
+        request = (float(rate_hz), cycles, duration_s)
+        if self._end is not None:
+            if self._end[0] != request:
+                raise ValueError(f"this walk's end was found for {self._end[0]}, not {request}")
+            return self._end[1]
+        if cycles is None and duration_s is None and self.track.duration_s is None:
+            raise UsageError("the walk goes on until stopped; give it an end", key="--cycles")
+        end = self.end(StopControl(), rate_hz, cycles=cycles, duration_s=duration_s)
+        chunk, k = 4096, 0
+        while True:
+            # the cycles of frames k .. k + chunk (the last one's is the next frame's)
+            walked = self.track.sample((k + np.arange(chunk + 1)) / float(rate_hz)).cycles
+            for i in range(chunk):
+                if end.is_last(k + i, float(walked[i]), float(walked[i + 1])):
+                    self._end = (request, k + i + 1)
+                    return k + i + 1
+            k += chunk
+
+    def sample(self, times: Sequence[float] | np.ndarray) -> ServoFrames:
+        """Frames at ``times`` (seconds from the first walking frame)."""
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        fr = self.track.sample(t)
+        cycle = np.floor(fr.cycles).astype(np.int64)
+        return ServoFrames(time_s=t, cycle=cycle, phase=fr.cycles - cycle,
+                           angles=fr.command_deg[:, self.columns])
+
+    def sample_rate(self, rate_hz: float, *, cycles: float | None = None,
+                    duration_s: float | None = None, chunk: int = 65536
+                    ) -> Iterator[ServoFrames]:
+        """Frames at k / rate_hz for every frame :meth:`frame_count` counts, in chunks of
+        at most ``chunk`` frames."""
+        n = self.frame_count(rate_hz, cycles=cycles, duration_s=duration_s)
+        for start in range(0, n, chunk):
+            yield self.sample(np.arange(start, min(start + chunk, n)) / float(rate_hz))
 
     def at_many(self, times: Sequence[float]) -> list[ScheduledFrame]:
         t = np.asarray(list(times), dtype=float)

@@ -7,7 +7,6 @@ request, build the walks, open the bus, find the servos to drive, play, report.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import sys
 import time
@@ -218,49 +217,29 @@ def build_walks(request: PlayRequest, schedule: Schedule, proportions,
 
 def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: float | None,
                      out: TextIO):
-    """The schedule as the robot gait of ``config``'s body (:mod:`biped.gait`): balanced
-    walks from standing still to standing still.  The last entry is open (until stopped)
-    when the request ends the walk itself (``--cycles`` over a schedule, ``--duration``), or
-    walks ``--cycles`` whole cycles for a single mood."""
-    from biped.gait import GaitTrack, TrackEntry, load_body
-    from biped.gait.moodgait import robot_factors
-    from biped.play.robot_walk import RobotWalk
+    """The schedule as the robot gait of ``config``'s body
+    (:func:`biped.play.robot_walk.build_robot_walk`).  The last entry is open (until
+    stopped) when the request ends the walk itself (``--cycles`` over a schedule,
+    ``--duration``), or walks ``--cycles`` whole cycles for a single mood."""
+    from biped.play.robot_walk import build_robot_walk as robot_walk
 
-    if config.body is None:
-        where = "" if config.path is None else f"{config.path}: "
-        raise UsageError(f"{where}the config has no body (its key body: names the robot's "
-                         "MJCF model), so biped cannot plan a walk that balances it; give it "
-                         "one, or play the paper's walk with --gait paper (a robot on a stand)",
-                         key="--gait")
-    body = load_body(config.body)
-    factors = robot_factors(body, config)
-    if request.speed != defaults.AUTO:
-        factors = dataclasses.replace(factors, tempo=float(request.speed),
-                                      tempo_by="--speed")
     entries = [(e.spec, e.cycles) for e in schedule.entries]
     single = len(entries) == 1
     if request.duration_s is not None or (request.cycles is not None and not single):
         entries[-1] = (entries[-1][0], None)
     elif request.cycles is not None:
         entries[-1] = (entries[-1][0], request.cycles)
-    params = [gait_entry(spec, body, config, factors) for spec, _ in entries]
-    if request.fast:  # bounded before the (longer) planning of the whole track
+
+    def bound(params) -> None:  # with --fast, bounded before the track is planned
         slowest = max(p.period_s for p in params)
         walking_s = (float(request.duration_s) if request.duration_s is not None
                      else (cycles or 0.0) * slowest) + 2 * slowest  # and its start and stop
         check_fast_walk(request, walking_s, cycles)
-    track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
-                             for p, (spec, n) in zip(params, entries)], config=config)
-    print(f"gait: the robot's own, balanced ({factors})", file=out)
-    return RobotWalk(track, config, labels=[e.spec for e in schedule.entries])
 
-
-def gait_entry(spec: str, body, config, factors):
-    """A schedule entry's walk: the mood's gait parameters for the body, with its label."""
-    from biped.gait.moodgait import gait_params
-    from biped.synthesis.mood import load_mood
-
-    return gait_params(load_mood(spec), body, config, factors)
+    walk = robot_walk(config, entries, speed=request.speed,
+                      check=bound if request.fast else None)
+    print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
+    return walk
 
 
 def build_schedule(request: PlayRequest, proportions,
