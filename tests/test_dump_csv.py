@@ -150,8 +150,8 @@ def test_csv_rows_are_written_chunk_by_chunk_not_collected():
     (["--config", "config/servos.yaml"], "op3"),                       # a config: its body
     (["--config", "config/servos.yaml", "--proportions", "human"], "human"),
     (["--speed", "auto"], "op3"),                                      # the robot's tempo: its body
-    (["--space", "servo"], "op3"),                                     # the servos: the robot's body
-    (["--space", "servo", "--proportions", "human"], "human"),
+    (["--space", "servo", "--gait", "paper"], "op3"),                  # the servos: the robot's body
+    (["--space", "servo", "--gait", "paper", "--proportions", "human"], "human"),
     (["--format", "bvh"], "human"),
 ])
 def test_one_rule_for_the_proportions(monkeypatch, capsys, argv, proportions):

@@ -40,12 +40,15 @@ def _estimate(argv: list[str]) -> tuple[int, int]:
     [],                                                         # one cycle, 32 rows
     ["--rate", "100", "--duration", "30"],
     ["--rate", "10", "--duration", "3000"],                     # time and x gain digits
-    ["--space", "servo", "--speed", "1", "--rate", "125", "--duration", "20"],
-    ["--space", "servo", "--speed", "1", "--config", "config/examples/bioloid-ax12.yaml",
-     "--rate", "5", "--duration", "2000"],
+    ["--space", "servo", "--gait", "paper", "--speed", "1", "--rate", "125", "--duration", "20"],
+    ["--space", "servo", "--gait", "paper", "--speed", "1", "--config",
+     "config/examples/bioloid-ax12.yaml", "--rate", "5", "--duration", "2000"],
+    ["--space", "servo", "--cycles", "2"],                      # the robot gait: every row
+    ["--space", "servo", "--duration", "60"],                   # the robot gait, 60 s
     ["--format", "bvh", "--rate", "30", "--duration", "60"],
     ["--format", "bvh", "--rate", "2", "--duration", "5000", "--proportions", "op3"],
-], ids=["1-cycle", "csv-30s", "csv-3000s", "servo-20s", "servo-ax12-2000s", "bvh-60s", "bvh-5000s"])
+], ids=["1-cycle", "csv-30s", "csv-3000s", "servo-20s", "servo-ax12-2000s", "robot-2-cycles",
+        "robot-60s", "bvh-60s", "bvh-5000s"])
 def test_the_size_estimate_matches_the_file_written(tmp_path, monkeypatch, capsys, argv):
     monkeypatch.chdir(ROOT)
     out = tmp_path / "walk.out"

@@ -21,13 +21,13 @@ def _read(path):
 @pytest.mark.parametrize("config", [None, AX12])
 def test_servo_csv_equals_the_map_of_the_sampled_walk(tmp_path, config):
     out = tmp_path / "servo.csv"
-    args = ["dump", "--space", "servo", "--mood", "tired", "--rate", "125", "--cycles", "2",
-            "--out", str(out)] + (["--config", config] if config else [])
+    args = ["dump", "--space", "servo", "--gait", "paper", "--mood", "tired", "--rate", "125",
+            "--cycles", "2", "--out", str(out)] + (["--config", config] if config else [])
     assert main(args) == 0
     cfg = load_config(config)
     header, data = _read(out)
     assert header == servo_csv_header(cfg.servos)
-    # servo space defaults to the robot's speed, as `biped play` does
+    # servo space defaults to the robot's speed, as `biped play --gait paper` does
     walk = build_walk("tired", cfg.proportions)
     speed = robot_speed(cfg).playback
     assert speed < 1

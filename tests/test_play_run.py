@@ -384,7 +384,7 @@ def test_goals_equal_the_servo_space_dump_command_at_the_robots_speed(config, tm
     assert result.exit_code == 0 and "(auto)" in out
     dump = tmp_path / "servo.csv"
     assert main(["dump", "--space", "servo", "--mood", mood, "--rate", str(RATE),
-                 "--cycles", "1", "--out", str(dump)]) == 0
+                 "--cycles", "1", "--gait", "paper", "--out", str(dump)]) == 0
     table = np.loadtxt(dump, delimiter=",", skiprows=1, ndmin=2)
     n = result.stats.walk_frames
     assert len(table) >= n - 1 > RATE  # the slowed cycle lasts more than a second

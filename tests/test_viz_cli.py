@@ -87,8 +87,9 @@ def test_importing_the_package_does_not_import_matplotlib():
 
 @needs_matplotlib
 def test_servo_plot_walks_at_the_tempo_biped_play_sends(tmp_path, monkeypatch, capsys):
-    """In servo space the plot shows what `biped play` sends by default (--speed auto), so
-    no joint is slowed to its speed limit; --speed 1 shows the mood's own tempo."""
+    """In servo space the paper's walk is drawn at the tempo `biped play --gait paper` sends
+    by default (--speed auto), so no joint is slowed to its speed limit; --speed 1 shows the
+    mood's own tempo."""
     from biped.servo.config import load_config
     from biped.gait.tempo import robot_speed
     from biped.viz import plot
@@ -106,7 +107,8 @@ def test_servo_plot_walks_at_the_tempo_biped_play_sends(tmp_path, monkeypatch, c
     own = build_walk("tired", config.proportions).period_s
     for extra, period in (([], own / robot_speed(config).playback), (["--speed", "1"], own)):
         out = tmp_path / "s.png"
-        assert main(["plot", "--mood", "tired", "--space", "servo", *extra, "--out", str(out)]) == 0
+        assert main(["plot", "--mood", "tired", "--space", "servo", "--gait", "paper", *extra,
+                     "--out", str(out)]) == 0
         walk, servo_map = drawn.pop()
         assert walk.period_s == pytest.approx(period, rel=1e-12)
         slowed = [r for r in servo_map.report.values() if r.slewed_frames]
