@@ -105,7 +105,8 @@ def test_frames_per_cycle_and_rate_choose_the_sampling_of_the_robot_gait(config,
     from biped.play.robot_walk import build_robot_walk
 
     walk = build_robot_walk(config, [("normal", 1)])
-    for argv, rate in ((["--frames-per-cycle", "40"], 40 / walk.period_s), (["--rate", "60"], 60.0)):
+    for argv, rate in ((["--frames-per-cycle", "40"], 40 / walk.period_s),
+                       (["--rate", "60"], 60.0)):
         out = tmp_path / "s.csv"
         assert main(["dump", "--space", "servo", *argv, "--out", str(out)]) == 0
         _, data = _read(out)
@@ -191,4 +192,5 @@ def test_help_says_which_walk(capsys):
     with pytest.raises(SystemExit):
         main(["dump", "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    assert "--gait {robot,paper}" in text and "default: robot with --space servo, else paper" in text
+    assert "--gait {robot,paper}" in text
+    assert "default: robot with --space servo, else paper" in text

@@ -17,7 +17,7 @@ from biped.errors import UsageError
 
 Gait = defaults.Gait
 
-#: what --gait says in dump and plot (plot adds "both")
+#: what --gait says in dump (plot says it with its "both" and --zmp)
 GAIT_HELP = ("robot: the balanced walk `biped play` sends by default, planned for the "
              "config's body (servo space only); paper: exactly the paper's walk (default: "
              "robot with --space servo, else paper)")

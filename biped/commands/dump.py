@@ -66,7 +66,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="csv (default) or bvh (for Blender; see the README)")
     parser.add_argument("--space", choices=("joint", "servo"), default="joint",
                         help="csv columns: joint (skeleton angles, pelvis, contacts, foot "
-                             "points; default) or servo (what each servo of --config is told)")
+                             "points; default) or servo (what each servo of --config is told; "
+                             "by default the robot gait, what `biped play` sends: see --gait)")
     parser.add_argument("--out", default=None, metavar="FILE",
                         help="output file, written whole or not at all (default: stdout)")
 

@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from biped import defaults
-from biped.commands._walk import (GAIT_HELP, add_body_arguments, check_robot_options,
+from biped.commands._walk import (add_body_arguments, check_robot_options,
                                   default_gait, resolve_proportions, robot_speed_option)
 from biped.commands.dump import speed_factor
 from biped.errors import MoodError, UsageError
@@ -34,12 +34,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keyframes", action="store_true",
                         help="side view of the skeleton at the four keyframes instead of curves")
     parser.add_argument("--space", choices=("joint", "servo"), default="joint",
-                        help="joint: the skeleton's angles (default); servo: what the servos are told")
+                        help="joint: the skeleton's angles (default); servo: what the servos "
+                             "are told (the robot gait by default: see --gait)")
     parser.add_argument("--gait", choices=[g.value for g in defaults.Gait] + [BOTH],
                         default=None,
-                        help=GAIT_HELP.replace("(default", "; both: the robot gait and the "
-                                               "paper's walk one over the other per servo "
-                                               "(--space servo) (default"))
+                        help="robot: the balanced walk `biped play` sends by default, "
+                             "planned for the config's body (--space servo or --zmp); paper: "
+                             "exactly the paper's walk; both (--space servo): the two one "
+                             "over the other in each servo's panel (default: robot with "
+                             "--space servo or --zmp, else paper)")
     parser.add_argument("--zmp", action="store_true",
                         help="the robot gait from above instead: its zero-moment point over "
                              "the walk (start, a steady cycle, stop) inside the support "
