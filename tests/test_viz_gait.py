@@ -151,6 +151,7 @@ def test_the_zmp_drawn_lies_inside_the_support_polygon_drawn_with_its_margin(rob
     assert len(single) >= 4 and len(double) >= 3  # steps on each foot, and both feet down
     plan = robot.track.entries[0].params.zmp_margin_m
     assert plan > 0
+    margins = fr.zmp_margin_m  # (a property computed at each access)
     for i, support in enumerate(fr.support):
         drawn = [g for g, xy in polygons.items()
                  if len(xy) == len(support) and np.allclose(xy, support, atol=1e-12)]
@@ -159,9 +160,9 @@ def test_the_zmp_drawn_lies_inside_the_support_polygon_drawn_with_its_margin(rob
         assert inside_by(xy.mean(axis=0), xy) > 0  # counter-clockwise: its centre is inside
         margin = inside_by(zmp[i], xy)
         assert margin >= plan, (i, margin, plan)
-        assert margin == pytest.approx(fr.zmp_margin_m[i], abs=1e-9)
+        assert margin == pytest.approx(margins[i], abs=1e-9)
     ((low, margin_line),) = lines["normal:zmp_margin"]
-    np.testing.assert_allclose(margin_line.get_ydata(), fr.zmp_margin_m * 1000, atol=1e-9)
+    np.testing.assert_allclose(margin_line.get_ydata(), margins * 1000, atol=1e-9)
     ((_, plan_line),) = lines["normal:zmp_margin_plan"]
     assert set(np.asarray(plan_line.get_ydata(), float)) == {plan * 1000}
     # the steady cycle, drawn bold, is a part of the path: cycles walked 1 to 2
@@ -173,7 +174,7 @@ def test_the_zmp_drawn_lies_inside_the_support_polygon_drawn_with_its_margin(rob
     assert fr.contact[0].all() and fr.contact[-1].all()
     assert fr.foot_pos[-1, :, 0].mean() - fr.foot_pos[0, :, 0].mean() > 0.05
     assert top.get_aspect() == 1.0
-    assert f"least margin {fr.zmp_margin_m.min() * 1000:.1f} mm" in suptitle(fig)
+    assert f"least margin {margins.min() * 1000:.1f} mm" in suptitle(fig)
 
 
 def test_zmp_plot_command_writes_the_png(tmp_path, capsys):
