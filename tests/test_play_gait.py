@@ -179,3 +179,12 @@ def test_tired_walks_slower_shorter_and_bent_forward_beside_normal_in_the_simula
     assert tired.lean_deg > normal.lean_deg + 8.0
     assert tired.stride_m < normal.stride_m
     assert tired.cadence_steps_min < normal.cadence_steps_min
+
+
+@pytest.mark.parametrize("option, key", [(["--speed", "1"], "--speed"),
+                                         (["--interp", "smooth"], "--interp")])
+def test_what_the_robot_gait_cannot_play_is_one_line_naming_the_option(option, key, capsys):
+    code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",
+                     *option])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and f"error: {key}:" in err[0] and "valid:" in err[0]

@@ -49,7 +49,7 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
     standing still, at the body's :func:`~biped.gait.moodgait.robot_factors`, the tempo
     factor replaced by ``speed`` unless it is "auto".  ``check`` is given the entries'
     :class:`~biped.gait.params.GaitParams` before the (longer) planning of the track."""
-    from biped.gait import GaitTrack, TrackEntry, load_body
+    from biped.gait import GaitPlanError, GaitTrack, TrackEntry, load_body
     from biped.gait.moodgait import gait_params, robot_factors
     from biped.synthesis.mood import load_mood
 
@@ -61,8 +61,17 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
     params = [gait_params(load_mood(spec), body, config, factors) for spec, _ in entries]
     if check is not None:
         check(params)
-    track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
-                             for p, (spec, n) in zip(params, entries)], config=config)
+    try:
+        track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
+                                 for p, (spec, n) in zip(params, entries)], config=config)
+    except GaitPlanError as err:
+        if speed == defaults.AUTO:
+            raise
+        # the tempo the user asked for is what broke the plan: say so, with the one that works
+        auto = robot_factors(body, config).tempo
+        raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
+                         f"valid: auto ({auto:.3f} on this body) or a factor at which every "
+                         "command stays inside the joints' limits", key="--speed") from None
     return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors)
 
 

@@ -154,6 +154,9 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
     if request.fast and not (request.dry_run or request.sim or emulated):
         raise UsageError("drops the waiting between frames and is only allowed on the emulated "
                          "or simulated robot; valid: --fast with --dry-run or --sim", key="--fast")
+    if defaults.Gait(request.gait) is defaults.Gait.ROBOT and request.interp != "linear":
+        raise UsageError("shapes the paper's walk between keyframes; the robot gait plans "
+                         "curves of its own; valid: --interp with --gait paper", key="--interp")
     check_sim_options(request)
     if request.telemetry is not None:
         from biped.files.atomic import check_writable
