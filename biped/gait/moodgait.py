@@ -20,7 +20,7 @@ the legs straight, against the human proportions' leg length; lambda = L / L_hum
 
     period_s      = T_h * sqrt(lambda) / tempo
     stride_m      = S_h * lambda * spatial
-    step_height_m = H_h * lambda * spatial
+    step_height_m = H_h * lambda * lift
     the swings that go with the stride (each arm joint about its mean over the cycle, the
     pelvis list and turn) times ``spatial``
 
@@ -29,29 +29,40 @@ the elbows bend).  A walk scaled to ``spatial`` of its stride on legs of the sam
 swings its joints about ``spatial`` as far, and people swing their arms less as their
 steps shorten; the arms' swing at the human amplitude would also set the cadence alone
 (brisk's 90 deg shoulder swing needs over 270 deg/s at a 1 s cycle, more than an
-XM430-W350 turns).  ``spatial`` and ``tempo`` are
-ONE pair for every mood on the body, so the moods keep their ratios to each other (a mood
+XM430-W350 turns).  ``spatial``, ``lift`` and ``tempo`` are
+ONE set for every mood on the body, so the moods keep their ratios to each other (a mood
 is a difference from the normal walk: Unuma, Anjyo & Takeuchi 1995).  The program derives
 them (:func:`robot_factors`), not a table per robot or per mood:
 
 - spatial: the largest <= 1 for which the longest shipped stride is at most
-  ``STRIDE_LEGS`` leg lengths (the longest strides measured to walk, open-loop, on the
-  MuJoCo OP3 in every world: 0.12 m per cycle on its 0.25 m legs) and every shipped mood
-  plans (its multi-body ZMP ``zmp_margin_m`` inside the support polygon) with its planned
-  angles and servo commands ``LIMIT_MARGIN_DEG`` inside every joint's limits (the
-  config's servo limits within the model's ranges);
+  ``STRIDE_LEGS`` leg lengths (cap; the longest strides measured to walk, open-loop, on
+  the MuJoCo OP3 in every world: 0.12 m per cycle on its 0.25 m legs) and every shipped
+  mood plans (its multi-body ZMP ``zmp_margin_m`` inside the support polygon) with its
+  planned angles and servo commands, over a cycle and over its stop (whose half step
+  bends the swing ankle most), ``LIMIT_MARGIN_DEG`` inside every joint's limits (the
+  config's servo limits within the model's ranges), with the lift that goes with it;
+- lift: the clearance's share of Froude's (H_h * lambda), the same share as the stride's
+  of its cap: ``spatial / cap`` (1 at the stride cap), so a body too stiff for both gives
+  up as much of each.  The clearance is not the stride's ``spatial``: the swing's knee and
+  ankle are bent by the crouch plus the lift whatever the stride (on the OP3 the clearance
+  at spatial would be 3-6 mm, and any cable trips it), but the two share the room to the
+  ankle's dorsiflexion limit: lifting the foot while it is still behind the hip bends the
+  ankle most, the more the longer the stride.  On the OP3 that limit (30 deg, the
+  skeleton's ankle range, within the config's 35) sets both: lift 0.36, normal's clearance
+  10 mm of Froude's 29 (at lift 1 the ankle would need about 40 deg);
 - tempo: the largest <= 1 for which every shipped mood's commands (sag and lag
   compensated for the robot file's servos) turn no servo faster than ``SPEED_SHARE`` of
-  its config speed limit.
+  its config speed limit (the swing knee's, lifting and lowering the foot, on the OP3).
 
-Both are found by a few secant steps on plans of the five shipped moods' cycles (the
+Spatial and tempo are found by a few secant steps on plans of the five shipped moods (the
 joint excursions grow with the stride, the speeds with the cadence), to within 3 % of the
-speed share and 0.3 deg (or 2 % of the factor) of the nearest limit; ~1.2 s of CPU a step,
-six steps on the OP3 (the start, stop and change windows are checked when a track is
-built: :class:`~biped.gait.track.GaitTrack` refuses commands beyond a joint limit).  The
+speed share and 0.3 deg (or 2 % of the factor) of the nearest limit; ~4 s of CPU a step,
+a few steps on the OP3, ~25 s cold (the start and change windows are checked when a track
+is built: :class:`~biped.gait.track.GaitTrack` refuses commands beyond a joint limit).  The
 result is cached in this process and on disk (:mod:`biped.gait.cache`, keyed by the
-robot file, the config's proportions and limits, and the shipped mood files).  A user's robot gets its own factors the same way; a user's mood walks with the
-shipped moods' factors.
+robot file, the config's proportions and limits, and the shipped mood files).  A user's
+robot gets its own factors the same way; a user's mood walks with the shipped moods'
+factors.
 
 Robot-walk choices that are not the mood's, the same for every mood (fractions of the
 body, as measured to walk on the OP3): the crouch (``CROUCH_LEGS`` leg lengths), the
@@ -111,18 +122,21 @@ class MoodFigures:
 
 @dataclass(frozen=True)
 class RobotFactors:
-    """The body's scale (``leg_ratio`` = lambda) and the two shared factors, with what
-    set each (``spatial_by``, ``tempo_by``: the mood and joint, or the stride cap)."""
+    """The body's scale (``leg_ratio`` = lambda) and the shared factors, with what set
+    each (``spatial_by``, ``tempo_by``: the mood and joint, or the stride cap); ``lift``
+    scales the Froude clearance (1: the mood's H_h * lambda)."""
 
     leg_ratio: float
     spatial: float
     tempo: float
     spatial_by: str
     tempo_by: str
+    lift: float = 1.0
 
     def __str__(self) -> str:
         return (f"leg ratio {self.leg_ratio:.3f}; spatial factor {self.spatial:.3f} "
-                f"({self.spatial_by}); tempo factor {self.tempo:.3f} ({self.tempo_by})")
+                f"({self.spatial_by}); lift factor {self.lift:.3f}; tempo factor "
+                f"{self.tempo:.3f} ({self.tempo_by})")
 
 
 def leg_length_m(body: Body) -> float:
@@ -231,7 +245,7 @@ def params_from(fig: MoodFigures, body: Body, factors: RobotFactors) -> GaitPara
     length, width = _sole_size(body)
     return GaitParams(period_s=fig.period_s * math.sqrt(lam) / factors.tempo,
                       stride_m=fig.stride_m * lam * factors.spatial,
-                      step_height_m=fig.clearance_m * lam * factors.spatial,
+                      step_height_m=fig.clearance_m * lam * factors.lift,
                       double_support=fig.double_support, crouch_m=CROUCH_LEGS * L,
                       torso_pitch_deg=fig.lean_deg,
                       torso_roll_deg=fig.list_deg * factors.spatial,
@@ -279,7 +293,9 @@ class _Trial:
 
 def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
            servo: ServoModel) -> _Trial:
-    from biped.gait.track import _limits, _margins
+    from biped.gait.table import STEP_S
+    from biped.gait.track import _limits, _margins, _window_part
+    from biped.gait.transitions import plan_stop
 
     lim, speed = _limits(body, config)
     lo = np.array([lim.get(n, (-np.inf, np.inf))[0] for n in body.joint_names])
@@ -297,15 +313,23 @@ def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
             polys = tuple(body.legs[s].sole.polygon for s in (Side.LEFT, Side.RIGHT))
             if _margins(z["zmp"], z["foot_pos"], con, polys).min() < p.zmp_margin_m:
                 raise GaitPlanError("the multi-body ZMP leaves the margin", key="zmp_margin_m")
+            # the stop's half step starts as far behind as a cycle's swing and goes half as
+            # far: its swing foot stays behind the hip longer as it rises (more ankle
+            # dorsiflexion than any cycle's); the left foot's stop is its mirror
+            w = plan_stop(g, Side.RIGHT)
+            stop = _window_part(w, servo, STEP_S, t1=w.lipm_end).table
         except (GaitPlanError, np.linalg.LinAlgError) as err:
             return _Trial(-math.inf, f"{fig.name}: {err}", math.inf, f"{fig.name}: {err}")
         tt = np.arange(0.0, T, 1e-3)
         vals, _ = tab.sample(tt, ("command_deg", "angles_deg"))
+        ends, _ = stop.sample(np.arange(stop.start_s, stop.end_s, 1e-3),
+                              ("command_deg", "angles_deg"))
         # the arm and head curves were placed LIMIT_MARGIN_DEG inside: for them the room
         # to the limit itself counts (a shifted head is not the stride's doing)
         margin = np.full(body.n_joints, LIMIT_MARGIN_DEG)
         margin[[body.joint_index[n] for n in fig.upper.joints]] = 0.0
-        for arr in (vals["command_deg"], vals["angles_deg"]):
+        for arr in (vals["command_deg"], vals["angles_deg"], ends["command_deg"],
+                    ends["angles_deg"]):
             room = np.minimum(hi - arr.max(axis=0), arr.min(axis=0) - lo) - margin
             j = int(np.argmin(room))
             if room[j] < slack:
@@ -334,7 +358,8 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
     history: list[tuple[float, float]] = []  # the smallest seen not to; (factor, room)
     speeds: list[tuple[float, float]] = []  # (tempo, speed ratio)
     for _ in range(_MAX_STEPS):
-        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", ""), servo)
+        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", "", spatial / cap),
+                    servo)
         if tr.slack_deg >= -1e-6:
             feasible = max(feasible, spatial)
         else:
@@ -349,7 +374,7 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
         tempo_done = tr.speed_ratio <= 1.0 and (tr.speed_ratio > 0.97 or tempo >= 1.0)
         if spatial_done and tempo_done:
             by = f"the servo speeds: {tr.speed_by}" if tempo < 1.0 else "Froude's cadence"
-            return RobotFactors(lam, spatial, tempo, spatial_by, by)
+            return RobotFactors(lam, spatial, tempo, spatial_by, by, spatial / cap)
         # the speeds grow faster than the cadence (the compensation's inertial terms go
         # with its square): a power law through the last two trials, exponent 2 at first
         if math.isfinite(tr.speed_ratio) and tr.speed_ratio > 0:
@@ -382,7 +407,7 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
 
 
 def robot_factors(body: Body, config) -> RobotFactors:
-    """The body's spatial and tempo factors (see the module); cached."""
+    """The body's spatial, lift and tempo factors (see the module); cached."""
     key = cache.digest(_body_bytes(body), _config_key(config), _shipped_key(), "factors")
     hit = cache.memo(key)
     if hit is not None:
