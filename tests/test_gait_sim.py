@@ -1,7 +1,7 @@
 """The balanced walk in MuJoCo, short: a few cycles of normal and tired on biped's OP3
 (tools/bench_track_sim.py --fast; the whole bench walks every mood 30 cycles in 3 worlds).
 A physics result counts only from the simulation: upright, forward >= 80 % of the plan,
-little drift and turn, no command beyond a joint limit."""
+little drift and turn, no command beyond a joint limit, the swing foot as high as planned."""
 
 import importlib.util
 import sys
@@ -39,3 +39,8 @@ def test_a_few_cycles_walk_upright_and_straight(bench, mood):
     assert abs(r.drift_m) <= 0.1 * r.forward_m and abs(r.turn_deg) <= 10.0
     assert r.beyond_limits == 0 and r.passed
     assert r.lean_deg == pytest.approx(track.entries[0].params.torso_pitch_deg, abs=1.0)
+    # the swing foot rises as high as planned (the lowest sole corner's highest point in
+    # a swing): no drag from servo sag; normal clears 8 mm, tired 5 mm
+    plan = track.entries[0].params.step_height_m
+    assert r.swing_height_m == pytest.approx(plan, rel=0.15)
+    assert r.swing_height_m >= {"normal": 8e-3, "tired": 5e-3}[mood]

@@ -25,7 +25,7 @@ model), :mod:`~biped.gait.ik` (leg IK), :mod:`~biped.gait.lipm` (cart-table mode
 periodic walk), :mod:`~biped.gait.transitions` (start, stop, and the change from one walk
 to another), :mod:`~biped.gait.servo` (joint torques and servo commands),
 :mod:`~biped.gait.frames` (what a sample holds), :mod:`~biped.gait.moodgait` (a mood's
-paper walk as gait parameters for a body: the shared spatial and tempo factors),
+paper walk as gait parameters for a body: the shared spatial, lift and tempo factors),
 :mod:`~biped.gait.table` and :mod:`~biped.gait.track` (the tabulated, playable walk),
 :mod:`~biped.gait.cache` (what is derived once, in this process and on disk),
 :mod:`~biped.gait.tempo` (the playback speed at which a paper walk stays within every
