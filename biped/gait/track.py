@@ -214,8 +214,27 @@ def _swing_events(tracks) -> list[float]:
     return sorted({x for tr in tracks for s in tr.swings for x in (s.t_lift, s.t_land)})
 
 
+def _share_events(w: Window) -> list[float]:
+    """Where, in a double support, the ZMP reference (whose free knots may leave the
+    segment between the single-support points) crosses one: the load split is clipped
+    there (servo.double_support_share), a kink in the torques and so in the commands."""
+    t = np.arange(w.begin_s, w.duration, 1e-3)
+    inp = w.inputs(t)
+    a = inp.feet[:, 0, 1] - inp.inset_m
+    b = inp.feet[:, 1, 1] + inp.inset_m
+    span = np.where(np.abs(a - b) > 1e-9, a - b, 1e-9)
+    raw = (a - inp.zmp_ref[:, 1]) / span
+    both = inp.contact.all(axis=1)
+    out: list[float] = []
+    for edge in (0.0, 1.0):
+        s = raw - edge
+        k = np.nonzero(both[:-1] & both[1:] & (np.sign(s[:-1]) * np.sign(s[1:]) < 0))[0]
+        out += list(t[k] + (t[k + 1] - t[k]) * s[k] / (s[k] - s[k + 1]))
+    return out
+
+
 def _window_events(w: Window) -> tuple[list[float], list[float]]:
-    plain = list(w.ref.t) + [w.lipm_end, w.begin_s]
+    plain = list(w.ref.t) + [w.lipm_end, w.begin_s] + _share_events(w)
     if isinstance(w.posture, FadePosture):
         plain += [w.posture.t0, w.posture.t1]
     return plain, _swing_events(w.tracks)
