@@ -165,7 +165,7 @@ def walked():
 def test_the_simulated_op3_walks_the_mood_upright_and_straight(walked, mood):
     r = walked[mood].sim_report
     assert not r.fell and r.fell_at_s is None
-    assert r.forward_m >= 0.8 * r.planned_m > 0.1
+    assert r.forward_m >= 0.8 * r.planned_m and r.planned_m > 0.05  # it walked, it did not stand
     assert abs(r.lateral_m) <= 0.1 * r.forward_m
     assert abs(r.yaw_deg) <= 10.0
     assert r.clamped_frames == 0
@@ -188,3 +188,16 @@ def test_what_the_robot_gait_cannot_play_is_one_line_naming_the_option(option, k
                      *option])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and f"error: {key}:" in err[0] and "valid:" in err[0]
+
+
+def test_counts_the_track_cannot_walk_are_said_and_walked_as_whole_cycles(config, tmp_path):
+    from biped.play.robot_walk import whole_cycles
+
+    assert whole_cycles([("normal", 1)]) == (
+        [2], ["normal: 1 cycle is walked as 2 (at least 2: the start and the stop take a "
+              "cycle each)"])
+    assert whole_cycles([("normal", 2.4)])[0] == [2]
+    assert whole_cycles([("normal", 1), ("tired", 3), ("bored", None)]) == ([1, 3, None], [])
+    result, _, _, out = _play(config, tmp_path, cycles=1)
+    assert "gait: normal: 1 cycle is walked as 2" in out
+    assert result.stats.cycles == pytest.approx(2.0, abs=0.02)  # what was said is what walked

@@ -28,7 +28,8 @@ from biped.errors import UsageError
 from biped.play.schedule import ScheduledFrame
 from biped.play.stop import StopControl
 
-__all__ = ["RobotWalk", "ServoFrames", "TrackEnd", "build_robot_walk", "require_body"]
+__all__ = ["RobotWalk", "ServoFrames", "TrackEnd", "build_robot_walk", "require_body",
+           "whole_cycles"]
 
 
 def require_body(config) -> None:
@@ -61,9 +62,10 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
     params = [gait_params(load_mood(spec), body, config, factors) for spec, _ in entries]
     if check is not None:
         check(params)
+    counts, notes = whole_cycles(entries)
     try:
-        track = GaitTrack(body, [TrackEntry(p, None if n is None else max(1, round(n)), spec)
-                                 for p, (spec, n) in zip(params, entries)], config=config)
+        track = GaitTrack(body, [TrackEntry(p, n, spec) for p, (spec, _), n
+                                 in zip(params, entries, counts)], config=config)
     except GaitPlanError as err:
         if speed == defaults.AUTO:
             raise
@@ -72,7 +74,34 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
                          f"valid: auto ({auto:.3f} on this body) or a factor at which every "
                          "command stays inside the joints' limits", key="--speed") from None
-    return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors)
+    return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors,
+                     notes=notes)
+
+
+def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int | None], list[str]]:
+    """The cycles the track walks for each entry, and a line for each count it changes.  A
+    track walks whole cycles; the start counts as the first entry's first cycle, a change
+    window as its entry's first, and the stop as the last entry's last, so the last entry
+    walks at least two (its first and its stop) and every other at least one."""
+    counts: list[int | None] = []
+    notes: list[str] = []
+    for i, (spec, n) in enumerate(entries):
+        if n is None:
+            counts.append(None)
+            continue
+        least = 2 if i == len(entries) - 1 else 1
+        k = max(least, round(n))
+        counts.append(k)
+        if k != n:
+            if round(n) >= least:
+                why = "whole cycles"
+            elif len(entries) == 1:
+                why = f"at least {least}: the start and the stop take a cycle each"
+            else:
+                why = f"at least {least}: the change of walk and the stop take a cycle each"
+            asked = "1 cycle is" if n == 1 else f"{n:g} cycles are"
+            notes.append(f"{spec}: {asked} walked as {k} ({why})")
+    return counts, notes
 
 
 @dataclass(frozen=True)
@@ -96,9 +125,11 @@ class RobotWalk:
     joint_space = True
 
     def __init__(self, track, config, *, labels: Sequence[str] | None = None,
-                 factors=None) -> None:
+                 factors=None, notes: Sequence[str] = ()) -> None:
         self.track = track
         self.factors = factors
+        #: what the track changed of the counts asked for (whole cycles, the least it walks)
+        self.notes = list(notes)
         names = list(track.joint_names)
         self.columns = np.array([names.index(s.joint) for s in config.servos], dtype=np.intp)
         self.labels = list(labels) if labels is not None else [e.label for e in track.entries]
@@ -114,7 +145,7 @@ class RobotWalk:
         """The line said before a dump: the moods, their cycles and the factors."""
         moods = ", ".join(f"{label} (cycle {p:.3f} s)" for label, p in zip(self.labels,
                                                                           self.periods))
-        return f"robot gait: {moods}; {self.factors}"
+        return "; ".join([f"robot gait: {moods}", str(self.factors), *self.notes])
 
     # --- sampled as biped dump samples a walk -------------------------------------------
 

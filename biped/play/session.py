@@ -242,6 +242,8 @@ def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: f
     walk = robot_walk(config, entries, speed=request.speed,
                       check=bound if request.fast else None)
     print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
+    for note in walk.notes:
+        print(f"gait: {note}", file=out)
     return walk
 
 
