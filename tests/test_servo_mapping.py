@@ -70,13 +70,42 @@ def test_same_code_for_one_frame_and_trajectory():
 
 def test_effective_limits_are_the_intersection():
     m = ServoMap(OP3)
+    # the robot's own: the config's min/max within the model's range
+    for i, s in enumerate(OP3.servos):
+        assert m.lower_deg[i] == max(s.min_deg, s.model.min_deg)
+        assert m.upper_deg[i] == min(s.max_deg, s.model.max_deg)
+    # skeleton angles: those within the skeleton's range of the dof too
     i = col(m, "head_pan")  # config -60..60, skeleton head.z -35..35
-    assert (m.lower_deg[i], m.upper_deg[i]) == (-35.0, 35.0)
-    i = col(m, "r_ank_pitch")  # config -35..45, skeleton heel.x -50..30 with sign -1 -> -30..50
-    assert (m.lower_deg[i], m.upper_deg[i]) == (-30.0, 45.0)
-    i = col(m, "r_hip_pitch")  # config -30..90, skeleton thigh.x -30..125
-    assert (m.lower_deg[i], m.upper_deg[i]) == (-30.0, 90.0)
-    assert m.lower_position[i] == 2048 - 341 and m.upper_position[i] == 3072
+    assert (m.lower_deg[i], m.upper_deg[i]) == (-60.0, 60.0)
+    assert (m.skeleton_lower_deg[i], m.skeleton_upper_deg[i]) == (-35.0, 35.0)
+    i = col(m, "r_ank_pitch")  # config -70..28, skeleton heel.x -50..30 with sign -1 -> -30..50
+    assert (m.lower_deg[i], m.upper_deg[i]) == (-70.0, 28.0)
+    assert (m.skeleton_lower_deg[i], m.skeleton_upper_deg[i]) == (-30.0, 28.0)
+    i = col(m, "r_hip_pitch")  # config -28..90, skeleton thigh.x -30..125
+    assert (m.skeleton_lower_deg[i], m.skeleton_upper_deg[i]) == (-28.0, 90.0)
+    assert m.lower_position[i] == 2048 - round(28 * 4096 / 360) and m.upper_position[i] == 3072
+
+
+def test_the_robot_gaits_commands_keep_the_robots_limits_not_the_skeletons():
+    """map_joints takes the robot's own angles: an ankle dorsiflexed 50 deg (beyond the
+    human heel.x range's 30, within the OP3's 70) passes; map (skeleton angles, the
+    paper's walk) still holds heel.x to the human 30."""
+    m = ServoMap(OP3)
+    r, l = col(m, "r_ank_pitch"), col(m, "l_ank_pitch")
+    want = np.zeros(20)
+    want[r], want[l] = -50.0, 50.0  # 50 deg toes-up, both feet (r sign -1)
+    got = m.map_joints(want, rate_hz=NO_SLEW)
+    assert got.deg[r] == -50.0 and got.deg[l] == 50.0 and not got.any_clamped
+    want[r], want[l] = -75.0, 75.0  # beyond the config's 70: clamped there
+    got = m.map_joints(want, rate_hz=NO_SLEW)
+    assert got.deg[r] == -70.0 and got.deg[l] == 70.0
+    assert got.excess_deg[r] == pytest.approx(5.0) and got.excess_deg[l] == pytest.approx(5.0)
+    paper = m.map(frame(right_heel__x=50, left_heel__x=50), rate_hz=NO_SLEW)
+    assert paper.deg[r] == -30.0 and paper.deg[l] == 30.0
+    assert paper.clamped[r] and paper.excess_deg[r] == pytest.approx(20.0)
+    # and toes-down the config's 28 binds both (the skeleton's 50 is wider)
+    paper = m.map(frame(right_heel__x=-40), rate_hz=NO_SLEW)
+    assert paper.deg[r] == 28.0 and paper.excess_deg[r] == pytest.approx(12.0)
 
 
 def test_clamps_are_counted_with_the_largest_excess():
@@ -192,10 +221,11 @@ def test_any_trajectory_stays_within_limits_and_speed(cfg, traj, rate, prev):
     mins = np.array([s.model.min_position for s in cfg.servos])
     maxs = np.array([s.model.max_position for s in cfg.servos])
     assert np.all(r.position >= mins) and np.all(r.position <= maxs)
-    assert np.all(r.deg >= m.lower_deg) and np.all(r.deg <= m.upper_deg)
+    lower, upper = m.skeleton_lower_deg, m.skeleton_upper_deg  # skeleton angles: map()
+    assert np.all(lower >= m.lower_deg) and np.all(upper <= m.upper_deg)
+    assert np.all(r.deg >= lower) and np.all(r.deg <= upper)
     step = m.speed_limit_dps / rate
-    seq = r.deg if previous is None else np.vstack([np.clip(previous, m.lower_deg, m.upper_deg),
-                                                   r.deg])
+    seq = r.deg if previous is None else np.vstack([np.clip(previous, lower, upper), r.deg])
     assert np.all(np.abs(np.diff(seq, axis=0)) <= step + 1e-9)
     # in steps: the same bound plus at most one step of rounding
     steps_per_frame = np.array([s.model.resolution / s.model.range_deg for s in cfg.servos]) * step

@@ -183,11 +183,11 @@ def test_servo_figure_draws_every_servo_its_limits_and_clamps(walk, tmp_path):
         axes_of[i] = ax
         np.testing.assert_allclose(line.get_xdata(), percent)
         np.testing.assert_allclose(line.get_ydata(), deg[:, i])
-        assert np.all(deg[:, i] >= smap.lower_deg[i] - 1e-9) and np.all(deg[:, i] <= smap.upper_deg[i] + 1e-9)
+        assert np.all(deg[:, i] >= smap.skeleton_lower_deg[i] - 1e-9) and np.all(deg[:, i] <= smap.skeleton_upper_deg[i] + 1e-9)
         bands = [p for p in ax.patches if (p.get_gid() or "") in
                  (f"{name}:servo:{spec.joint}:lower", f"{name}:servo:{spec.joint}:upper")]
         edges = sorted(round(v, 6) for p in bands for v in (p.get_y(), p.get_y() + p.get_height()))
-        assert round(float(smap.lower_deg[i]), 6) in edges and round(float(smap.upper_deg[i]), 6) in edges
+        assert round(float(smap.skeleton_lower_deg[i]), 6) in edges and round(float(smap.skeleton_upper_deg[i]), 6) in edges
         highlighted = lines.get(f"{name}:servo:{spec.joint}:clamped", [])
         clamped = clamped_all[:, i]
         assert bool(highlighted) == bool(clamped.any()), spec.joint

@@ -53,7 +53,7 @@ def peak_joint_speeds(walk, servo_map: ServoMap) -> np.ndarray:
     tempo, after clamping to the servo's limits (a clamped stretch does not move)."""
     phase = np.arange(_SAMPLES + 1) / _SAMPLES
     joint = servo_map.joint_degrees(walk.angles_at(phase % 1.0))
-    joint = np.clip(joint, servo_map.lower_deg, servo_map.upper_deg)
+    joint = np.clip(joint, servo_map.skeleton_lower_deg, servo_map.skeleton_upper_deg)
     return np.abs(np.diff(joint, axis=0)).max(axis=0) * _SAMPLES / walk.period_s
 
 

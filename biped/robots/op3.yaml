@@ -7,9 +7,10 @@
 #   joint angle [deg]  = sign * (skeleton dof angle [deg]) + offset [deg]
 #   position [steps]   = zero position + round(joint angle * steps / range)
 #                        (XM430: 2048 + angle * 4096 / 360; AX-12A: 512 + angle * 1024 / 300)
-# The joint angle is then kept within min..max here, the model's range and the skeleton's
-# own range of the dof (mapped through sign and offset), and its change per frame within
-# speed_limit; every clamp is counted per joint and reported.
+# The joint angle is then kept within min..max here and the model's range (and, for the
+# paper's walk of skeleton angles, the skeleton's own range of the dof, mapped through sign
+# and offset; the robot gait commands the robot's own angles), and its change per frame
+# within speed_limit; every clamp is counted per joint and reported.
 
 name: ROBOTIS OP3            # text, shown by check-config and play
 
@@ -121,14 +122,21 @@ not_driven: [
 #              than neck.x because the OP3's tilt axis sits under the head, where the
 #              skeleton's head joint is; the OP3's neck is rigid.
 #
-# Limits (deg, in servo angles): conservative, to keep the OP3 out of self-collision with
-# margin, tighter than the servo's range (distances measured on the collision meshes of the
-# ROBOTIS URDF, as converted by the MuJoCo Menagerie):
+# Limits (deg, in servo angles).  The real OP3's motion range (ROBOTIS Japan's OP3 joint
+# table, robotis-japan-support robotis-op3/joints_op3.md "Motion Range", in joint terms:
+# shoulder pitch +-179, shoulder roll -100..+120, elbow +-135, hip yaw 90 out / 45 in, hip
+# roll 90 out / 45 in, hip pitch 135 forward / 28 back, knee 148, ankle pitch 110 toes-up /
+# 28 toes-down, ankle roll 80 / 90, head pan +-135, tilt -90..+135; the distributed URDF
+# has no limits, +-0.9 pi everywhere).  Within it, tighter where the OP3 would meet itself
+# (distances measured on the collision meshes of the ROBOTIS URDF, as converted by the
+# MuJoCo Menagerie):
 #   hip_yaw   +-30: the feet touch each other beyond about 40 of toe-in.
 #   hip_roll  30 out, 10 in: adducting further crosses the other leg (hips 70 mm apart).
-#   hip_pitch 90 forward, 30 back: the thigh meets the hip bracket and battery beyond.
+#   hip_pitch 90 forward, 28 back (the real range's back end).
 #   knee      0..130 of flexion, no hyperextension.
-#   ank_pitch 35 toes-up, 45 toes-down: the shin bracket meets the foot beyond.
+#   ank_pitch 70 toes-up: ROBOTIS's own initial pose (op3_base_module ini_pose.yaml, a squat
+#             with hip 70, knee 140, ankle 70) bends it that far; 28 toes-down, the real
+#             range's end.
 #   ank_roll  25 inversion, 20 eversion: the sole's edge nears the other foot.
 #   sho_pitch 150 forward, 60 back.
 #   sho_roll  3 in of hanging (r -93 / l 93: a hanging forearm is 4 mm from the thigh at 4,
@@ -148,12 +156,12 @@ servos:
   - {joint: l_hip_yaw,   id: 8,  model: XM430-W350, dof: left_thigh.z,      sign:  1, offset: 0.0, min:  -30.0, max:  30.0, speed_limit: 240.0}
   - {joint: r_hip_roll,  id: 9,  model: XM430-W350, dof: right_thigh.y,     sign:  1, offset: 0.0, min:  -10.0, max:  30.0, speed_limit: 240.0}
   - {joint: l_hip_roll,  id: 10, model: XM430-W350, dof: left_thigh.y,      sign: -1, offset: 0.0, min:  -30.0, max:  10.0, speed_limit: 240.0}
-  - {joint: r_hip_pitch, id: 11, model: XM430-W350, dof: right_thigh.x,     sign:  1, offset: 0.0, min:  -30.0, max:  90.0, speed_limit: 240.0}
-  - {joint: l_hip_pitch, id: 12, model: XM430-W350, dof: left_thigh.x,      sign: -1, offset: 0.0, min:  -90.0, max:  30.0, speed_limit: 240.0}
+  - {joint: r_hip_pitch, id: 11, model: XM430-W350, dof: right_thigh.x,     sign:  1, offset: 0.0, min:  -28.0, max:  90.0, speed_limit: 240.0}
+  - {joint: l_hip_pitch, id: 12, model: XM430-W350, dof: left_thigh.x,      sign: -1, offset: 0.0, min:  -90.0, max:  28.0, speed_limit: 240.0}
   - {joint: r_knee,      id: 13, model: XM430-W350, dof: right_shin.x,      sign: -1, offset: 0.0, min: -130.0, max:   0.0, speed_limit: 240.0}
   - {joint: l_knee,      id: 14, model: XM430-W350, dof: left_shin.x,       sign:  1, offset: 0.0, min:    0.0, max: 130.0, speed_limit: 240.0}
-  - {joint: r_ank_pitch, id: 15, model: XM430-W350, dof: right_heel.x,      sign: -1, offset: 0.0, min:  -35.0, max:  45.0, speed_limit: 240.0}
-  - {joint: l_ank_pitch, id: 16, model: XM430-W350, dof: left_heel.x,       sign:  1, offset: 0.0, min:  -45.0, max:  35.0, speed_limit: 240.0}
+  - {joint: r_ank_pitch, id: 15, model: XM430-W350, dof: right_heel.x,      sign: -1, offset: 0.0, min:  -70.0, max:  28.0, speed_limit: 240.0}
+  - {joint: l_ank_pitch, id: 16, model: XM430-W350, dof: left_heel.x,       sign:  1, offset: 0.0, min:  -28.0, max:  70.0, speed_limit: 240.0}
   - {joint: r_ank_roll,  id: 17, model: XM430-W350, dof: right_heel.y,      sign:  1, offset: 0.0, min:  -20.0, max:  25.0, speed_limit: 240.0}
   - {joint: l_ank_roll,  id: 18, model: XM430-W350, dof: left_heel.y,       sign: -1, offset: 0.0, min:  -25.0, max:  20.0, speed_limit: 240.0}
   - {joint: head_pan,    id: 19, model: XM430-W350, dof: head.z,            sign:  1, offset: 0.0, min:  -60.0, max:  60.0, speed_limit: 180.0}

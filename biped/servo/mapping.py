@@ -8,8 +8,12 @@ Per servo ``s`` following skeleton dof ``d``::
     joint_deg = previous + clip(joint_deg - previous, +-speed_limit_s / rate_hz)
     position  = zero_position + rint(joint_deg * resolution / range_deg)
 
-``lower/upper`` is the intersection of the configured ``min/max``, the model's range and the
-skeleton's range of the dof (mapped through sign and offset).  The same code runs on a whole
+Two sets of limits, one rule: ``lower_deg/upper_deg`` are the robot's own, the configured
+``min/max`` within the model's range; they bound angles already in servo space
+(:meth:`ServoMap.map_joints`, what the robot gait commands).  ``skeleton_lower_deg/
+skeleton_upper_deg`` are those within the skeleton's range of the dof too (mapped through
+sign and offset); they bound skeleton angles (:meth:`ServoMap.map`, the paper's walk), as a
+human joint's range keeps a human walk human.  The same code runs on a whole
 trajectory ``(N, 55)`` and on one frame ``(55,)``; ``previous_deg`` carries the slew limiter
 across calls, so mapping frame by frame, chunk by chunk or all at once gives identical
 results.  Each :class:`Mapped` frame carries its own clamps and slow-downs; a
@@ -151,8 +155,9 @@ class ServoMap:
         self.sign = np.array([x.sign for x in s], dtype=np.float64)
         self.offset_deg = np.array([x.offset_deg for x in s], dtype=np.float64)
         self.speed_limit_dps = np.array([x.speed_limit_dps for x in s], dtype=np.float64)
-        lower = np.array([max(x.min_deg, x.model.min_deg) for x in s], dtype=np.float64)
-        upper = np.array([min(x.max_deg, x.model.max_deg) for x in s], dtype=np.float64)
+        own_lower = np.array([max(x.min_deg, x.model.min_deg) for x in s], dtype=np.float64)
+        own_upper = np.array([min(x.max_deg, x.model.max_deg) for x in s], dtype=np.float64)
+        lower, upper = own_lower.copy(), own_upper.copy()
         for i, x in enumerate(s):
             if x.dof is None:
                 continue
@@ -165,7 +170,10 @@ class ServoMap:
                     f"{lo:g}..{hi:g} maps to {a:g}..{b:g}; valid: limits that overlap it",
                     file=None if config.path is None else str(config.path), line=x.line,
                     key=f"{x.joint}.min")
-        self.lower_deg, self.upper_deg = lower, upper
+        #: the robot's own limits (config within the model's range): servo-space angles
+        self.lower_deg, self.upper_deg = own_lower, own_upper
+        #: those within the skeleton's range of each dof: skeleton angles (:meth:`map`)
+        self.skeleton_lower_deg, self.skeleton_upper_deg = lower, upper
         self.rest_deg = np.clip([x.rest_deg for x in s], lower, upper)
         # Columns grouped by model: each group converts with its model's one formula.
         groups: dict[int, list[int]] = {}
@@ -240,13 +248,20 @@ class ServoMap:
         ``previous_deg``: ``(S,)`` joint angles of the frame before the first one (the last
         frame of the previous call, or the present positions in degrees); without it the
         first frame is not slew-limited.  It is clipped into the limits first, so a servo
-        outside its limits is brought back at once rather than left outside."""
-        return self.map_joints(self.joint_degrees(dof_angles), rate_hz=rate_hz,
-                               previous_deg=previous_deg)
+        outside its limits is brought back at once rather than left outside.  The limits
+        are :attr:`skeleton_lower_deg` .. :attr:`skeleton_upper_deg`."""
+        return self._map(self.joint_degrees(dof_angles), rate_hz, previous_deg,
+                         self.skeleton_lower_deg, self.skeleton_upper_deg)
 
     def map_joints(self, joint_deg, *, rate_hz: float, previous_deg=None) -> Mapped:
         """:meth:`map` for angles already in servo space: ``(N, S)`` or ``(S,)`` joint
-        degrees in config order (what the robot gait plans)."""
+        degrees in config order (what the robot gait plans), within the robot's own
+        limits :attr:`lower_deg` .. :attr:`upper_deg` (no skeleton range: these are the
+        robot's angles, not a human's)."""
+        return self._map(joint_deg, rate_hz, previous_deg, self.lower_deg, self.upper_deg)
+
+    def _map(self, joint_deg, rate_hz: float, previous_deg, lower: np.ndarray,
+             upper: np.ndarray) -> Mapped:
         rate = float(rate_hz)
         if not np.isfinite(rate) or rate <= 0:
             raise InputError(f"{rate_hz!r} is not a frame rate; valid: a number > 0 (Hz)",
@@ -261,8 +276,8 @@ class ServoMap:
         want = want.reshape(-1, len(self.servos))
         n_frames = want.shape[0]
 
-        target = np.clip(want, self.lower_deg, self.upper_deg)
-        excess = np.maximum(want - self.upper_deg, self.lower_deg - want)
+        target = np.clip(want, lower, upper)
+        excess = np.maximum(want - upper, lower - want)
         clamped = excess > 0
 
         step = self.speed_limit_dps / rate
@@ -275,7 +290,7 @@ class ServoMap:
             if prev.shape != (len(self.servos),) or not np.isfinite(prev).all():
                 raise InputError(f"previous_deg has shape {prev.shape}; valid: "
                                  f"({len(self.servos)},) finite degrees", key="previous_deg")
-            prev = np.clip(prev, self.lower_deg, self.upper_deg)
+            prev = np.clip(prev, lower, upper)
             start = 0
         elif n_frames:
             prev, start = target[0], 1

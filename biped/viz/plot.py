@@ -355,8 +355,8 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
                         wspace=0.16, hspace=0.45)
     axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
     name = mood_label(walk)
-    lower = np.asarray(servo_map.lower_deg, float)
-    upper = np.asarray(servo_map.upper_deg, float)
+    lower = np.asarray(servo_map.skeleton_lower_deg, float)  # what map() clamps to
+    upper = np.asarray(servo_map.skeleton_upper_deg, float)
     half_sample = 50.0 / max(len(percent) - 1, 1)  # in percent of the cycle
 
     def y_range(idx: list[int]) -> tuple[float, float]:
