@@ -1,8 +1,8 @@
 """biped.gait.moodgait: a mood's paper walk turned into gait parameters for a robot body.
 
 Properties: the moods keep their order and their ratios to the normal walk in cadence,
-stride, swing height and lean (one spatial, one lift and one tempo factor for all of
-them; the clearance Froude's times the lift, not the stride's factor); the
+stride, swing height and lean (one spatial and one tempo factor for all of them; the
+clearance all of Froude's, not the stride's factor); the
 factors are derived for the body and config (a bigger body gets its own), and at them
 every shipped mood plans within its limits; arm and head curves come from the paper walk
 on the robot's own proportions; the mood files' double_support key.
@@ -101,20 +101,17 @@ def test_one_spatial_and_one_tempo_factor_for_every_mood(op3, params):
     assert f.spatial_by and f.tempo_by
 
 
-def test_the_clearance_is_froudes_times_one_lift_factor(op3, params):
-    """The swing clearance is the mood's (H_h) scaled by the body (lambda) and one lift
-    factor, the same share of Froude's as the stride's of its cap: not the stride's
-    spatial factor, which left the OP3's foot 3-6 mm up."""
+def test_the_clearance_is_froudes_and_the_stride_gives_way(op3, params):
+    """The swing clearance is the mood's (H_h) scaled by the body (lambda): all of
+    Froude's, the clearance first (a robot that trips is worse than one that steps shorter),
+    not the stride's spatial factor, which left the OP3's foot 3-6 mm up."""
     body, config = op3
     f = robot_factors(body, config)
     fig = {m: figures(m, body, config) for m in mood_names()}
     L = leg_length_m(body)
-    cap = min(1.0, STRIDE_LEGS * L / max(g.stride_m * f.leg_ratio for g in fig.values()))
-    assert f.lift == pytest.approx(f.spatial / cap, rel=1e-9)
-    assert f.spatial < f.lift <= 1.0
+    assert f.lift == 1.0 and f.spatial < f.lift
     for m, p in params.items():
-        assert p.step_height_m == pytest.approx(fig[m].clearance_m * f.leg_ratio * f.lift,
-                                                rel=1e-9)
+        assert p.step_height_m == pytest.approx(fig[m].clearance_m * f.leg_ratio, rel=1e-9)
     h = {m: p.step_height_m for m, p in params.items()}
     # the moods' ratios to normal are the paper walk's: tired lowest, brisk highest
     for m in h:
@@ -122,8 +119,11 @@ def test_the_clearance_is_froudes_times_one_lift_factor(op3, params):
                                                    rel=1e-9)
     assert h["tired"] < h["sad"] < h["normal"] < h["bored"] < h["brisk"]
     assert _order(h) == _order({m: g.clearance_m for m, g in fig.items()})
-    # the OP3 clears a cable: normal lifts its foot at least 0.035 leg lengths (9 mm)
-    assert h["normal"] >= 0.035 * L and h["tired"] >= 0.02 * L
+    # the OP3 steps over a cable: normal lifts its foot 0.11 leg lengths (28 mm), tired
+    # 0.07 (17 mm); and with that the stride is still at least the 71 mm per cycle normal
+    # took before the clearance (with its 3-6 mm) was raised
+    assert h["normal"] >= 0.11 * L and h["tired"] >= 0.065 * L
+    assert params["normal"].stride_m >= 0.071
 
 
 def test_the_arms_and_head_follow_the_paper_walk_on_the_robot(op3, params):

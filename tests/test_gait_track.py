@@ -171,7 +171,12 @@ def test_a_stop_begins_at_the_strike_that_ends_the_step_in_progress(op3):
     """Either foot: over a cycle the stop begins at the right foot's strike or the left's,
     the earliest that keeps the notice, and never later than half a cycle after it."""
     sides = set()
-    for when in np.linspace(3.0, 3.0 + 1.2, 9):
+    first = open_track(op3)
+    cycle = next(seg for seg in first._segments if seg.kind == "cycle")
+    T = first.entries[0].params.period_s
+    # from the first notice a strike of the periodic stretch can serve, over a cycle
+    earliest = cycle.t0 + first._walks[cycle.walk].stops[Side.RIGHT].diverge_s - STOP_NOTICE_S
+    for when in np.linspace(earliest, earliest + T, 9):
         tr = open_track(op3)
         end = tr.request_stop(when)
         stop = tr._segments[-1]

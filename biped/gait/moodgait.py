@@ -40,19 +40,22 @@ them (:func:`robot_factors`), not a table per robot or per mood:
   mood plans (its multi-body ZMP ``zmp_margin_m`` inside the support polygon) with its
   planned angles and servo commands, over a cycle and over its stop (whose half step
   bends the swing ankle most), ``LIMIT_MARGIN_DEG`` inside every joint's limits (the
-  config's servo limits within the model's ranges), with the lift that goes with it;
-- lift: the clearance's share of Froude's (H_h * lambda), the same share as the stride's
-  of its cap: ``spatial / cap`` (1 at the stride cap), so a body too stiff for both gives
-  up as much of each.  The clearance is not the stride's ``spatial``: the swing's knee and
-  ankle are bent by the crouch plus the lift whatever the stride (on the OP3 the clearance
-  at spatial would be 3-6 mm, and any cable trips it), but the two share the room to the
-  ankle's dorsiflexion limit: lifting the foot while it is still behind the hip bends the
-  ankle most, the more the longer the stride.  On the OP3 that limit (30 deg, the
-  skeleton's ankle range, within the config's 35) sets both: lift 0.36, normal's clearance
-  10 mm of Froude's 29 (at lift 1 the ankle would need about 40 deg);
+  config's servo limits within the model's ranges), with the swing at Froude's clearance;
+- lift: the clearance's share of Froude's (H_h * lambda): all of it (``LIFT`` = 1), and
+  the stride gives way first (a robot that trips is worse than one that steps shorter).
+  The clearance is not the stride's ``spatial``: the swing's knee and ankle are bent by
+  the crouch plus the lift whatever the stride (on the OP3 the clearance at spatial would
+  be 3-6 mm, and any cable trips it).  Lifting the foot while it is still behind the hip
+  dorsiflexes the swing ankle most (about 37 deg on the OP3 at Froude's clearance, within
+  its 70); the lift's cost is the swing knee's speed, which sets the tempo;
 - tempo: the largest <= 1 for which every shipped mood's commands (sag and lag
   compensated for the robot file's servos) turn no servo faster than ``SPEED_SHARE`` of
   its config speed limit (the swing knee's, lifting and lowering the foot, on the OP3).
+
+On the OP3 the tempo the knee allows (0.28: normal's cycle 2.0 s) is slow enough that the
+pelvis sways nearly over the stance sole, and the stance hip's adduction (the config's
+10 deg, where the legs would cross) sets the spatial factor, bored's the first; the
+single-support ZMP is kept ``INSET_SOLE`` sole widths inside the sole's centre for it.
 
 Spatial and tempo are found by a few secant steps on plans of the five shipped moods (the
 joint excursions grow with the stride, the speeds with the cadence), to within 3 % of the
@@ -97,8 +100,9 @@ SPEED_SHARE = 0.9
 LIMIT_MARGIN_DEG = 1.0
 CROUCH_LEGS = 0.06
 MARGIN_SOLE = 0.08
-INSET_SOLE = 0.25
+INSET_SOLE = 0.30
 SWING_PITCH_DEG = 6.0
+LIFT = 1.0  # the swing clearance's share of Froude's: all of it (see the module)
 _SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
 _MAX_STEPS = 12
 
@@ -197,26 +201,26 @@ def mood_figures(mood, body: Body, config) -> MoodFigures:
     names = [body.joint_names[j] for j in joints if body.joint_names[j] in smap.joints]
     cols = [smap.joints.index(n) for n in names]
     curves = JointCurves.fit(tuple(names), servo_deg[:, cols])
-    curves, notes = _within_limits(curves, smap, body)
+    from biped.gait.track import _limits
+
+    curves, notes = _within_limits(curves, _limits(body, config)[0])
     return MoodFigures(name=m.name, period_s=human.period_s, stride_m=human.stride_m,
                        clearance_m=_swing_clearance(human), lean_deg=lean, list_deg=list_deg,
                        turn_deg=turn_deg, double_support=m.double_support_share,
                        upper=curves, notes=tuple(notes))
 
 
-def _within_limits(curves: JointCurves, smap, body: Body) -> tuple[JointCurves, list[str]]:
+def _within_limits(curves: JointCurves, limits: dict[str, tuple[float, float]]
+                   ) -> tuple[JointCurves, list[str]]:
+    """``curves`` moved LIMIT_MARGIN_DEG inside ``limits`` (the robot's own, as the track
+    checks them: :func:`biped.gait.track._limits`), with a note per curve moved."""
     lo_c, hi_c = curves.extremes_deg()
     shift = np.zeros(len(curves.joints))
     scale = np.ones(len(curves.joints))
     notes = []
     for k, name in enumerate(curves.joints):
-        i = smap.joints.index(name)
-        lo, hi = smap.lower_deg[i] + LIMIT_MARGIN_DEG, smap.upper_deg[i] - LIMIT_MARGIN_DEG
-        j = body.joint_index[name]
-        rng = body.range_rad[j]
-        if rng is not None:
-            lo, hi = max(lo, math.degrees(rng[0]) + LIMIT_MARGIN_DEG), \
-                min(hi, math.degrees(rng[1]) - LIMIT_MARGIN_DEG)
+        lo, hi = limits[name]
+        lo, hi = lo + LIMIT_MARGIN_DEG, hi - LIMIT_MARGIN_DEG
         a, b = lo_c[k], hi_c[k]
         if b - a > hi - lo:
             scale[k] = (hi - lo) / (b - a)
@@ -357,9 +361,13 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
     feasible, bad = 0.0, math.inf  # the largest spatial factor seen to keep the limits,
     history: list[tuple[float, float]] = []  # the smallest seen not to; (factor, room)
     speeds: list[tuple[float, float]] = []  # (tempo, speed ratio)
+    bracket_tempo = tempo
     for _ in range(_MAX_STEPS):
-        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", "", spatial / cap),
-                    servo)
+        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", "", LIFT), servo)
+        # the room depends on the tempo too (a slower walk sways further over the stance
+        # foot): what was seen at a tempo more than 5 % away no longer brackets the factor
+        if abs(tempo / bracket_tempo - 1.0) > 0.05:
+            feasible, bad, history, bracket_tempo = 0.0, math.inf, [], tempo
         if tr.slack_deg >= -1e-6:
             feasible = max(feasible, spatial)
         else:
@@ -374,7 +382,7 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
         tempo_done = tr.speed_ratio <= 1.0 and (tr.speed_ratio > 0.97 or tempo >= 1.0)
         if spatial_done and tempo_done:
             by = f"the servo speeds: {tr.speed_by}" if tempo < 1.0 else "Froude's cadence"
-            return RobotFactors(lam, spatial, tempo, spatial_by, by, spatial / cap)
+            return RobotFactors(lam, spatial, tempo, spatial_by, by, LIFT)
         # the speeds grow faster than the cadence (the compensation's inertial terms go
         # with its square): a power law through the last two trials, exponent 2 at first
         if math.isfinite(tr.speed_ratio) and tr.speed_ratio > 0:
@@ -403,7 +411,8 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
             nxt = (feasible + min(bad, cap)) / 2 if feasible > 0 else min(nxt, 0.9 * bad)
         spatial = nxt
     raise GaitPlanError(f"no spatial and tempo factors make every shipped mood walk on "
-                        f"{body.file} within its limits ({spatial_by})", key="factors")
+                        f"{body.file} within its limits with Froude's swing clearance "
+                        f"({spatial_by})", key="factors")
 
 
 def robot_factors(body: Body, config) -> RobotFactors:
