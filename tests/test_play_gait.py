@@ -108,8 +108,11 @@ def test_a_signal_ends_the_walk_on_its_planned_stop_standing(config, tmp_path, s
     assert np.array_equal(walk[:at["k"]], unstopped[:at["k"]])
     # then the stop the track plans: the step in progress, a step that brings the feet
     # together, and the body settling over them -- seconds, not a cut
+    from biped.play.robot_walk import build_robot_walk
+
+    period = build_robot_walk(config, [("normal", None)]).period_s
     after_s = (len(walk) - at["k"]) / RATE
-    assert 0.5 < after_s < 4.0
+    assert 0.25 * period < after_s < 3.0 * period
     n = int(0.1 * RATE)
     assert np.ptp(walk[-n:], axis=0).max() <= 3
     assert np.all(np.abs(np.diff(walk, axis=0)) <= _speed_limit_steps(config) + 1)
@@ -181,7 +184,7 @@ def test_tired_walks_slower_shorter_and_bent_forward_beside_normal_in_the_simula
     assert tired.cadence_steps_min < normal.cadence_steps_min
 
 
-@pytest.mark.parametrize("option, key", [(["--speed", "1"], "--speed"),
+@pytest.mark.parametrize("option, key", [(["--speed", "2"], "--speed"),
                                          (["--interp", "smooth"], "--interp")])
 def test_what_the_robot_gait_cannot_play_is_one_line_naming_the_option(option, key, capsys):
     code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",

@@ -72,8 +72,8 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         # the tempo the user asked for is what broke the plan: say so, with the one that works
         auto = robot_factors(body, config).tempo
         raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
-                         f"valid: auto ({auto:.3f} on this body) or a factor at which every "
-                         "command stays inside the joints' limits", key="--speed") from None
+                         f"valid: auto ({auto:.3f} on this body) or a factor at which the walk "
+                         "balances within the joints' limits", key="--speed") from None
     return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors,
                      notes=notes)
 
