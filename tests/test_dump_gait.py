@@ -48,8 +48,8 @@ def _play_goals(config, **kw):
 
 @pytest.mark.parametrize("mood, argv, request_kw", [
     ("normal", ["--cycles", "2"], {"cycles": 2}),
-    # beyond the body's tempo factor: the knees and hips are slowed to their speed limits
-    ("tired", ["--cycles", "1", "--speed", "0.9"], {"cycles": 1, "speed": 0.9}),
+    # a tempo of the user's, faster than the body's factor and within the servos' speeds
+    ("tired", ["--cycles", "1", "--speed", "0.33"], {"cycles": 1, "speed": 0.33}),
     ("brisk", ["--duration", "2.5"], {"duration_s": 2.5}),
 ])
 def test_robot_dump_is_what_play_sends_frame_for_frame(config, tmp_path, mood, argv,

@@ -184,7 +184,8 @@ def test_tired_walks_slower_shorter_and_bent_forward_beside_normal_in_the_simula
     assert tired.cadence_steps_min < normal.cadence_steps_min
 
 
-@pytest.mark.parametrize("option, key", [(["--speed", "2"], "--speed"),
+@pytest.mark.parametrize("option, key", [(["--speed", "2"], "--speed"),  # cannot balance
+                                         (["--speed", "1"], "--speed"),  # servos too slow
                                          (["--interp", "smooth"], "--interp")])
 def test_what_the_robot_gait_cannot_play_is_one_line_naming_the_option(option, key, capsys):
     code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",

@@ -74,6 +74,16 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
                          f"valid: auto ({auto:.3f} on this body) or a factor at which the walk "
                          "balances within the joints' limits", key="--speed") from None
+    ratio = track.checks.speed_ratio()
+    if speed != defaults.AUTO and ratio > 1.0:
+        # a servo that cannot follow lags behind the balance the plan was made for
+        c = track.checks
+        j = int(np.argmax(c.max_command_speed_dps / c.speed_limit_dps))
+        raise UsageError(f"{speed}: the robot gait at this tempo turns {c.joints[j]} at "
+                         f"{c.max_command_speed_dps[j]:.0f} deg/s, over its speed limit of "
+                         f"{c.speed_limit_dps[j]:.0f}: the servos would lag behind the "
+                         f"balance it plans; valid: auto ({robot_factors(body, config).tempo:.3f}"
+                         " on this body) or a slower factor", key="--speed")
     return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors,
                      notes=notes)
 
