@@ -127,7 +127,8 @@ def build_robot(args: Any, cycles: float | None, duration: float | None, rate: f
     if cycles is None and duration is None:
         cycles = 1.0
     walk = build_robot_walk(load_config(args.config),
-                            [(args.mood, None if duration is not None else cycles)], speed=speed)
+                            [(args.mood, None if duration is not None else cycles)], speed=speed,
+                            say=lambda line: print(line, file=sys.stderr, flush=True))
     if rate is None:
         rate = defaults.RATE_HZ if fpc is None else fpc / walk.period_s
     return walk, rate, cycles, duration

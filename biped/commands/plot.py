@@ -10,6 +10,7 @@ gait from above, its ZMP inside the support polygons.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from biped import defaults
@@ -133,7 +134,8 @@ def robot_figure(args: argparse.Namespace, gait: str, rate: float):
     config = load_config(args.config)
 
     def robot_of(mood: str):
-        return build_robot_walk(config, [(mood, gait_plot.STEADY_CYCLES)], speed=speed)
+        return build_robot_walk(config, [(mood, gait_plot.STEADY_CYCLES)], speed=speed,
+                                say=lambda line: print(line, file=sys.stderr, flush=True))
 
     walk = robot_of(args.mood)
     caption = (f"{config.body.stem} body, tempo factor {walk.factors.tempo:.3g} "

@@ -415,8 +415,10 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
                         f"({spatial_by})", key="factors")
 
 
-def robot_factors(body: Body, config) -> RobotFactors:
-    """The body's spatial, lift and tempo factors (see the module); cached."""
+def robot_factors(body: Body, config, *, on_derive=None) -> RobotFactors:
+    """The body's spatial, lift and tempo factors (see the module); cached.  ``on_derive``
+    (no arguments) is called before they are derived, when no cache has them (tens of
+    seconds: a caller can say so)."""
     key = cache.digest(_body_bytes(body), _config_key(config), _shipped_key(), "factors")
     hit = cache.memo(key)
     if hit is not None:
@@ -428,6 +430,8 @@ def robot_factors(body: Body, config) -> RobotFactors:
         return f
     from biped.synthesis.mood import mood_names
 
+    if on_derive is not None:
+        on_derive()
     figs = [figures(n, body, config) for n in mood_names()]
     f = _derive(body, config, figs)
     cache.store(key, "factors", {}, f.__dict__, value=f)

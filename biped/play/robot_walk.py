@@ -44,19 +44,24 @@ def require_body(config) -> None:
 
 def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
                      speed: defaults.Speed = defaults.SPEED,
-                     check: Callable[[list], None] | None = None) -> "RobotWalk":
+                     check: Callable[[list], None] | None = None,
+                     say: Callable[[str], None] | None = None) -> "RobotWalk":
     """The robot gait of ``config``'s body for ``entries`` (mood spec, whole cycles or None:
     until stopped; only the last may be None): balanced walks from standing still to
     standing still, at the body's :func:`~biped.gait.moodgait.robot_factors`, the tempo
     factor replaced by ``speed`` unless it is "auto".  ``check`` is given the entries'
-    :class:`~biped.gait.params.GaitParams` before the (longer) planning of the track."""
+    :class:`~biped.gait.params.GaitParams` before the (longer) planning of the track;
+    ``say`` is given a line before a long first derivation."""
     from biped.gait import GaitPlanError, GaitTrack, TrackEntry, load_body
+    from biped.gait.cache import cache_dir
     from biped.gait.moodgait import gait_params, robot_factors
     from biped.synthesis.mood import load_mood
 
     require_body(config)
     body = load_body(config.body)
-    factors = robot_factors(body, config)
+    factors = robot_factors(body, config, on_derive=None if say is None else lambda: say(
+        f"gait: deriving the walk's factors for {config.body.name} (once for this body and "
+        f"config, kept in {cache_dir() or 'this process'}; about half a minute)"))
     if speed != defaults.AUTO:
         factors = dataclasses.replace(factors, tempo=float(speed), tempo_by="--speed")
     params = [gait_params(load_mood(spec), body, config, factors) for spec, _ in entries]

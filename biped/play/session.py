@@ -240,7 +240,8 @@ def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: f
         check_fast_walk(request, walking_s, cycles)
 
     walk = robot_walk(config, entries, speed=request.speed,
-                      check=bound if request.fast else None)
+                      check=bound if request.fast else None,
+                      say=lambda line: print(line, file=out, flush=True))
     print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
     for note in walk.notes:
         print(f"gait: {note}", file=out)
