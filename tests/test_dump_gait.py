@@ -113,7 +113,9 @@ def test_frames_per_cycle_and_rate_choose_the_sampling_of_the_robot_gait(config,
         np.testing.assert_allclose(data[:, 0], np.arange(len(data)) / rate, atol=1e-6)
         n = walk.track.duration_s * rate
         assert n <= len(data) <= n + 1  # k / rate up to and including the track's end
-        expected = ServoMap(config).map_joints(walk.sample(data[:, 0]).angles, rate_hz=rate)
+        # the times the dump samples (the CSV prints them rounded to a microsecond)
+        t = np.arange(len(data)) / rate
+        expected = ServoMap(config).map_joints(walk.sample(t).angles, rate_hz=rate)
         np.testing.assert_array_equal(data[:, 4::2].astype(np.int64), expected.position)
 
 

@@ -46,16 +46,18 @@ them (:func:`robot_factors`), not a table per robot or per mood:
   The clearance is not the stride's ``spatial``: the swing's knee and ankle are bent by
   the crouch plus the lift whatever the stride (on the OP3 the clearance at spatial would
   be 3-6 mm, and any cable trips it).  Lifting the foot while it is still behind the hip
-  dorsiflexes the swing ankle most (about 37 deg on the OP3 at Froude's clearance, within
-  its 70); the lift's cost is the swing knee's speed, which sets the tempo;
+  dorsiflexes the swing ankle most (about 54 deg on the OP3 at Froude's clearance from
+  the crouch below, within its 70); the lift's cost is the swing knee's speed, which sets
+  the tempo;
 - tempo: the largest <= 1 for which every shipped mood's commands (sag and lag
   compensated for the robot file's servos) turn no servo faster than ``SPEED_SHARE`` of
   its config speed limit (the swing knee's, lifting and lowering the foot, on the OP3).
 
-On the OP3 the tempo the knee allows (0.28: normal's cycle 2.0 s) is slow enough that the
-pelvis sways nearly over the stance sole, and the stance hip's adduction (the config's
-10 deg, where the legs would cross) sets the spatial factor, bored's the first; the
-single-support ZMP is kept ``INSET_SOLE`` sole widths inside the sole's centre for it.
+On the OP3 the tempo the knee allows (0.42: normal's cycle 1.37 s, 87 steps a minute) is
+slow enough that the pelvis sways nearly over the stance sole, and the stance hip's
+adduction (the config's 10 deg, where the legs would cross) sets the spatial factor
+(0.19: normal's stride 77 mm), bored's the first; the single-support ZMP is kept
+``INSET_SOLE`` sole widths inside the sole's centre for it.
 
 Spatial and tempo are found by a few secant steps on plans of the five shipped moods (the
 joint excursions grow with the stride, the speeds with the cadence), to within 3 % of the
@@ -70,9 +72,23 @@ factors.
 Robot-walk choices that are not the mood's, the same for every mood (fractions of the
 body, as measured to walk on the OP3): the crouch (``CROUCH_LEGS`` leg lengths), the
 ZMP margin (``MARGIN_SOLE`` sole lengths) and inset (``INSET_SOLE`` sole widths), the
-swing sole's toe-down pitch.  Arm and head curves beyond a joint's limits are moved
-(shifted, or scaled about their mean when their range does not fit) to
-``LIMIT_MARGIN_DEG`` inside them, and :attr:`MoodFigures.notes` says so.
+swing sole's toe-down pitch.  The crouch and the pitch are the tempo's: a lift of h
+needs the hip-to-ankle distance to shrink by h, and the more the knee is already bent
+the less it turns for that (the distance changes with the sine of half the knee angle),
+so a deeper crouch lets the swing knee lift the foot at a faster cadence; a toe-down
+sole turns about its toe and so lifts the ankle higher than the clearance (6 deg: 6.6 mm
+more on the OP3's 127 mm sole).  Measured on the OP3 (the factors derived, Froude's
+clearance kept): crouch 0.06 leg lengths, pitch 6 deg: tempo 0.283, spatial 0.230;
+crouch 0.10: 0.335, 0.202; crouch 0.14: 0.365, 0.186; pitch 0: 0.305, 0.253; crouch
+0.14, pitch 0: 0.391, 0.215; crouch 0.18 (45 mm), pitch 0: 0.416, 0.190, the knee at
+72-100 deg of its 130, every shipped walk balanced in every world of
+tools/bench_track_sim.py.  (ROBOTIS walks the OP3 from a 35 mm crouch:
+op3_walking_module param.yaml.)  A swing height held at a steady speed with smooth
+turns (peak rate 2.86 against the bump's 3.43) lowered the knee's planned speed 17 %
+but raised its sag and lag compensated command's (the inertial terms follow the lift's
+acceleration and jerk at lift-off): the bump stays.  Arm and head curves beyond a
+joint's limits are moved (shifted, or scaled about their mean when their range does not
+fit) to ``LIMIT_MARGIN_DEG`` inside them, and :attr:`MoodFigures.notes` says so.
 """
 
 from __future__ import annotations
@@ -98,10 +114,10 @@ __all__ = ["gait_params", "robot_factors", "mood_figures", "RobotFactors", "Mood
 STRIDE_LEGS = 0.48
 SPEED_SHARE = 0.9
 LIMIT_MARGIN_DEG = 1.0
-CROUCH_LEGS = 0.06
+CROUCH_LEGS = 0.18  # the tempo's (see the module)
 MARGIN_SOLE = 0.08
 INSET_SOLE = 0.30
-SWING_PITCH_DEG = 6.0
+SWING_PITCH_DEG = 0.0  # level: a toe-down sole lifts the ankle higher (see the module)
 LIFT = 1.0  # the swing clearance's share of Froude's: all of it (see the module)
 _SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
 _MAX_STEPS = 12
