@@ -205,3 +205,12 @@ def test_counts_the_track_cannot_walk_are_said_and_walked_as_whole_cycles(config
     result, _, _, out = _play(config, tmp_path, cycles=1)
     assert "gait: normal: 1 cycle is walked as 2" in out
     assert result.stats.cycles == pytest.approx(2.0, abs=0.02)  # what was said is what walked
+
+
+def test_play_sim_says_what_the_simulation_measured_of_the_gait(capsys):
+    pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "2"])
+    out = capsys.readouterr().out
+    assert code == 0 and "sim: upright for the whole walk" in out
+    line = next(x for x in out.splitlines() if x.startswith("sim: measured: "))
+    assert "steps/min" in line and "swing foot" in line and "torso lean" in line

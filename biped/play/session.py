@@ -119,6 +119,8 @@ def play(
     if result.sim_report is not None:
         for line in result.sim_report.lines():
             print(line, file=out)
+        if result.sim_measures is not None and not result.sim_report.fell:
+            print(result.sim_measures.line(), file=out)  # a falling robot's gait is no gait
         if request.sim_report is not None:
             print(f"sim report: {result.sim_report.write_json(request.sim_report)}", file=out)
     if video is not None:
