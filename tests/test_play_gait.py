@@ -139,12 +139,17 @@ def test_a_config_without_a_body_is_refused_for_the_robot_gait_with_one_line(cap
     assert "--gait" in err[0] and "body" in err[0] and "--gait paper" in err[0]
 
 
-def test_speed_replaces_the_robot_tempo_and_walks_faster(config, tmp_path):
-    slow, _, _, out_slow = _play(config, tmp_path, cycles=1)
-    fast, _, _, out_fast = _play(config, tmp_path, cycles=1, speed=0.3)
-    # the auto tempo on the OP3 is below 0.3 (the servos' speed limit); a lower factor is slower
-    assert "--speed" in out_fast
-    assert fast.stats.walk_frames != slow.stats.walk_frames
+def test_speed_replaces_the_robot_tempo_factor(config, tmp_path):
+    auto, _, _, out_auto = _play(config, tmp_path, cycles=2)
+    slower, _, _, out_slower = _play(config, tmp_path, cycles=2, speed=0.3)
+    assert "(--speed)" in out_slower and "(--speed)" not in out_auto
+    # the auto factor on the OP3 is about 0.42: at 0.3 every part of the walk takes longer,
+    # by the ratio of the factors (the cycles, the start and the stop alike)
+    from biped.play.robot_walk import build_robot_walk
+
+    factor = build_robot_walk(config, [("normal", 2)]).factors.tempo
+    assert slower.stats.walk_frames / auto.stats.walk_frames == pytest.approx(factor / 0.3,
+                                                                              rel=0.05)
 
 
 # --- on the simulated OP3 ------------------------------------------------------------------
