@@ -92,7 +92,8 @@ def test_a_signal_ends_the_walk_on_its_planned_stop_standing(config, tmp_path, s
     at = {}
 
     def hook(player, stage, index):
-        if stage == "walk" and "k" not in at and player.stats.walk_frames == 400:  # walking, past the start
+        # frame 400: 3.2 s in, walking, past the start
+        if stage == "walk" and "k" not in at and player.stats.walk_frames == 400:
             at["k"] = player.stats.walk_frames
             os.kill(os.getpid(), signum)
 

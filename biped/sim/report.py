@@ -238,9 +238,10 @@ class GaitMeasures:
             return (f"sim: measured: {self.speed_mps:.3f} m/s, {self.steps} step seen (a step: "
                     f"a foot rising {LIFT_M * 1000:g} mm and striking), torso lean "
                     f"{self.lean_deg:.1f} deg")
-        return (f"sim: measured: {self.speed_mps:.3f} m/s, {self.cadence_steps_min:.0f} steps/min, "
-                f"stride {self.stride_m * 1000:.0f} mm, swing foot {self.swing_height_m * 1000:.0f} mm"
-                f" up, torso lean {self.lean_deg:.1f} deg ({self.steps} steps)")
+        return (f"sim: measured: {self.speed_mps:.3f} m/s, "
+                f"{self.cadence_steps_min:.0f} steps/min, stride {self.stride_m * 1000:.0f} mm, "
+                f"swing foot {self.swing_height_m * 1000:.0f} mm up, torso lean "
+                f"{self.lean_deg:.1f} deg ({self.steps} steps)")
 
 
 @dataclass(frozen=True)
