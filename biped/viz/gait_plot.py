@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 
 from biped.viz.plot import (CLAMP_COLOR, COMPARE_COLOR, MAIN_COLOR, _mark_keyframes,
-                            _new_figure, _runs, servo_panels)
+                            _new_figure, draw_clamped_spans, draw_servo_limits,
+                            servo_panels, servo_row_range)
 
 __all__ = ["ServoCycle", "robot_servo_cycle", "paper_servo_cycle", "gait_servo_figure",
            "zmp_figure", "STEADY_CYCLES", "ZMP_RATE_HZ"]
@@ -105,18 +106,11 @@ def gait_servo_figure(robot: ServoCycle, servo_map: Any, *, rate_hz: float, capt
     axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
     lower = np.asarray(servo_map.lower_deg, float)
     upper = np.asarray(servo_map.upper_deg, float)
-    drawn = [c for c in (robot, paper, compare) if c is not None]
+    wanted = [c.wanted for c in (robot, paper, compare) if c is not None]
     mood = robot.mood
 
-    def y_range(idx: list[int]) -> tuple[float, float]:
-        lo, hi = float(np.min(lower[idx])), float(np.max(upper[idx]))
-        span = max(hi - lo, 1.0)
-        w_lo = min(float(np.min(c.wanted[:, idx])) for c in drawn)
-        w_hi = max(float(np.max(c.wanted[:, idx])) for c in drawn)
-        return min(lo, w_lo) - 0.08 * span, max(hi, w_hi) + 0.08 * span
-
     for r, row in enumerate(rows):
-        y0, y1 = y_range([i for i in row if i is not None])
+        y0, y1 = servo_row_range(lower, upper, wanted, [i for i in row if i is not None])
         for c, s in enumerate(row):
             ax = axes[r, c]
             if s is None:
@@ -125,8 +119,7 @@ def gait_servo_figure(robot: ServoCycle, servo_map: Any, *, rate_hz: float, capt
             joint = servo_map.servos[s].joint
             gid = f"{mood}:robot:servo:{joint}"
             _mark_keyframes(ax, label=False, ticks=r == 0 and c == 0)
-            ax.axhspan(y0, lower[s], color="#f3c6c0", zorder=0, gid=f"{gid}:lower")
-            ax.axhspan(upper[s], y1, color="#f3c6c0", zorder=0, gid=f"{gid}:upper")
+            draw_servo_limits(ax, y0, y1, lower[s], upper[s], gid)
             if compare is not None:
                 ax.plot(compare.percent, compare.deg[:, s], color=COMPARE_COLOR, lw=1.6,
                         alpha=0.5, zorder=1, label=compare.label,
@@ -138,11 +131,7 @@ def gait_servo_figure(robot: ServoCycle, servo_map: Any, *, rate_hz: float, capt
             if paper is not None:
                 ax.plot(paper.percent, paper.deg[:, s], color=PAPER_COLOR, lw=1.3, zorder=3.5,
                         gid=f"{mood}:paper:servo:{joint}", label=paper.label)
-            half = 50.0 / max(len(robot.percent) - 1, 1)
-            for a, b in _runs(robot.clamped[:, s]):
-                ax.axvspan(robot.percent[a] - half, robot.percent[b - 1] + half,
-                           color=CLAMP_COLOR, alpha=0.25, lw=0, zorder=0.5,
-                           gid=f"{gid}:clamped_span")
+            draw_clamped_spans(ax, robot.percent, robot.clamped[:, s], gid)
             ax.set_ylim(y0, y1)
             ax.set_title(f"id {servo_map.servos[s].id} {joint}", fontsize=9, loc="left")
             n_clamped = int(robot.clamped[:, s].sum())

@@ -329,6 +329,32 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2], edges[1::2]))
 
 
+def servo_row_range(lower: np.ndarray, upper: np.ndarray, wanted: list[np.ndarray],
+                    idx: list[int]) -> tuple[float, float]:
+    """The y range of one row of servo panels (servos ``idx``): their limits and every
+    ``wanted`` curve's extremes, with a margin of 8 % of the limits' span."""
+    lo, hi = float(np.min(lower[idx])), float(np.max(upper[idx]))
+    span = max(hi - lo, 1.0)
+    w_lo = min(float(np.min(w[:, idx])) for w in wanted)
+    w_hi = max(float(np.max(w[:, idx])) for w in wanted)
+    return min(lo, w_lo) - 0.08 * span, max(hi, w_hi) + 0.08 * span
+
+
+def draw_servo_limits(ax: Any, y0: float, y1: float, lower: float, upper: float,
+                      gid: str) -> None:
+    """A servo panel's limits: shaded bands from the panel's edges to each limit."""
+    ax.axhspan(y0, lower, color="#f3c6c0", zorder=0, gid=f"{gid}:lower")
+    ax.axhspan(upper, y1, color="#f3c6c0", zorder=0, gid=f"{gid}:upper")
+
+
+def draw_clamped_spans(ax: Any, percent: np.ndarray, clamped: np.ndarray, gid: str) -> None:
+    """An orange column over each stretch of samples ``clamped`` (one servo's, (N,))."""
+    half = 50.0 / max(len(percent) - 1, 1)  # half a sample, in percent of the cycle
+    for a, b in _runs(clamped):
+        ax.axvspan(percent[a] - half, percent[b - 1] + half, color=CLAMP_COLOR, alpha=0.25,
+                   lw=0, zorder=0.5, gid=f"{gid}:clamped_span")
+
+
 def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
                         compare: Any | None = None, speed: float = 1.0) -> Any:
     """What every servo of ``servo_map`` is told over one cycle of ``walk``, one panel per
@@ -357,16 +383,9 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
     name = mood_label(walk)
     lower = np.asarray(servo_map.skeleton_lower_deg, float)  # what map() clamps to
     upper = np.asarray(servo_map.skeleton_upper_deg, float)
-    half_sample = 50.0 / max(len(percent) - 1, 1)  # in percent of the cycle
-
-    def y_range(idx: list[int]) -> tuple[float, float]:
-        lo, hi = float(np.min(lower[idx])), float(np.max(upper[idx]))
-        span = max(hi - lo, 1.0)
-        return (min(lo, float(np.min(wanted[:, idx]))) - 0.08 * span,
-                max(hi, float(np.max(wanted[:, idx]))) + 0.08 * span)
 
     for r, row in enumerate(rows):
-        y0, y1 = y_range([i for i in row if i is not None])
+        y0, y1 = servo_row_range(lower, upper, [wanted], [i for i in row if i is not None])
         for c, s in enumerate(row):
             ax = axes[r, c]
             if s is None:
@@ -375,18 +394,15 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
             spec = servo_map.servos[s]
             gid = f"{name}:servo:{spec.joint}"
             _mark_keyframes(ax, label=r == 0, ticks=r == 0 and c == 0)  # the axes share x
-            ax.axhspan(y0, lower[s], color="#f3c6c0", zorder=0, gid=f"{gid}:lower")
-            ax.axhspan(upper[s], y1, color="#f3c6c0", zorder=0, gid=f"{gid}:upper")
+            draw_servo_limits(ax, y0, y1, lower[s], upper[s], gid)
             if other_deg is not None:
                 ax.plot(other_pct, other_deg[:, s], color=COMPARE_COLOR, lw=1.6, alpha=0.5,
                         zorder=1, gid=f"{other}:servo:{spec.joint}", label=other)
             ax.plot(percent, wanted[:, s], "--", color=COMPARE_COLOR, lw=1.0, zorder=2,
                     gid=f"{gid}:wanted")
             ax.plot(percent, deg[:, s], color=MAIN_COLOR, lw=1.6, zorder=3, gid=gid, label=name)
+            draw_clamped_spans(ax, percent, clamped[:, s], gid)
             for a, b in _runs(clamped[:, s]):
-                ax.axvspan(percent[a] - half_sample, percent[b - 1] + half_sample,
-                           color=CLAMP_COLOR, alpha=0.25, lw=0, zorder=0.5,
-                           gid=f"{gid}:clamped_span")
                 ax.plot(percent[a:b], deg[a:b, s], "o-", color=CLAMP_COLOR, lw=4.0, ms=3.0,
                         alpha=0.9, zorder=4, solid_capstyle="round", gid=f"{gid}:clamped")
             for a, b in _runs(slewed[:, s]):
