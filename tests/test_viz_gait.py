@@ -4,11 +4,9 @@ zero-moment point inside the support polygons, from the data the track planned."
 
 from __future__ import annotations
 
-import struct
-import zlib
-
 import numpy as np
 import pytest
+from figure_reading import lines_by_gid, png_size, suptitle
 
 pytest.importorskip("matplotlib", reason="the plot tests need the 'plot' extra: "
                                          "pip install -e '.[plot]'")
@@ -30,28 +28,6 @@ def config():
 @pytest.fixture(scope="module")
 def robot(config):
     return build_robot_walk(config, [("normal", gait_plot.STEADY_CYCLES)])
-
-
-def lines_by_gid(fig) -> dict[str, list]:
-    out: dict[str, list] = {}
-    for ax in fig.axes:
-        for line in ax.get_lines():
-            if line.get_gid():
-                out.setdefault(line.get_gid(), []).append((ax, line))
-    return out
-
-
-def suptitle(fig) -> str:
-    return fig.get_suptitle() if hasattr(fig, "get_suptitle") else fig._suptitle.get_text()
-
-
-def png_size(path) -> tuple[int, int]:
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data.endswith(b"IEND\xaeB`\x82")
-    length, kind = struct.unpack(">I4s", data[8:16])
-    assert kind == b"IHDR" and length == 13
-    assert struct.unpack(">I", data[29:33])[0] == zlib.crc32(data[12:29])
-    return struct.unpack(">II", data[16:24])
 
 
 def inside_by(point: np.ndarray, polygon: np.ndarray) -> float:

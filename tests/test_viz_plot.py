@@ -3,11 +3,9 @@ and the PNG written is a valid image of a sensible size."""
 
 from __future__ import annotations
 
-import struct
-import zlib
-
 import numpy as np
 import pytest
+from figure_reading import lines_by_gid, png_size, suptitle
 
 pytest.importorskip("matplotlib", reason="the plot tests need the 'plot' extra: "
                                          "pip install -e '.[plot]'")
@@ -31,33 +29,6 @@ def walk():
 @pytest.fixture(scope="module")
 def other():
     return build_walk(other_mood())
-
-
-def lines_by_gid(fig) -> dict[str, list]:
-    out: dict[str, list] = {}
-    for ax in fig.axes:
-        for line in ax.get_lines():
-            if line.get_gid():
-                out.setdefault(line.get_gid(), []).append((ax, line))
-    return out
-
-
-def suptitle(fig) -> str:
-    return fig.get_suptitle() if hasattr(fig, "get_suptitle") else fig._suptitle.get_text()  # < 3.8
-
-
-def png_size(path) -> tuple[int, int]:
-    """Width and height from a PNG's IHDR, after checking signature and chunk CRC."""
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    length, kind = struct.unpack(">I4s", data[8:16])
-    assert kind == b"IHDR" and length == 13
-    body = data[16:16 + 13]
-    (crc,) = struct.unpack(">I", data[29:33])
-    assert crc == zlib.crc32(b"IHDR" + body)
-    width, height = struct.unpack(">II", body[:8])
-    assert data.endswith(b"IEND\xaeB`\x82")
-    return width, height
 
 
 def test_joint_panels_hold_the_moods_curves(walk, other):
