@@ -12,9 +12,10 @@ import os
 import shutil
 import sys
 import time
-from typing import IO, Callable
+from typing import IO, Callable, Iterable
 
-__all__ = ["Progress", "terminal_progress", "human_bytes", "human_duration", "CHUNK_ROWS"]
+__all__ = ["Progress", "terminal_progress", "human_bytes", "human_duration", "CHUNK_ROWS",
+           "write_text_chunks"]
 
 # Rows per chunk while a bar is shown: it can only move between chunks.
 CHUNK_ROWS = 4096
@@ -120,3 +121,18 @@ def terminal_progress(rows_total: int, bytes_total: float,
     except (AttributeError, ValueError):
         tty = False
     return Progress(rows_total, bytes_total, stream) if tty else None
+
+
+def write_text_chunks(out: IO[str], header: str, chunks: Iterable[tuple[str, int]],
+                      progress: Progress | None = None) -> int:
+    """Write ``header``, then each chunk's text (``(text, rows)``) to ``out``; returns the
+    rows.  ``progress`` is told the rows and bytes after each chunk."""
+    out.write(header)
+    rows, nbytes = 0, len(header)
+    for text, n in chunks:
+        out.write(text)
+        rows += n
+        nbytes += len(text)  # ASCII: one byte a character
+        if progress is not None:
+            progress.update(rows, nbytes)
+    return rows

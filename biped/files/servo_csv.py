@@ -18,7 +18,7 @@ from typing import IO, Any, Iterator
 
 import numpy as np
 
-from biped.files.progress import Progress
+from biped.files.progress import Progress, write_text_chunks
 from biped.files.space import mean_line_length
 from biped.servo.mapping import Mapped, ServoMap, servo_csv_header
 
@@ -63,17 +63,9 @@ def write_servo_csv(chunks: Iterator[tuple[Any, Mapped]], servo_map: ServoMap,
                     out: IO[str], progress: Progress | None = None) -> int:
     """Write the header and every ``(frames, mapped)`` chunk to ``out``; returns the rows.
     ``progress`` is told the rows and bytes after each chunk."""
-    text = ",".join(servo_csv_header(servo_map.servos)) + "\n"
-    out.write(text)
-    rows, nbytes = 0, len(text)
-    for frames, mapped in chunks:
-        text = format_rows(frames, mapped.deg, mapped.position)
-        out.write(text)
-        rows += len(frames.time_s)
-        nbytes += len(text)  # ASCII: one byte a character
-        if progress is not None:
-            progress.update(rows, nbytes)
-    return rows
+    return write_text_chunks(out, ",".join(servo_csv_header(servo_map.servos)) + "\n",
+                             ((format_rows(f, m.deg, m.position), len(f.time_s))
+                              for f, m in chunks), progress)
 
 
 def estimate_bytes(walk: Any, config: Any, rate_hz: float, rows: int) -> int:

@@ -17,7 +17,7 @@ import numpy as np
 
 from biped.synthesis import skeleton
 from biped.files.atomic import atomic_open
-from biped.files.progress import Progress
+from biped.files.progress import Progress, write_text_chunks
 from biped.files.space import mean_line_length
 
 __all__ = ["COLUMNS", "write_csv", "write_csv_file", "format_rows", "estimate_bytes"]
@@ -97,17 +97,8 @@ def format_rows(frames) -> str:
 def write_csv(chunks: Iterable, out: IO[str], progress: Progress | None = None) -> int:
     """Write the header and every chunk of frames to the text stream ``out``; returns
     the number of rows.  ``progress`` is told the rows and bytes after each chunk."""
-    text = ",".join(COLUMNS) + "\n"
-    out.write(text)
-    rows, nbytes = 0, len(text)
-    for frames in chunks:
-        text = format_rows(frames)
-        out.write(text)
-        rows += len(frames.time_s)
-        nbytes += len(text)  # ASCII: one byte a character
-        if progress is not None:
-            progress.update(rows, nbytes)
-    return rows
+    return write_text_chunks(out, ",".join(COLUMNS) + "\n",
+                             ((format_rows(f), len(f.time_s)) for f in chunks), progress)
 
 
 def write_csv_file(chunks: Iterable, path: str | os.PathLike,
