@@ -171,9 +171,14 @@ class TrackChecks:
             return math.nan
         return float(np.max(self.max_command_speed_dps / self.speed_limit_dps))
 
+    def fastest(self) -> int:
+        """The joint (index) whose command comes nearest its speed limit (without limits:
+        the fastest command)."""
+        return int(np.argmax(self.max_command_speed_dps if self.speed_limit_dps is None else
+                             self.max_command_speed_dps / self.speed_limit_dps))
+
     def __str__(self) -> str:
-        j = int(np.argmax(self.max_command_speed_dps if self.speed_limit_dps is None else
-                          self.max_command_speed_dps / self.speed_limit_dps))
+        j = self.fastest()
         over = [f"{n} {max(c, a):.2f} deg" for n, c, a in
                 zip(self.joints, self.command_excess_deg, self.angle_excess_deg)
                 if max(c, a) > 0]

@@ -79,11 +79,10 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
                          f"valid: auto ({auto:.3f} on this body) or a factor at which the walk "
                          "balances within the joints' limits", key="--speed") from None
-    ratio = track.checks.speed_ratio()
-    if speed != defaults.AUTO and ratio > 1.0:
+    c = track.checks
+    if speed != defaults.AUTO and c.speed_ratio() > 1.0:
         # a servo that cannot follow lags behind the balance the plan was made for
-        c = track.checks
-        j = int(np.argmax(c.max_command_speed_dps / c.speed_limit_dps))
+        j = c.fastest()
         raise UsageError(f"{speed}: the robot gait at this tempo turns {c.joints[j]} at "
                          f"{c.max_command_speed_dps[j]:.0f} deg/s, over its speed limit of "
                          f"{c.speed_limit_dps[j]:.0f}: the servos would lag behind the "
