@@ -88,8 +88,7 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
                          f"{c.speed_limit_dps[j]:.0f}: the servos would lag behind the "
                          f"balance it plans; valid: auto ({robot_factors(body, config).tempo:.3f}"
                          " on this body) or a slower factor", key="--speed")
-    return RobotWalk(track, config, labels=[spec for spec, _ in entries], factors=factors,
-                     notes=notes)
+    return RobotWalk(track, config, factors=factors, notes=notes)
 
 
 def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int | None], list[str]]:
@@ -138,15 +137,14 @@ class RobotWalk:
     #: frames are servo angles, not skeleton angles
     joint_space = True
 
-    def __init__(self, track, config, *, labels: Sequence[str] | None = None,
-                 factors=None, notes: Sequence[str] = ()) -> None:
+    def __init__(self, track, config, *, factors=None, notes: Sequence[str] = ()) -> None:
         self.track = track
         self.factors = factors
         #: what the track changed of the counts asked for (whole cycles, the least it walks)
         self.notes = list(notes)
         names = list(track.joint_names)
         self.columns = np.array([names.index(s.joint) for s in config.servos], dtype=np.intp)
-        self.labels = list(labels) if labels is not None else [e.label for e in track.entries]
+        self.labels = [e.label for e in track.entries]
         self.periods = [e.params.period_s for e in track.entries]
         self._end: tuple[tuple, int] | None = None  # (the request, the frames) once known
 
@@ -213,9 +211,7 @@ class RobotWalk:
                                angles=angles[i]) for i in range(len(t))]
 
     def mood_label(self, entry: int, weight: float) -> str:
-        if entry == 0 or weight >= 1.0:
-            return self.labels[entry]
-        return f"{self.labels[entry - 1]}->{self.labels[entry]} {weight:.0%}"
+        return self.track.label(entry, weight)
 
     def end(self, stop: StopControl, rate_hz: float, *, cycles: float | None,
             duration_s: float | None) -> "TrackEnd":
