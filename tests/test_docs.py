@@ -127,7 +127,7 @@ def _command_lines() -> Iterator[CommandLine]:
                 line = re.split(r" > ", line)[0].rstrip(" &")  # redirection, background
                 complete = not re.search(r"[\[|]|\.\.\.", line)
                 yield CommandLine(f"{_rel(page)}:{line_no}", line, complete)
-        for m in re.finditer(r"`(biped [^`]+)`", _prose(page)):
+        for m in re.finditer(r"`(biped\s[^`]+)`", _prose(page)):
             words = m.group(1).split()
             if words[1].endswith(":"):  # an error message quoted: `biped plot: error: ...`
                 continue
