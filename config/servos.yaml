@@ -166,3 +166,11 @@ servos:
   - {joint: l_ank_roll,  id: 18, model: XM430-W350, dof: left_heel.y,       sign: -1, offset: 0.0, min:  -25.0, max:  20.0, speed_limit: 240.0}
   - {joint: head_pan,    id: 19, model: XM430-W350, dof: head.z,            sign:  1, offset: 0.0, min:  -60.0, max:  60.0, speed_limit: 180.0}
   - {joint: head_tilt,   id: 20, model: XM430-W350, dof: head.x,            sign: -1, offset: 0.0, min:  -35.0, max:  25.0, speed_limit: 180.0}
+
+# The IMU on the servo bus: the OpenCR board answers as id 200 (Protocol 2.0, model 0x7400).
+# Its gyro and accelerometer are read every frame with the positions (telemetry columns
+# imu.gyro_x.rad_s ... imu.acc_z.m_s2, ROBOTIS's conversion and axes: x forward, y left,
+# z up).  It also switches the servos' power: scan, play and calibrate write 1 to its
+# address 24 (dynamixel power) first, as ROBOTIS's own tools do.  Leave it out on a robot
+# without one.
+imu: {id: 200, model: OpenCR}

@@ -24,11 +24,12 @@ def test_scan_dry_run_lists_every_servo(capsys):
     out = capsys.readouterr().out
     config = load_config()
     table = rows(out)
-    assert set(table) == {s.id for s in config.servos}
+    assert set(table) == {s.id for s in config.servos} | {config.imu.id}
     for s in config.servos:
         line = table[s.id]
         assert s.model.name in line and str(s.model.number) in line and s.joint in line
-    assert f"{len(config.servos)} servo(s) answered" in out
+    assert table[200].split()[1:3] == ["OpenCR", "29696"] and table[200].endswith("imu")
+    assert f"{len(config.servos) + 1} device(s) answered" in out
 
 
 def test_scan_dry_run_protocol1_example(capsys):

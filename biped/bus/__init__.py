@@ -51,4 +51,5 @@ def open_bus(config, port: "Port | str | None" = None, *, hold: bool = False,
     if port is None or isinstance(port, str):
         port = SerialPortHandler(port_name(port, config))
     return DynamixelBus(port, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
-                        servos=config.servos, hold=hold, retries=retries)
+                        servos=config.servos, hold=hold, retries=retries,
+                        imu=getattr(config, "imu", None))

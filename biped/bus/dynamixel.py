@@ -32,6 +32,7 @@ from dynamixel_sdk import robotis_def as rd
 from biped.bus.errors import comm_error, hardware_error, status_error
 from biped.protocol.packets import HARDWARE_BITS_1
 from biped.bus.group_io import GroupIOMixin
+from biped.bus.imu_io import ImuMixin
 from biped.bus.port import Port
 from biped.bus.scanning import MAX_ID, PING_REPLY_BYTES, ScanMixin, ScanResult, parse_ping_replies
 from biped.bus.values import decode, encode
@@ -83,12 +84,13 @@ def velocity_value(spec) -> int:
     return max(1, int(round(dps / 6.0 / m.velocity_unit_rpm)))
 
 
-class DynamixelBus(ScanMixin, GroupIOMixin):
+class DynamixelBus(ScanMixin, GroupIOMixin, ImuMixin):
     """A Dynamixel bus on a :class:`~biped.bus.port.Port` (a context manager).
 
     ``servos`` (config order) are the servos :meth:`write_goals` and :meth:`read_positions`
     address.  ``close()`` turns torque off on them unless ``hold`` is set (or a
-    :meth:`torque_off` has just been confirmed by every one of them).
+    :meth:`torque_off` has just been confirmed by every one of them).  ``imu``: the config's
+    IMU on the bus (:class:`~biped.servo.config.ImuSpec`; see :mod:`biped.bus.imu_io`).
     """
 
     def __init__(
@@ -100,6 +102,7 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         servos: Sequence = (),
         retries: int = 2,
         hold: bool = False,
+        imu=None,
     ) -> None:
         if float(protocol) not in (1.0, 2.0):
             raise ValueError(f"protocol {protocol} is not a Dynamixel protocol; valid: 1.0, 2.0")
@@ -112,6 +115,7 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
         self.stats = BusStats()
         self._closed = False
         self.servos = tuple(servos)
+        self.imu = imu
         self.ids = [s.id for s in self.servos]
         self.limits: dict[int, tuple[int, int]] = {s.id: position_limits(s) for s in self.servos}
         self._fast: bool | None = None if self.protocol == 2.0 else False
@@ -149,7 +153,7 @@ class DynamixelBus(ScanMixin, GroupIOMixin):
             raise ValueError(f"subset: servos {sorted(unknown)} are not on this bus")
         return DynamixelBus(self.port, protocol=self.protocol, baudrate=self.baudrate,
                             servos=[s for s in self.servos if s.id in wanted],
-                            retries=self.retries, hold=self.hold)
+                            retries=self.retries, hold=self.hold, imu=self.imu)
 
     def __enter__(self) -> DynamixelBus:
         return self

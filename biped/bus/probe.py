@@ -120,8 +120,10 @@ def _ids_text(ids: Sequence[int]) -> str:
 
 
 def nothing_answers_error(port_name: str, *, protocol: float, baudrate: int,
-                          heard: Heard | None) -> NothingAnswersError:
-    """The one-line error for a port on which nothing answered, saying what to check."""
+                          heard: Heard | None,
+                          power_switch: str | None = None) -> NothingAnswersError:
+    """The one-line error for a port on which nothing answered, saying what to check
+    (``power_switch``: what switches the servos' power, e.g. the OP3's OpenCR)."""
     here = f"nothing answers on {port_name} at Protocol {protocol:.1f}, {baudrate} baud"
     if heard is not None:
         n = len(heard.ids)
@@ -134,6 +136,9 @@ def nothing_answers_error(port_name: str, *, protocol: float, baudrate: int,
     rates = ", ".join(str(b) for b in COMMON_BAUDRATES)
     return NothingAnswersError(
         f"{here}, nor at Protocol 1.0 or 2.0 at {rates} baud: check that the servos have "
-        f"power (their LEDs flash once at power-on), the cable from the adapter to the "
+        f"power (their LEDs flash once at power-on"
+        + (f"; on this robot {power_switch} switches it, and the board's own power switch"
+           if power_switch else "")
+        + f"), the cable from the adapter to the "
         f"first servo, that {port_name} is the adapter the robot is on, and that this is "
         "the robot's config")

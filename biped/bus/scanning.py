@@ -13,7 +13,7 @@ from biped.bus.port import packet_timeout_ms
 from biped.errors import CorruptPacketError, NothingAnswersError, ServoMismatchError, ServoTimeoutError
 from biped.protocol.packets import MAX_ID as _MAX_IDS
 from biped.protocol.packets import Damaged, PacketParser, StatusPacket
-from biped.servo.models import model_by_number
+from biped.imu.opencr import device_name
 
 MAX_ID = _MAX_IDS[2.0]  # the scan covers ids 0..252 on both protocols
 PING_REPLY_BYTES = 14  # a Protocol 2.0 ping status packet
@@ -30,17 +30,16 @@ class ScanResult:
 
     @property
     def model_name(self) -> str:
-        try:
-            return model_by_number(self.model_number).name
-        except Exception:  # noqa: BLE001 - unknown models are shown, not fatal
-            return "unknown"
+        return device_name(self.model_number) or "unknown"
 
 
-def _model_text(number: int) -> str:
-    try:
-        return f"{model_by_number(number).name} (model {number})"
-    except Exception:  # noqa: BLE001
-        return f"unknown model {number}"
+def device_text(number: int) -> str:
+    """``OpenCR (model 29696)``, ``XM430-W350 (model 1020)``, ``unknown model 7``."""
+    name = device_name(number)
+    return f"unknown model {number}" if name is None else f"{name} (model {number})"
+
+
+_model_text = device_text
 
 
 def parse_ping_replies(buf: bytearray, found: dict[int, tuple[int, int | None]]) -> int:
@@ -167,22 +166,36 @@ class ScanMixin:
     def nothing_answers(self, ids: Iterable[int] | None = None) -> NothingAnswersError:
         """The error to raise when nothing answered: the other protocol and the common baud
         rates are probed (:func:`biped.bus.probe.probe`, expecting ``ids`` where known) and
-        the message says which answers, or what to check."""
+        the message says which answers, or what to check (with an OpenCR in the config,
+        the servos' power it switches)."""
         from biped.bus.probe import nothing_answers_error, probe
 
         heard = probe(self.port, protocol=self.protocol, baudrate=self.baudrate, ids=ids)
         return nothing_answers_error(self.port_name, protocol=self.protocol,
-                                     baudrate=self.baudrate, heard=heard)
+                                     baudrate=self.baudrate, heard=heard,
+                                     power_switch=self._power_switch_text())
 
-    def check(self, servos: Sequence | None = None) -> None:
-        """Compare the servos present with ``servos`` (default: the configured ones); raise
-        :class:`ServoMismatchError` listing every missing servo, wrong model and unknown id,
-        or :class:`NothingAnswersError` (see :meth:`nothing_answers`) when none answers."""
+    def _power_switch_text(self) -> str | None:
+        imu = getattr(self, "imu", None)
+        if imu is None or not imu.switches_power:
+            return None
+        return f"the {imu.model.name} (id {imu.id}) that switches it, its address 24"
+
+    def check(self, servos: Sequence | None = None, *, imu=True) -> list[str]:
+        """Compare the devices present with ``servos`` (default: the configured ones) and
+        the config's IMU (``imu``: the bus's; None or False: none expected); raise
+        :class:`ServoMismatchError` listing every missing servo or IMU and every one of the
+        wrong model, or :class:`NothingAnswersError` (see :meth:`nothing_answers`) when
+        nothing answers.  A device that answers on an id the config does not name is no
+        reason to refuse (an OpenCR, a sensor, another chain's hub): the returned warnings
+        name each (its model where it is known)."""
         servos = self.servos if servos is None else tuple(servos)
+        spec = getattr(self, "imu", None) if imu is True else (imu or None)
         ids = [s.id for s in servos]
-        found = self.scan(ids=None if self.protocol == 2.0 else ids, expected=ids)
-        if ids and not found:
-            raise self.nothing_answers(ids)
+        expected = ids + ([spec.id] if spec is not None else [])
+        found = self.scan(ids=None if self.protocol == 2.0 else expected, expected=expected)
+        if expected and not found:
+            raise self.nothing_answers(ids or None)
         diffs: list[str] = []
         for s in servos:
             if s.id not in found:
@@ -192,7 +205,17 @@ class ScanMixin:
                     f"servo {s.id} ({s.joint}) is {_model_text(found[s.id])}, "
                     f"the config says {s.model.name} (model {s.model.number})"
                 )
-        for sid in sorted(set(found) - set(ids)):
-            diffs.append(f"servo {sid} ({_model_text(found[sid])}) answers but is not in the config")
+        if spec is not None:
+            if spec.id not in found:
+                diffs.append(f"imu {spec.id} ({spec.model.name}) does not answer")
+            elif found[spec.id] != spec.model.number:
+                diffs.append(f"imu {spec.id} is {_model_text(found[spec.id])}, the config says "
+                             f"{spec.model.name} (model {spec.model.number})")
+        if ids and not any(i in found for i in ids) and spec is not None and spec.id in found \
+                and spec.switches_power:
+            diffs.append(f"no servo answers but the {spec.model.name} (id {spec.id}) does: is "
+                         "the servos' power on (its address 24, the battery or supply)?")
         if diffs:
             raise ServoMismatchError(diffs)
+        return [f"device {sid} ({_model_text(found[sid])}) answers but is not in the config; "
+                "left alone" for sid in sorted(set(found) - set(expected))]

@@ -42,6 +42,7 @@ def format_table(config: RobotConfig, smap: ServoMap) -> str:
             f"Protocol {b.protocol:.1f}, {b.baudrate} baud",
             f"proportions: {config.proportions.name}",
             f"not driven: {len(config.not_driven)} skeleton dofs",
+            imu_line(config),
             ""]
     cols = ("joint", "id", "model", "follows", "sign", "offset", "limits deg",
             "limits steps", "in use deg", "rest", "speed")
@@ -60,6 +61,17 @@ def format_table(config: RobotConfig, smap: ServoMap) -> str:
     foot = ["", "limits deg: the servo's angle from its zero position (XM430 2048, AX-12A 512); "
             "in use: also within the model's range and the skeleton's range of the dof."]
     return "\n".join(head + lines + foot) + "\n"
+
+
+def imu_line(config: RobotConfig) -> str:
+    """What the config says of the IMU on the bus."""
+    imu = config.imu
+    if imu is None:
+        return "imu: none"
+    power = (f"; it switches the servos' power (address 24), switched on before scan, play "
+             "and calibrate" if imu.switches_power else "")
+    return (f"imu: {imu.model.name} (model {imu.model.number}) at id {imu.id}, read every "
+            f"frame{power}")
 
 
 def _source_note(source: ConfigSource | None) -> str:

@@ -1,5 +1,9 @@
 """``biped scan``: what answers on the servo bus, as a table (id, model, firmware, config).
 
+With an OpenCR in the config (the OP3's IMU, which switches the servos' power) the power is
+switched on first, as ROBOTIS's tools do, and the scan says so; the IMU is a row of the
+table, and listed as MISSING when it does not answer.
+
 When nothing answers, the other protocol and the common baud rates are tried and the error
 says which one the servos answer at (or what to check); exit 4.
 """
@@ -44,6 +48,7 @@ def _robot_config(args: argparse.Namespace):
         return SimpleNamespace(
             bus=BusConfig(port=port, baudrate=DEFAULT_BAUD, protocol=DEFAULT_PROTOCOL),
             servos=(),
+            imu=None,
         )
 
 
@@ -60,16 +65,20 @@ def _scan_config(args: argparse.Namespace, config):
         return config
     bus = dataclasses.replace(config.bus, **changes)
     return (dataclasses.replace(config, bus=bus) if dataclasses.is_dataclass(config)
-            else SimpleNamespace(bus=bus, servos=config.servos))
+            else SimpleNamespace(bus=bus, servos=config.servos, imu=config.imu))
 
 
-def format_table(rows, config_servos) -> list[str]:
-    """The lines of the scan table; configured servos that did not answer are listed after."""
+def format_table(rows, config_servos, imu=None) -> list[str]:
+    """The lines of the scan table; configured servos (and the config's IMU) that did not
+    answer are listed after."""
     by_id = {s.id: s for s in config_servos}
     lines = [f"{'id':>3}  {'model':<14} {'number':>6}  {'firmware':>8}  config"]
     for r in rows:
         spec = by_id.get(r.id)
-        if spec is None:
+        if imu is not None and r.id == imu.id:
+            note = ("imu" if r.model_number == imu.model.number
+                    else f"imu: config says {imu.model.name}")
+        elif spec is None:
             note = "not in the config"
         elif spec.model.number != r.model_number:
             note = f"{spec.joint}: config says {spec.model.name}"
@@ -81,6 +90,8 @@ def format_table(rows, config_servos) -> list[str]:
     for s in config_servos:
         if s.id not in found:
             lines.append(f"{s.id:>3}  {'-':<14} {'-':>6}  {'-':>8}  {s.joint}: MISSING ({s.model.name})")
+    if imu is not None and imu.id not in found:
+        lines.append(f"{imu.id:>3}  {'-':<14} {'-':>6}  {'-':>8}  imu: MISSING ({imu.model.name})")
     return lines
 
 
@@ -96,14 +107,17 @@ def run(args: argparse.Namespace) -> int:
     bus = open_bus(config, port, hold=True)
     where = "emulated robot" if backend is Backend.EMULATED else bus.port_name
     try:
+        said = bus.power_servos()
+        if said is not None:
+            print(said)
         rows = bus.scan_details()
         elapsed_ms = bus.stats.last_scan_s * 1000.0
         if not rows:
             raise bus.nothing_answers([s.id for s in config.servos] or None)
     finally:
         bus.close()
-    for line in format_table(rows, config.servos):
+    for line in format_table(rows, config.servos, getattr(config, "imu", None)):
         print(line)
-    print(f"{len(rows)} servo(s) answered in {elapsed_ms:.1f} ms on {where} "
+    print(f"{len(rows)} device(s) answered in {elapsed_ms:.1f} ms on {where} "
           f"(Protocol {config.bus.protocol:.1f}, {config.bus.baudrate} baud)")
     return 0

@@ -4,6 +4,12 @@ Prints the device path (e.g. ``/dev/pts/5``) on stdout, then serves until SIGINT
 as ``biped play``) or SIGTERM (exit 0); ``biped play --port /dev/pts/5`` or any Dynamixel
 program can open that device.  Bytes take their time on the wire and each servo answers
 after its Return Delay Time, as on a robot, unless ``--no-wire-timing``.
+
+A config with an IMU (the OP3's OpenCR, id 200) serves it too: its gyro and accelerometer
+read a robot standing still (with ``--sim``: the simulated torso).  ``--power off`` starts
+with the servos' power off, as a real OpenCR may: only the OpenCR answers until a write of 1
+to its address 24 (what ROBOTIS's tools and biped do first); by default the servos answer at
+once, for programs that do not know the OpenCR.
 """
 
 from __future__ import annotations
@@ -29,6 +35,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="answer at once, as fast as the machine can")
     parser.add_argument("--pose", choices=("rest", "zero"), default="rest",
                         help="where the servos stand at start (default: rest)")
+    parser.add_argument("--power", choices=("on", "off"), default="on",
+                        help="the servos' power at start, with an OpenCR in the config (its "
+                             "address 24): off keeps every servo silent until 1 is written "
+                             "there (default: on, the servos answer at once)")
     parser.add_argument("--sim", action="store_true",
                         help="the servos move a simulated robot (MuJoCo, extra sim): it stands "
                              "on a floor in its rest pose, held until a servo's torque goes on, "
@@ -41,6 +51,13 @@ def run(args: argparse.Namespace) -> int:
     from biped.servo.config import load_config
 
     config = load_config(args.config)
+    power = args.power == "on"
+    if not power and config.imu is None:
+        from biped.errors import UsageError
+
+        raise UsageError("off needs an IMU that switches the servos' power in the config "
+                         "(imu: {id: 200, model: OpenCR}); valid: --power on",
+                         key="--power")
     if args.sim:
         import time
 
@@ -49,11 +66,11 @@ def run(args: argparse.Namespace) -> int:
         # --pose zero: every servo at its zero position, the model's home pose
         pose = None if args.pose == "rest" else [0.0] * len(config.servos)
         bus = SimRobot.from_config(config, clock=time.monotonic, wire_timing=args.wire_timing,
-                                   pose=pose).chain
+                                   pose=pose, power=power).chain
     else:
         # nothing reads a goal history here: keep none, so a day of serving keeps its memory
         bus = EmulatedChain.from_config(config, wire_timing=args.wire_timing, pose=args.pose,
-                                        history=0)
+                                        history=0, power=power)
 
     def note(text: str) -> None:
         print(f"biped virtual-bus: note: {text}", file=sys.stderr, flush=True)
@@ -73,7 +90,11 @@ def run(args: argparse.Namespace) -> int:
     print(path, flush=True)
     print(f"biped virtual-bus: {config.name}: {len(bus.servos)} servo(s) "
           f"({', '.join(models)}), ids {ids}, Protocol {bus.protocol}, {bus.baudrate} baud"
-          f"{', wire timing' if bus.wire_timing else ', no wire timing'}; stop with Ctrl-C",
+          f"{', wire timing' if bus.wire_timing else ', no wire timing'}"
+          + "".join(f"; {d.model.name} at id {d.id}, servo power "
+                    f"{'on' if d.power else 'off until its address 24 is set to 1'}"
+                    for d in bus.devices)
+          + "; stop with Ctrl-C",
           file=sys.stderr, flush=True)
     server.serve()
     return EXIT_INTERRUPTED if signal.SIGINT in signals else 0

@@ -9,6 +9,7 @@
 """
 
 from biped.emulator.engine.chain import Chunk, EmulatedChain
+from biped.emulator.opencr import EmulatedOpenCR
 from biped.emulator.faults import Faults
 from biped.emulator.sdk_port import EmulatedPortHandler, TimedEmulatedPortHandler
 from biped.emulator.serial import EmulatedSerial
@@ -26,6 +27,7 @@ def serve_pty(bus, **kw):
 __all__ = [
     "Chunk",
     "EmulatedChain",
+    "EmulatedOpenCR",
     "EmulatedPortHandler",
     "EmulatedSerial",
     "EmulatedServo",

@@ -5,6 +5,7 @@ Times (``at_s``) are seconds after the bus was created (:attr:`EmulatedChain.sta
 
 from __future__ import annotations
 
+import math
 import random
 from dataclasses import dataclass, field
 
@@ -30,7 +31,12 @@ class Faults:
       failing as an unplugged USB adapter does under pyserial on POSIX: ``termios.error``
       from ``reset_input_buffer`` (the SDK's ``clearPort`` before every packet),
       ``serial.SerialException`` from ``write`` / ``read``, ``OSError`` from ``in_waiting``.
-    - ``seed``: the random choices of the fractions are reproducible.
+    - :meth:`imu_bias`: the IMU (an emulated OpenCR) reads this much more than the truth:
+      gyro rad/s, accelerometer m/s^2, the robot's x, y, z (``imu_gyro_bias``,
+      ``imu_acc_bias``);
+    - :meth:`imu_noise`: and white noise of these standard deviations on each axis, each
+      reading (``imu_gyro_noise`` rad/s, ``imu_acc_noise`` m/s^2);
+    - ``seed``: the random choices of the fractions and the noise are reproducible.
     """
 
     drop_reply_fraction: float = 0.0
@@ -40,6 +46,10 @@ class Faults:
     seed: int = 0
     stops: dict[int, float] = field(default_factory=dict)
     hardware: list[tuple[int, float, str]] = field(default_factory=list)
+    imu_gyro_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    imu_acc_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    imu_gyro_noise: float = 0.0
+    imu_acc_noise: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("drop_reply_fraction", "corrupt_crc_fraction"):
@@ -50,6 +60,36 @@ class Faults:
             raise ValueError("port_vanish_after_packets must be >= 0")
         self.absent = set(self.absent)
         self._rng = random.Random(self.seed)
+        self._check_imu()
+
+    def _check_imu(self) -> None:
+        for name in ("imu_gyro_bias", "imu_acc_bias"):
+            value = tuple(float(v) for v in getattr(self, name))
+            if len(value) != 3 or not all(math.isfinite(v) for v in value):
+                raise ValueError(f"{name} = {getattr(self, name)!r}; valid: 3 finite numbers")
+            setattr(self, name, value)
+        for name in ("imu_gyro_noise", "imu_acc_noise"):
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} = {value}; valid: a standard deviation >= 0")
+            setattr(self, name, value)
+
+    def imu_bias(self, gyro=(0.0, 0.0, 0.0), acc=(0.0, 0.0, 0.0)) -> "Faults":
+        """The IMU reads ``gyro`` rad/s and ``acc`` m/s^2 (robot x, y, z) above the truth."""
+        self.imu_gyro_bias, self.imu_acc_bias = tuple(gyro), tuple(acc)
+        self._check_imu()
+        return self
+
+    def imu_noise(self, gyro_std: float = 0.0, acc_std: float = 0.0) -> "Faults":
+        """White noise on every IMU reading: ``gyro_std`` rad/s, ``acc_std`` m/s^2 per axis."""
+        self.imu_gyro_noise, self.imu_acc_noise = gyro_std, acc_std
+        self._check_imu()
+        return self
+
+    def imu_noise_sample(self) -> tuple[list[float], list[float]]:
+        """One reading's noise: (gyro x, y, z), (acc x, y, z)."""
+        g, a, rng = self.imu_gyro_noise, self.imu_acc_noise, self._rng
+        return [rng.gauss(0.0, g) for _ in range(3)], [rng.gauss(0.0, a) for _ in range(3)]
 
     def stop_answering(self, servo_id: int, at_s: float) -> "Faults":
         """Servo ``servo_id`` stops answering (and acting) at ``at_s``."""

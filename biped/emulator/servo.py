@@ -233,6 +233,10 @@ class EmulatedServo:
         return self.mem[self._r_id.address]
 
     @property
+    def firmware_version(self) -> int:
+        return self._rd(self._r_firmware_version)
+
+    @property
     def baudrate(self) -> int | None:
         """The baud rate its BAUD_RATE register selects (None if the code is unknown)."""
         if self._r_baud_rate is None:

@@ -111,7 +111,11 @@ def calibrate(config, bus, *, stdin: TextIO, out: TextIO, err: TextIO,
         raise ConfigError("the config has no file to write the offsets into")
     file = str(config.path)
     servos = list(config.servos)
-    bus.check(servos)
+    said = bus.power_servos()
+    if said is not None:
+        print(said, file=err)
+    for text in bus.check(servos):
+        print(f"biped calibrate: warning: {text}", file=err)
     bus.torque_off()
     print("Torque is off. Pose the robot in its zero pose: standing straight, arms hanging, "
           "feet flat, head level; then press Enter (Ctrl-C: cancel, nothing is written).",

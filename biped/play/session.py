@@ -99,7 +99,7 @@ def play(
     bus = open_play_bus(request, config, clock, emulated if sim is None else sim.chain)
     try:
         bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
-                                   warn=warn)
+                                   warn=warn, note=lambda text: print(text, file=out))
         bus.prepare()
         player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
@@ -365,26 +365,47 @@ def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
     return report, sim.monitor.measures(sim.sim_time(start), sim.sim_time(end))
 
 
-def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn):
-    """The bus to drive and the indexes (into ``servos``) of the servos it drives; refuses
-    on any difference, or, with ``ignore_missing``, only on servos of the wrong model (then
-    the bus returned addresses only the servos that answer)."""
+def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn, note: Warn | None = None):
+    """The bus to drive and the indexes (into ``servos``) of the servos it drives.  With an
+    OpenCR in the config the servos' power is switched on first (said through ``note``).
+    Devices on ids the config does not name are warned about; refuses on any other
+    difference, or, with ``ignore_missing``, only on devices of the wrong model (then the
+    bus returned addresses only the servos that answer, and has no IMU if it is missing)."""
+    from biped.bus.scanning import device_text
+
+    said = bus.power_servos()
+    if said is not None and note is not None:
+        note(said)
     try:
-        bus.check(servos)
+        for text in bus.check(servos):
+            warn(text)
         return bus, list(range(len(servos)))
     except ServoMismatchError:
         if not ignore_missing:
             raise
-    found = bus.scan(expected=[s.id for s in servos])
-    wrong = [s for s in servos if s.id in found and found[s.id] != s.model.number]
+    imu = bus.imu
+    expected = [s.id for s in servos] + ([imu.id] if imu is not None else [])
+    found = bus.scan(expected=expected)
+    wrong = [f"servo {s.id} ({s.joint}) is model {found[s.id]}, the config says "
+             f"{s.model.name} (model {s.model.number})"
+             for s in servos if s.id in found and found[s.id] != s.model.number]
+    if imu is not None and imu.id in found and found[imu.id] != imu.model.number:
+        wrong.append(f"imu {imu.id} is model {found[imu.id]}, the config says "
+                     f"{imu.model.name} (model {imu.model.number})")
     if wrong:
-        raise ServoMismatchError([f"servo {s.id} ({s.joint}) is model {found[s.id]}, the config says "
-                                  f"{s.model.name} (model {s.model.number})" for s in wrong])
+        raise ServoMismatchError(wrong)
     missing = [s for s in servos if s.id not in found]
     if len(missing) == len(servos):
         raise ServoMismatchError(["no servo of the config answers"])
     for s in missing:
         warn(f"servo {s.id} ({s.joint}) does not answer; walking without it (--ignore-missing)")
+    if imu is not None and imu.id not in found:
+        warn(f"imu {imu.id} ({imu.model.name}) does not answer; walking without it "
+             "(--ignore-missing)")
+        bus.imu = None
+    for sid in sorted(set(found) - set(expected)):
+        warn(f"device {sid} ({device_text(found[sid])}) answers but is not in the config; "
+             "left alone")
     active = [i for i, s in enumerate(servos) if s.id in found]
     if len(active) == len(servos):
         return bus, active

@@ -19,6 +19,8 @@ documented in the comments of ``config/servos.yaml``; in short:
 - ``servos``: list of ``{joint, id, model, dof, sign, offset, min, max, speed_limit}``;
   joint angle (deg, from the servo's zero position) = ``sign * dof_angle + offset``;
   ``min``/``max`` bound the joint angle; ``speed_limit`` in deg/s.
+- ``imu``: optional ``{id, model}``, the IMU on the servo bus (the OP3's OpenCR board, id
+  200, model ``OpenCR``); it also switches the servos' power on.
 """
 
 from __future__ import annotations
@@ -38,10 +40,11 @@ from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError, UsageError
 from biped.protocol.packets import MAX_ID
 from biped.synthesis.proportions import Proportions, load_proportions
-from biped.servo.models import ModelSpec, model_by_name, model_names
+from biped.imu.opencr import IMU_MODELS, DeviceSpec, imu_model_by_name
+from biped.servo.models import BAUD_CODES, ModelSpec, model_by_name, model_names
 from biped.yamlio import YamlList, YamlMap, read_yaml
 
-__all__ = ["BusConfig", "ServoSpec", "RobotConfig", "ConfigSource", "default_config_path",
+__all__ = ["BusConfig", "ImuSpec", "ServoSpec", "RobotConfig", "ConfigSource", "default_config_path",
            "locate_config", "load_config", "packaged_config", "packaged_config_names",
            "SDK_BAUDRATES", "TOP_KEYS", "SERVO_KEYS", "BUS_KEYS"]
 
@@ -51,7 +54,8 @@ SDK_BAUDRATES: tuple[int, ...] = (9600, 19200, 38400, 57600, 115200, 230400, 460
                                   576000, 921600, 1000000, 1152000, 2000000, 2500000,
                                   3000000, 3500000, 4000000)
 
-TOP_KEYS = ("name", "bus", "proportions", "body", "rest_pose", "not_driven", "servos")
+TOP_KEYS = ("name", "bus", "proportions", "body", "rest_pose", "not_driven", "servos", "imu")
+IMU_KEYS = ("id", "model")
 BUS_KEYS = ("port", "baudrate", "protocol")
 SERVO_KEYS = ("joint", "id", "model", "dof", "sign", "offset", "min", "max", "speed_limit")
 _JOINT_RE = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -96,6 +100,20 @@ class ServoSpec:
 
 
 @dataclass(frozen=True)
+class ImuSpec:
+    """The IMU on the servo bus: a device at ``id`` of ``model`` (the OP3's OpenCR)."""
+
+    id: int
+    model: DeviceSpec
+    line: int = 0
+
+    @property
+    def switches_power(self) -> bool:
+        """Whether it switches the servos' power (an OpenCR does, at its address 24)."""
+        return self.model.name == "OpenCR"
+
+
+@dataclass(frozen=True)
 class RobotConfig:
     path: Path | None
     name: str
@@ -106,6 +124,7 @@ class RobotConfig:
     rest_pose: Mapping[str, float]
     source: ConfigSource | None = None  # how the file was chosen (None: parsed from text)
     body: Path | None = None  # the robot's mass and kinematic model (MJCF), if it has one
+    imu: ImuSpec | None = None  # the IMU on the bus (the OP3's OpenCR), if it has one
 
     def servo(self, joint_or_id: str | int) -> ServoSpec:
         """The servo with this joint name or Dynamixel id; KeyError listing the valid ones."""
@@ -333,9 +352,43 @@ def parse_config(text: str, *, file: str = "<config>", path: Path | None = None)
                     "to not_driven", nd_line, "not_driven")
 
     body = _body(c, top, path, servos)
+    imu = _imu(c, top, bus, servos)
     return RobotConfig(path=path, name=name, bus=bus, proportions=proportions,
                        servos=tuple(servos), not_driven=tuple(not_driven),
-                       rest_pose=MappingProxyType(rest_pose), body=body)
+                       rest_pose=MappingProxyType(rest_pose), body=body, imu=imu)
+
+
+def _imu(c: _Ctx, top: _Map, bus: BusConfig, servos) -> ImuSpec | None:
+    """``imu: {id, model}``: a known IMU model on the bus's protocol and baud rate, at an id
+    no servo has."""
+    if "imu" not in top or top["imu"] is None:
+        return None
+    m = c.mapping(top["imu"], top.lines["imu"], "imu", IMU_KEYS, required=IMU_KEYS)
+    sid = c.number(m, "id", "imu", integer=True)
+    top_id = MAX_ID[bus.protocol]
+    if not 0 <= sid <= top_id:
+        raise c.err(f"{sid} is out of range for Protocol {bus.protocol:g}; valid: 0..{top_id}",
+                    m.lines["id"], "imu.id")
+    other = next((s for s in servos if s.id == sid), None)
+    if other is not None:
+        raise c.err(f"id {sid} is servo {other.joint!r}'s (line {other.line}); valid: an id "
+                    "no servo has (the OP3's OpenCR is 200)", m.lines["id"], "imu.id")
+    name = c.text(m, "model", "imu")
+    model = imu_model_by_name(name)
+    if model is None:
+        from biped.imu.opencr import imu_model_hint
+
+        raise c.err(f"unknown IMU model {name!r}; {imu_model_hint(name)}valid: "
+                    + ", ".join(IMU_MODELS), m.lines["model"], "imu.model")
+    if model.protocol != bus.protocol:
+        raise c.err(f"{model.name} speaks Protocol {model.protocol:g} but the bus is Protocol "
+                    f"{bus.protocol:g}; valid: an IMU of the bus's protocol, or no imu",
+                    m.lines["model"], "imu.model")
+    if model.baud_code(bus.baudrate) is None:
+        raise c.err(f"{model.name} cannot run at {bus.baudrate} baud (bus.baudrate); valid: "
+                    + ", ".join(map(str, sorted(BAUD_CODES[model.series]))),
+                    m.lines["model"], "imu.model")
+    return ImuSpec(id=int(sid), model=model, line=m.line)
 
 
 def _bus(c: _Ctx, top: _Map) -> BusConfig:

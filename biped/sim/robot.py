@@ -29,6 +29,11 @@ fold the robot.  From then on each ``state(now)`` steps the world to ``now - sta
 step for every servo read at the same instant): in real time with the player's RealClock,
 in virtual time with a VirtualClock (``--fast``).  Between packets nothing is simulated;
 the first packet after a pause catches up.
+
+The config's IMU (the OP3's OpenCR, id 200) is on the chain too: its gyro and accelerometer
+read the torso's angular velocity and specific force (gravity's reaction included: +1 g up
+standing still) at the time of the read (:meth:`SimRobot.imu_state`), converted as a real
+board's registers are (:mod:`biped.imu.reading`).
 """
 
 from __future__ import annotations
@@ -39,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.emulator.engine.chain import EmulatedChain
+from biped.emulator.engine.chain import EmulatedChain, imu_devices
 from biped.emulator.motion import MotionState
 from biped.emulator.servo import EmulatedServo
 from biped.errors import ConfigError, UsageError
@@ -181,7 +186,7 @@ class SimRobot:
                     wire_timing: bool = False,
                     pose: Mapping[str, float] | Sequence[float] | None = None,
                     monitor_hz: float = 100.0, overload_after_s: float = OVERLOAD_AFTER_S,
-                    robot_xml: str | Path = OP3_XML) -> SimRobot:
+                    robot_xml: str | Path = OP3_XML, power: bool = True) -> SimRobot:
         """The robot of ``config`` (a :class:`~biped.servo.config.RobotConfig`) standing on
         the floor, with its chain of emulated servos (:attr:`chain`) on the config's protocol
         and baud rate, running on ``clock``.
@@ -194,7 +199,8 @@ class SimRobot:
         on (see the module's docstring); the joints of the model the config has no servo
         for are held at 0 rad by their actuators for good (:attr:`undriven_joints`).
         ``monitor_hz``: the torso trace's rate; ``overload_after_s``: see
-        :data:`OVERLOAD_AFTER_S`."""
+        :data:`OVERLOAD_AFTER_S`; ``power``: the servos' power at start, with an OpenCR in
+        the config (see :class:`~biped.emulator.engine.chain.EmulatedChain`)."""
         from biped.servo.mapping import ServoMap
 
         servos = tuple(config.servos)
@@ -223,7 +229,8 @@ class SimRobot:
             emulated.append(servo)
         robot.chain = EmulatedChain(emulated, protocol=config.bus.protocol,
                                     baudrate=config.bus.baudrate, wire_timing=wire_timing,
-                                    clock=clock)
+                                    clock=clock, devices=imu_devices(config, power=power,
+                                                                     source=robot.imu_state))
         return robot
 
     @property
@@ -277,6 +284,17 @@ class SimRobot:
     def _update_saturation(self) -> None:
         limit = self.torque_limit * self.full_torque
         self._saturation[:] = np.where(self.torque_on & (limit > 0), SATURATED * limit, np.inf)
+
+    def imu_state(self, now: float) -> tuple[np.ndarray, np.ndarray]:
+        """What an IMU in the torso reads at ``now`` (the chain's clock): angular velocity
+        (rad/s) and specific force (m/s^2) in the torso's axes (x forward, y left, z up).
+        Held in its start pose (before the first torque on) the torso is still: no rotation,
+        gravity's reaction in its axes."""
+        self.advance(now)
+        w = self.world
+        if self.start is None:
+            return np.zeros(3), w.torso_rotation().T @ -w.model.opt.gravity
+        return w.torso_angular_velocity(), w.torso_specific_force()
 
     # --- time -------------------------------------------------------------------------
 

@@ -36,6 +36,7 @@ SOLE_GEOMS: tuple[str, ...] = ("l_sole", "l_sole_wide", "r_sole", "r_sole_wide")
 
 ROOT_BODY = "body_link"
 TORSO_SITE = "torso"
+TORSO_GYRO, TORSO_ACCELEROMETER = "torso_gyro", "torso_accelerometer"
 CAMERA = "side"
 
 # Off-screen frame buffer, large enough for 1280 x 720 video.
@@ -180,6 +181,16 @@ class SimWorld:
         mujoco.mju_quat2Mat(r, self.data.qpos[a + 3:a + 7])
         return r.reshape(3, 3)
 
+    def torso_angular_velocity(self) -> np.ndarray:
+        """Angular velocity of the torso in its own axes (x forward, y left, z up), rad/s,
+        as of the last step: what a gyro on it reads."""
+        return self.data.sensor(TORSO_GYRO).data.copy()
+
+    def torso_specific_force(self) -> np.ndarray:
+        """Specific force at the torso site in the torso's axes, m/s^2, as of the last step:
+        what an accelerometer on it reads (standing still: +9.81 along its up axis)."""
+        return self.data.sensor(TORSO_ACCELEROMETER).data.copy()
+
     def torso_yaw(self) -> float:
         """Heading of the torso's forward axis about the vertical, rad (0 = world +x)."""
         r = self.torso_rotation()
@@ -278,6 +289,11 @@ def _compile(robot_xml: Path, floor_friction: float, torso_mass_scale: float,
         raise UsageError(f"the robot model lacks {', '.join(missing)}", file=str(robot_xml))
     torso.mass *= torso_mass_scale
     torso.inertia = [i * torso_mass_scale for i in torso.inertia]
+    # what the OP3's IMU (on its OpenCR, in the trunk) measures, in the torso site's axes
+    for name, kind in ((TORSO_GYRO, mujoco.mjtSensor.mjSENS_GYRO),
+                       (TORSO_ACCELEROMETER, mujoco.mjtSensor.mjSENS_ACCELEROMETER)):
+        spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                        objname=TORSO_SITE)
 
     spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=[0.3, 0.5, 0.7],

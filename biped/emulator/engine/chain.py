@@ -66,12 +66,18 @@ class EmulatedChain:
     the rate the servos are set to (their BAUD_RATE registers are set to it); ``wire_timing``
     makes bytes take 10 bits each; ``clock`` gives seconds (monotonic); ``faults`` see
     :class:`Faults`.  A servo answers only packets at its own baud rate and protocol.
+
+    ``devices``: other devices on the line that are no servos (an
+    :class:`~biped.emulator.opencr.EmulatedOpenCR`); they answer as a servo does, and are
+    not in :attr:`servos`.  An OpenCR switches the servos' power: while it is off
+    (``EmulatedOpenCR(power=False)``, or a write of 0 to its address 24) no servo hears or
+    answers anything, and when it comes on every servo powers up as after a power cycle.
     """
 
     def __init__(self, servos: Iterable[EmulatedServo], *, protocol: float, baudrate: int,
                  wire_timing: bool = False, clock: Callable[[], float] = time.monotonic,
                  faults: Faults | None = None,
-                 sleep: Callable[[float], None] = time.sleep) -> None:
+                 sleep: Callable[[float], None] = time.sleep, devices: Iterable = ()) -> None:
         protocol = float(protocol)
         if protocol not in (1.0, 2.0):
             raise ValueError(f"protocol {protocol}; valid: 1.0, 2.0")
@@ -83,11 +89,15 @@ class EmulatedChain:
         self.clock = clock
         self.sleep = sleep
         self.servos: list[EmulatedServo] = list(servos)
-        ids = [s.id for s in self.servos]
+        self.devices: list = list(devices)
+        ids = [s.id for s in self.servos + self.devices]
         if len(set(ids)) != len(ids):
             raise ValueError(f"duplicate servo ids: {sorted(ids)}")
         self.start = clock()
-        for s in self.servos:
+        for d in self.devices:
+            if hasattr(d, "on_power"):
+                d.on_power = self._power_switched
+        for s in self.servos + self.devices:
             if s.baudrate != self.baudrate and s.model.baud_code(self.baudrate) is not None:
                 s.set_baudrate(self.baudrate)
             s.update(self.start)
@@ -106,11 +116,14 @@ class EmulatedChain:
 
     @classmethod
     def from_config(cls, config, *, pose: str = "rest", history: int = HISTORY_CAPACITY,
-                    **kw) -> "EmulatedChain":
+                    power: bool = True, imu_source=None, **kw) -> "EmulatedChain":
         """All servos of a :class:`biped.servo.config.RobotConfig` on the config's protocol
         and baud rate (keywords override, e.g. ``wire_timing``), standing at their rest
         position (``pose="rest"``) or at the model's zero position (``pose="zero"``), each
-        keeping its last ``history`` goals (see :class:`~biped.emulator.history.GoalHistory`)."""
+        keeping its last ``history`` goals (see :class:`~biped.emulator.history.GoalHistory`).
+        The config's IMU (``config.imu``) is an emulated OpenCR at its id, the servos' power
+        on at start unless ``power`` is False, its IMU reading ``imu_source`` (default: a
+        robot standing still)."""
         if pose not in ("rest", "zero"):
             raise ValueError(f"pose {pose!r}; valid: rest, zero")
         servos = [EmulatedServo(spec.id, spec.model,
@@ -119,6 +132,7 @@ class EmulatedChain:
                   for spec in config.servos]
         kw.setdefault("protocol", config.bus.protocol)
         kw.setdefault("baudrate", config.bus.baudrate)
+        kw.setdefault("devices", imu_devices(config, power=power, source=imu_source))
         return cls(servos, **kw)
 
     def __repr__(self) -> str:
@@ -132,6 +146,8 @@ class EmulatedChain:
     @faults.setter
     def faults(self, faults: Faults) -> None:
         self._faults = faults
+        for d in self.devices:
+            d.faults = faults
         for servo_id, at_s, kind in faults.hardware:
             self.servo(servo_id).schedule_hardware_error(self.start + at_s, kind)
 
@@ -145,6 +161,24 @@ class EmulatedChain:
     @property
     def ids(self) -> list[int]:
         return sorted(s.id for s in self.servos)
+
+    def device(self, device_id: int):
+        """The device (not a servo) whose id is ``device_id`` now."""
+        for d in self.devices:
+            if d.id == device_id:
+                return d
+        raise KeyError(f"no emulated device with id {device_id}; ids: "
+                       f"{sorted(d.id for d in self.devices)}")
+
+    @property
+    def servo_power(self) -> bool:
+        """Whether the servos have power: every power switch on the line is on."""
+        return all(getattr(d, "power", True) for d in self.devices)
+
+    def _power_switched(self, on: bool, now: float) -> None:
+        if on and self.servo_power:
+            for s in self.servos:  # power comes back: each servo boots
+                s.power_cycle(now)
 
     def now(self) -> float:
         return self.clock()
@@ -169,6 +203,8 @@ class EmulatedChain:
         now = self.clock() if now is None else now
         for s in self.servos:
             s.update(now)
+        for d in self.devices:
+            d.update(now)
 
     # --- the wire ------------------------------------------------------------------------
 
@@ -211,11 +247,13 @@ class EmulatedChain:
         f = self._faults
         # Ids and baud rates change only with a servo's version (unique to it): the list is
         # kept until one does, or the servos, the absent ones or the baud rate change.
-        key = (baud, self.protocol, frozenset(f.absent), [s.version for s in self.servos])
+        key = (baud, self.protocol, frozenset(f.absent), [s.version for s in self.servos],
+               [d.version for d in self.devices])
         cache = self._answer_cache
         if cache is None or cache[0] != key:
             out = []
-            for s in self.servos:
+            powered = self.servo_power
+            for s in (self.servos if powered else []) + self.devices:
                 if s.id in f.absent or s.model.protocol != self.protocol:
                     continue
                 if s.baudrate not in (None, baud):
@@ -283,7 +321,7 @@ class EmulatedChain:
         bad_len = Error2.DATA_LENGTH if p2 else Error1.INSTRUCTION
         if inst == Instruction.PING:
             if p2:
-                fw = s._rd(s._r_firmware_version)
+                fw = s.firmware_version
                 return 0, s.model.number.to_bytes(2, "little") + bytes((fw,))
             return 0, b""
         if inst == Instruction.READ:
@@ -311,7 +349,7 @@ class EmulatedChain:
             status = self._status(s, 0)
             s.reboot(now)
             return 0, _Prebuilt(status)
-        if inst == Instruction.CLEAR and p2:
+        if inst == Instruction.CLEAR and p2 and isinstance(s, EmulatedServo):
             if params[:1] == b"\x01" and s.get(Item.MOVING):
                 return Error2.RESULT_FAIL, b""
             return 0, b""
@@ -454,6 +492,16 @@ class EmulatedChain:
         if first is None:
             return []
         return [(first, build_fast_status(1 + sum(4 + n for _, _, n in order), parts))]
+
+
+def imu_devices(config, *, power: bool = True, source=None) -> list:
+    """The emulated devices of ``config``'s IMU (an OpenCR at its id), or none."""
+    imu = getattr(config, "imu", None)
+    if imu is None:
+        return []
+    from biped.emulator.opencr import EmulatedOpenCR, at_rest
+
+    return [EmulatedOpenCR(imu.id, spec=imu.model, power=power, source=source or at_rest)]
 
 
 def _address_length(params: bytes, p2: bool) -> tuple[int, int]:
