@@ -10,6 +10,7 @@ from typing import Callable
 import numpy as np
 
 from biped.errors import ServoError
+from biped.imu.reading import ImuReading
 from biped.play.clock import Clock, FrameScheduler
 from biped.play.reads import PresentReader, Reading
 from biped.play.recorder import Recorder, WalkInfo
@@ -45,14 +46,21 @@ class TemperatureWatch:
             self.hottest = (int(sid), self.joint_of(sid), float(deg))
 
 
+#: what the walk side is handed each frame the IMU was read in
+ImuObserver = Callable[[ImuReading], None]
+
+
 class FrameLoop:
     """Frames on the deadline scheduler (created at the first frame).  ``on_frame(stage,
-    index)`` runs after each frame is recorded."""
+    index)`` runs after each frame is recorded.  Each IMU reading is kept as
+    :attr:`latest_imu` and handed to every one of ``imu_observers`` (the walk side's
+    balance, when it has one), right after the read."""
 
     def __init__(self, bus, clock: Clock, rate_hz: float, *, reader: PresentReader,
                  recorder: Recorder, stop: StopControl, status: StatusLine,
                  temperatures: TemperatureWatch,
-                 on_frame: Callable[[str, int], None] | None = None) -> None:
+                 on_frame: Callable[[str, int], None] | None = None,
+                 imu_observers: list[ImuObserver] | None = None) -> None:
         self.bus = bus
         self.clock = clock
         self.rate_hz = float(rate_hz)
@@ -63,6 +71,8 @@ class FrameLoop:
         self.temperatures = temperatures
         self.on_frame = on_frame
         self.scheduler: FrameScheduler | None = None
+        self.imu_observers: list[ImuObserver] = list(imu_observers or ())
+        self.latest_imu: ImuReading | None = None
 
     def frame(self, stage: str, goals: np.ndarray, *, read: bool = True,
               walk: WalkInfo | None = None, prepare: Callable[[], None] | None = None) -> int:
@@ -78,7 +88,11 @@ class FrameLoop:
         self.bus.write_goals(goals)
         if prepare is not None:
             prepare()
-        reading: Reading = self.reader.read(slot.index, enabled=read)
+        reading: Reading = self.reader.read(slot.index, enabled=read, t=self.clock())
+        if reading.imu is not None:
+            self.latest_imu = reading.imu
+            for observe in self.imu_observers:
+                observe(reading.imu)
         self.recorder.frame(stage, slot, slot.due - self.scheduler.start, goals, reading, walk)
         if reading.fatal is not None:
             raise reading.fatal

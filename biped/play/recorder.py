@@ -46,6 +46,8 @@ class Recorder:
         st.add_lateness(slot.lateness_s)
         st.reads += int(reading.attempted)
         st.read_errors += int(reading.failed)
+        st.imu_reads += reading.imu is not None
+        st.imu_errors += int(reading.imu_failed)
         clamped = slewed = ""
         if walk is None:
             if stage == "ramp_in":
@@ -68,7 +70,8 @@ class Recorder:
                 mood="" if walk is None else walk.mood,
                 cycles=None if walk is None else walk.cycles,
                 commanded=commanded, present=reading.present, clamped=clamped, slewed=slewed,
-                read_errors=int(reading.failed), error=reading.message)
+                read_errors=int(reading.failed) + int(reading.imu_failed),
+                error=reading.message, imu=reading.imu)
 
     def _walk_frame(self, slot: Slot, walk: WalkInfo, reading: Reading) -> None:
         st = self.stats

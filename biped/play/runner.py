@@ -119,8 +119,20 @@ class Player:
             reader=PresentReader(bus, rate_hz=options.rate_hz, read_every=options.read_every,
                                  silent_s=options.silent_s),
             recorder=self.recorder, stop=self.stop, status=self.status,
-            temperatures=TemperatureWatch(bus, self.servos.joint_of), on_frame=hook)
+            temperatures=TemperatureWatch(bus, self.servos.joint_of), on_frame=hook,
+            imu_observers=[walk.observe_imu] if hasattr(walk, "observe_imu") else None)
         self.last_deg: np.ndarray | None = None  # (S,) the last commanded joint degrees
+
+    @property
+    def imu(self):
+        """The latest IMU reading (a :class:`biped.imu.ImuReading`; None: none yet, or no
+        IMU).  The walk side gets each one as it comes through ``walk.observe_imu(reading)``
+        when the walk has that method, or through :meth:`add_imu_observer`."""
+        return self.loop.latest_imu
+
+    def add_imu_observer(self, observe) -> None:
+        """``observe(reading)`` is called with every IMU reading, right after its read."""
+        self.loop.imu_observers.append(observe)
 
     # --- the sequence -----------------------------------------------------------------
 
@@ -139,7 +151,9 @@ class Player:
         ending, error = "done", None
         try:
             if self.opts.telemetry is not None:
-                self.recorder.telemetry = Telemetry(self.opts.telemetry, self.servos.joints)
+                self.recorder.telemetry = Telemetry(
+                    self.opts.telemetry, self.servos.joints,
+                    imu=getattr(self.bus, "imu", None) is not None)
             ending = ENDINGS.get(reason := self._play(), reason)
         except Aborted:
             ending = "second Ctrl-C: torque off at once"

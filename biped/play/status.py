@@ -29,6 +29,8 @@ class PlayStats:
     overruns: int = 0
     read_errors: int = 0
     reads: int = 0
+    imu_reads: int = 0  # IMU readings received
+    imu_errors: int = 0  # IMU reads that failed
     retried: int = 0  # transactions the bus retried after a transient failure
     first_walk_due: float | None = None
     last_walk_due: float | None = None
@@ -154,6 +156,8 @@ def summary_text(stats: PlayStats, limits: Mapping[str, LimitReport], *,
         f"lateness: p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {mx:.3f} ms; overruns: {stats.overruns}",
         f"read errors: {stats.read_errors} of {stats.reads} reads failed after retries; "
         f"{stats.retried} transactions retried",
+        (f"imu: {stats.imu_reads} readings, {stats.imu_errors} reads failed"
+         if stats.imu_reads or stats.imu_errors else None),
     ]
     hit = [r for r in limits.values() if r.clamped_frames > 0]
     if hit:

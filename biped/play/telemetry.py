@@ -19,8 +19,12 @@ Columns (a name's last part is its unit where it has one):
   the read failed);
 - ``clamped_joints``, ``slowed_joints``: the joints whose goal in this frame was clamped to a
   position limit, or slowed to the speed limit (space separated; empty: none);
-- ``read_errors``: failed reads in this frame (0 or 1); ``error``: what went wrong (empty:
-  nothing).
+- with an IMU on the bus, ``imu.gyro_x.rad_s``, ``imu.gyro_y.rad_s``, ``imu.gyro_z.rad_s``,
+  ``imu.acc_x.m_s2``, ``imu.acc_y.m_s2``, ``imu.acc_z.m_s2``: its reading in this frame
+  (ROBOTIS's conversion and axes: x forward, y left, z up; the accelerometer's +9.81 along
+  z is gravity's reaction, standing still; empty when not read);
+- ``read_errors``: failed reads in this frame (0, 1, or 2 when the IMU's failed too);
+  ``error``: what went wrong (empty: nothing).
 """
 
 from __future__ import annotations
@@ -32,27 +36,38 @@ from typing import Sequence
 
 import numpy as np
 
+from biped.imu.reading import ImuReading
+
+#: the IMU's columns, in the order of ImuReading's gyro then acc
+IMU_COLUMNS = ("imu.gyro_x.rad_s", "imu.gyro_y.rad_s", "imu.gyro_z.rad_s",
+               "imu.acc_x.m_s2", "imu.acc_y.m_s2", "imu.acc_z.m_s2")
+
 
 class Telemetry:
     """Writer of the per-frame CSV; use as a context manager or call :meth:`close`."""
 
-    def __init__(self, path: str | Path, joints: Sequence[str], *, flush_every: int = 25) -> None:
+    def __init__(self, path: str | Path, joints: Sequence[str], *, flush_every: int = 25,
+                 imu: bool = False) -> None:
         self.path = Path(path)
+        self.imu = bool(imu)
         self.partial = self.path.with_name(self.path.name + ".partial")
         self.joints = list(joints)
         self.flush_every = max(1, int(flush_every))
         self._file = open(self.partial, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
-        self._writer.writerow(self.header(self.joints))
+        self._writer.writerow(self.header(self.joints, imu=self.imu))
         self._rows = 0
         self.closed = False
 
     @staticmethod
-    def header(joints: Sequence[str]) -> list[str]:
+    def header(joints: Sequence[str], *, imu: bool = False) -> list[str]:
         cols = ["frame", "stage", "time_s", "lateness_ms", "mood", "cycles"]
         for j in joints:
             cols += [f"{j}.cmd.steps", f"{j}.present.steps"]
-        return cols + ["clamped_joints", "slowed_joints", "read_errors", "error"]
+        cols += ["clamped_joints", "slowed_joints"]
+        if imu:
+            cols += list(IMU_COLUMNS)
+        return cols + ["read_errors", "error"]
 
     def row(
         self,
@@ -68,6 +83,7 @@ class Telemetry:
         slewed: str = "",
         read_errors: int = 0,
         error: str = "",
+        imu: ImuReading | None = None,
     ) -> None:
         cells: list[object] = [
             self._rows,
@@ -82,7 +98,10 @@ class Telemetry:
         for c, p in zip(cmd, pres):
             cells.append(int(c))
             cells.append("" if p == "" else int(p))
-        cells += [clamped, slewed, int(read_errors), error]
+        cells += [clamped, slewed]
+        if self.imu:
+            cells += ([""] * 6 if imu is None else [f"{v:.6g}" for v in imu.gyro + imu.acc])
+        cells += [int(read_errors), error]
         self._writer.writerow(cells)
         self._rows += 1
         if self._rows % self.flush_every == 0:
