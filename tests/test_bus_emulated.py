@@ -38,7 +38,7 @@ def ax_config(config=OP3):
     return dataclasses.replace(
         config,
         bus=dataclasses.replace(config.bus, protocol=1.0, baudrate=1_000_000),
-        servos=tuple(ax(s) for s in config.servos),
+        servos=tuple(ax(s) for s in config.servos), imu=None,
     )
 
 
@@ -79,7 +79,8 @@ def test_scan_finds_every_servo_and_model(config):
     bus, _ = make_bus(config)
     with bus:
         found = bus.scan(expected=bus.ids)
-    assert found == {s.id: s.model.number for s in config.servos}
+    imu = {} if config.imu is None else {config.imu.id: config.imu.model.number}
+    assert found == {s.id: s.model.number for s in config.servos} | imu
 
 
 def test_scan_broadcast_ping_is_one_packet_on_protocol2():
@@ -88,7 +89,7 @@ def test_scan_broadcast_ping_is_one_packet_on_protocol2():
         rows = bus.scan_details()
         assert instructions(bus.port.trace, 2.0) == [0x01]
         assert bus.port.trace[0] == bytes([0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x03, 0x00, 0x01, 0x31, 0x42])
-    assert [r.id for r in rows] == sorted(bus.ids)
+    assert [r.id for r in rows] == sorted(bus.ids) + [OP3.imu.id]  # the OpenCR answers too
     assert all(r.firmware is not None for r in rows)
 
 
@@ -102,7 +103,7 @@ def test_check_reports_every_difference_at_once():
     xl = model_by_name("XL430-W250")
     servos = [EmulatedServo(s.id, xl if s.id == 7 else s.model) for s in OP3.servos if s.id != 5]
     servos.append(EmulatedServo(30, OP3.servos[0].model))
-    emu = EmulatedChain(servos, protocol=2.0, baudrate=OP3.bus.baudrate)
+    emu = EmulatedChain(servos, protocol=2.0, baudrate=OP3.bus.baudrate)  # and no OpenCR
     bus = open_bus(OP3, TimedEmulatedPortHandler(emu))
     with bus, pytest.raises(ServoMismatchError) as info:
         bus.check()
@@ -111,7 +112,8 @@ def test_check_reports_every_difference_at_once():
     text = str(info.value)
     assert "servo 5" in text and "does not answer" in text
     assert "servo 7" in text and "XL430-W250" in text and "XM430-W350" in text
-    assert "servo 30" in text and "not in the config" in text
+    assert "imu 200 (OpenCR) does not answer" in text  # a missing IMU is a missing servo
+    assert "servo 30" not in text  # a device the config does not name is only warned about
 
 
 def test_check_reports_missing_servos_on_protocol1():
@@ -391,7 +393,7 @@ def test_close_with_hold_keeps_torque():
 
 def test_open_bus_dry_run_and_bare_constructor():
     with open_robot_bus(OP3, Backend.EMULATED) as bus:
-        assert set(bus.scan(expected=bus.ids)) == set(bus.ids)
+        assert set(bus.scan(expected=bus.ids)) == set(bus.ids) | {OP3.imu.id}
     emu = EmulatedChain.from_config(OP3)
     with DynamixelBus(TimedEmulatedPortHandler(emu), protocol=2.0, baudrate=2_000_000, servos=OP3.servos) as bus:
         assert len(bus.read_positions()) == 20
@@ -448,8 +450,9 @@ def test_scan_with_waiting_reads_finds_every_servo_with_wire_timing():
     emu = EmulatedChain.from_config(OP3, wire_timing=True)
     with open_bus(OP3, TimedEmulatedPortHandler(emu), hold=True) as bus:
         assert bus.port.ser.timeout > 0
-        assert set(bus.scan(expected=bus.ids)) == set(bus.ids)
-        assert [r.id for r in bus.scan_details()] == sorted(bus.ids)
+        # the scan stops once the expected servos answered: the OpenCR (200) may be heard
+        assert set(bus.scan(expected=bus.ids)) - {OP3.imu.id} == set(bus.ids)
+        assert [r.id for r in bus.scan_details()] == sorted(bus.ids) + [OP3.imu.id]
 
 
 # --- subset, torque off once, nothing answers --------------------------------------------
@@ -503,11 +506,12 @@ def test_nothing_answering_at_all_says_what_to_check():
     from biped.errors import NothingAnswersError
 
     one = dataclasses.replace(OP3, servos=OP3.servos[:1])
-    bus, _ = make_bus(one, faults=Faults(absent={one.servos[0].id}))
+    bus, _ = make_bus(one, faults=Faults(absent={one.servos[0].id, OP3.imu.id}))
     with bus, pytest.raises(NothingAnswersError) as err:
         bus.check()
     text = str(err.value)
     assert err.value.exit_code == 4 and "\n" not in text
+    assert "the OpenCR (id 200) that switches it, its address 24" in text
     assert text.startswith("nothing answers on emulated at Protocol 2.0, 2000000 baud")
     assert ", ".join(map(str, COMMON_BAUDRATES)) in text
     for what in ("power", "cable", "config"):

@@ -75,7 +75,7 @@ def test_scan_at_the_wrong_protocol_says_which_one_answers_exit_4(capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("biped scan: error: nothing answers")
     assert "at Protocol 1.0, 2000000 baud" in err
-    assert "20 servos (id 1-20) answer at Protocol 2.0, 2000000 baud" in err
+    assert "21 servos (id 1-20, 200) answer at Protocol 2.0, 2000000 baud" in err  # 200: OpenCR
     assert "--protocol 2.0 --baud 2000000" in err
 
 
