@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from biped.emulator.engine.chain import imu_devices
 import numpy as np
 import pytest
 
@@ -30,7 +31,8 @@ def config_copy(tmp_path):
 def _bus_at(config, degrees):
     servos = [EmulatedServo(s.id, s.model, position=int(s.model.position_of(d)))
               for s, d in zip(config.servos, degrees)]
-    chain = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate)
+    chain = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
+                          devices=imu_devices(config))  # the OP3's OpenCR
     return open_bus(config, TimedEmulatedPortHandler(chain))
 
 

@@ -10,6 +10,7 @@ import os
 import signal
 from pathlib import Path
 
+from biped.emulator.engine.chain import imu_devices
 import numpy as np
 import pytest
 
@@ -33,7 +34,8 @@ def config():
 def _play(config, tmp_path, *, on_frame=None, **kw):
     clock = VirtualClock(0.0)
     emu = EmulatedChain([EmulatedServo(s.id, s.model) for s in config.servos],
-                        protocol=config.bus.protocol, baudrate=config.bus.baudrate, clock=clock)
+                        protocol=config.bus.protocol, baudrate=config.bus.baudrate, clock=clock,
+                        devices=imu_devices(config))
     kw.setdefault("mood", "normal")
     req = PlayRequest(dry_run=True, rate_hz=RATE, telemetry=tmp_path / "t.csv", **kw)
     out, err = io.StringIO(), io.StringIO()

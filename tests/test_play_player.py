@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 
+from biped.emulator.engine.chain import imu_devices
 import numpy as np
 import pytest
 
@@ -40,7 +41,7 @@ def _bus(positions=None, faults=None, clock=None):
     servos = [EmulatedServo(s.id, s.model, position=None if positions is None else int(positions[i]))
               for i, s in enumerate(OP3.servos)]
     chain = EmulatedChain(servos, protocol=OP3.bus.protocol, baudrate=OP3.bus.baudrate,
-                          clock=clock, faults=faults)
+                          clock=clock, faults=faults, devices=imu_devices(OP3))
     return open_robot_bus(OP3, Backend.EMULATED, chain=chain, hold=True), chain
 
 

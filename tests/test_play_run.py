@@ -7,6 +7,7 @@ import io
 import os
 import signal
 
+from biped.emulator.engine.chain import imu_devices
 import numpy as np
 import pytest
 
@@ -29,7 +30,7 @@ def _emulated(config, clock, *, positions=None, faults=None):
     servos = [EmulatedServo(s.id, s.model, position=None if positions is None else int(positions[i]))
               for i, s in enumerate(config.servos)]
     return EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
-                       clock=clock, faults=faults)
+                       clock=clock, faults=faults, devices=imu_devices(config))
 
 
 def _play(config, tmp_path, *, emu=None, clock=None, on_frame=None, **kw):

@@ -39,6 +39,11 @@ class ImuMixin:
 
         def read_power() -> int:
             self.port.replies = 1
+            model, result, error = self.ph.ping(self.port, imu.id)
+            self._check(result, error, imu.id, "ping", strict=False)
+            if model != imu.model.number:
+                return -1  # not the board: written to never (the check names it)
+            self.port.replies = 1
             value, result, error = self.ph.read1ByteTxRx(self.port, imu.id, POWER_ADDRESS)
             self._check(result, error, imu.id, "read dynamixel power", strict=False)
             return int(value)
@@ -49,7 +54,10 @@ class ImuMixin:
             self._check(result, error, imu.id, "write dynamixel power = 1", strict=False)
 
         try:
-            was_on = bool(self._retry(read_power))
+            was = self._retry(read_power)
+            if was < 0:
+                return None
+            was_on = bool(was)
             self._retry(switch_on)
         except (ServoTimeoutError, CorruptPacketError):
             self.stats.failures -= 1  # reported by the check as a missing IMU
