@@ -290,3 +290,5 @@ def test_a_failed_imu_read_is_counted_and_the_walk_goes_on(tmp_path):
     assert result.exit_code == 0 and result.error is None
     assert result.stats.imu_errors == result.stats.frames - stop_at[0] - 1 > 0
     assert result.stats.read_errors == 0  # the positions were read every frame
+    assert f"imu: {result.stats.imu_reads} readings, {result.stats.imu_errors} reads failed" \
+        in out.getvalue()

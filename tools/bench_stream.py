@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Benchmark of ``biped play``'s streaming loop on the emulated bus with wire timing.
 
-The default robot (20 XM430-W350, Protocol 2.0, 2 Mbaud); each frame is the whole loop of
-``biped play``: sample the walk, map it, one sync write of every goal, one read of every
-present position, telemetry off, on the real clock (sleep, then spin to the deadline).
+The default robot (20 XM430-W350 and its OpenCR at id 200, Protocol 2.0, 2 Mbaud); each
+frame is the whole loop of ``biped play``: sample the walk, map it, one sync write of every
+goal, one read of every present position and one of the IMU (gyro and accelerometer, 12
+bytes from the OpenCR), telemetry off, on the real clock (sleep, then spin to the deadline).
+The bus time of a frame (the sync write, the reads, from the first byte out to the last
+byte in, as the player waits for them) is measured per frame and compared with the cycle.
 
 1. Highest rate held: short runs at rising rates (then a bisection) until frames overrun;
    compared with the rate the wire allows for the bytes one frame moves (counted at the port).
@@ -49,6 +52,27 @@ class Run:
     bytes_per_frame: float
     achieved_hz: float
     read_errors: int
+    bus_ms: np.ndarray  # per walk frame: time in the sync write and the reads
+    imu_ms: np.ndarray  # per walk frame: time in the IMU's read
+    imu_errors: int
+
+
+def _time_bus(bus, times: dict) -> None:
+    """Add the time each frame spends in the bus's per-frame calls to ``times``."""
+    for name in ("write_goals", "read_positions", "read_imu"):
+        inner = getattr(bus, name)
+
+        def timed(*a, _inner=inner, _name=name, **kw):
+            t = time.perf_counter()
+            try:
+                return _inner(*a, **kw)
+            finally:
+                dt = time.perf_counter() - t
+                times["bus"] += dt
+                if _name == "read_imu":
+                    times["imu"] += dt
+
+        setattr(bus, name, timed)
 
 
 def _instrument(emu: EmulatedChain) -> dict:
@@ -78,8 +102,18 @@ def run_once(config, *, rate_hz: float, seconds: float, mood: str, read_every: i
     acc = _instrument(emu) if emu is not None else {"cpu": 0.0}
     marks: dict = {}
     late: list[float] = []
+    times = {"bus": 0.0, "imu": 0.0}
+    bus_ms: list[float] = []
+    imu_ms: list[float] = []
 
     def hook(player, stage, index):
+        if "timed" not in marks:
+            marks["timed"] = True
+            _time_bus(player.bus, times)
+        elif stage == "walk":
+            bus_ms.append(times["bus"] * 1e3)
+            imu_ms.append(times["imu"] * 1e3)
+        times["bus"] = times["imu"] = 0.0
         if stage != "walk":
             if stage == "ramp_out" and "end" not in marks:
                 marks["end"] = (time.monotonic(), time.process_time(), acc["cpu"], _bytes(player.bus))
@@ -110,6 +144,9 @@ def run_once(config, *, rate_hz: float, seconds: float, mood: str, read_every: i
         bytes_per_frame=(b1 - b0) / max(n, 1),
         achieved_hz=result.stats.achieved_rate(),
         read_errors=result.stats.read_errors,
+        bus_ms=np.array(bus_ms),
+        imu_ms=np.array(imu_ms),
+        imu_errors=result.stats.imu_errors,
     )
 
 
@@ -195,8 +232,10 @@ def _bench(args, config, device) -> int:
         print(f"emulated robot: biped virtual-bus --wire-timing on {device} (its own process)")
     else:
         print("emulated robot: in this process")
-    print(f"robot: {config.name}, {len(config.servos)} servos, Protocol {config.bus.protocol:g}, "
-          f"{config.bus.baudrate} baud, wire timing on")
+    imu = (f" and its {config.imu.model.name} IMU (id {config.imu.id}, read every frame)"
+           if config.imu is not None else "")
+    print(f"robot: {config.name}, {len(config.servos)} servos{imu}, Protocol "
+          f"{config.bus.protocol:g}, {config.bus.baudrate} baud, wire timing on")
 
     spin = None if args.spin_ms is None else args.spin_ms / 1e3
     hold = run_once(config, rate_hz=args.rate, seconds=args.seconds, mood=args.mood, spin_s=spin,
@@ -207,7 +246,13 @@ def _bench(args, config, device) -> int:
     print(f"\nhold at {args.rate:g} Hz for {args.seconds:g} s: {hold.walk_frames} walk frames, "
           f"achieved {hold.achieved_hz:.2f} Hz")
     print(f"  lateness p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {mx:.3f} ms; overruns {hold.overruns}; "
-          f"read errors {hold.read_errors}")
+          f"read errors {hold.read_errors}, IMU read errors {hold.imu_errors}")
+    cycle_ms = 1e3 / args.rate
+    b50, b99, bmx = (np.percentile(hold.bus_ms, 50), np.percentile(hold.bus_ms, 99),
+                     hold.bus_ms.max())
+    print(f"  bus time per frame (sync write + reads): p50 {b50:.3f} ms, p99 {b99:.3f} ms, "
+          f"max {bmx:.3f} ms = {100 * b99 / cycle_ms:.0f} % (p99) of the {cycle_ms:g} ms cycle; "
+          f"of it the IMU's read p50 {np.percentile(hold.imu_ms, 50):.3f} ms")
     print(f"  CPU per second of walking: {hold.cpu_per_s * 100:.1f} % of one core "
           f"(of which the in-process emulator {hold.emulator_cpu_per_s * 100:.1f} %; "
           f"without it {100 * (hold.cpu_per_s - hold.emulator_cpu_per_s):.1f} %)")

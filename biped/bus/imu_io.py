@@ -82,10 +82,10 @@ class ImuMixin:
                 return None
             time.sleep(_POLL_S)
 
-    def read_imu(self, t: float = 0.0, *, retries: int | None = 0) -> ImuReading:
+    def read_imu(self, t: float = 0.0, *, retries: int | None = None) -> ImuReading:
         """One read of the IMU's gyro and accelerometer (12 bytes from address 32), in
         ROBOTIS's conversion; ``t`` is stamped on the reading.  Timeouts and corrupt replies
-        raise as for the servos (no retry by default: the next frame reads again)."""
+        are retried and raise as for the servos (``retries``: default the bus's)."""
         imu = self.imu
         if imu is None:
             raise BusError("the config names no IMU")

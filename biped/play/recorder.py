@@ -70,8 +70,8 @@ class Recorder:
                 mood="" if walk is None else walk.mood,
                 cycles=None if walk is None else walk.cycles,
                 commanded=commanded, present=reading.present, clamped=clamped, slewed=slewed,
-                read_errors=int(reading.failed) + int(reading.imu_failed),
-                error=reading.message, imu=reading.imu)
+                read_errors=int(reading.failed), error=reading.message, imu=reading.imu,
+                imu_errors=int(reading.imu_failed))
 
     def _walk_frame(self, slot: Slot, walk: WalkInfo, reading: Reading) -> None:
         st = self.stats

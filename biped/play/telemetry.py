@@ -23,8 +23,8 @@ Columns (a name's last part is its unit where it has one):
   ``imu.acc_x.m_s2``, ``imu.acc_y.m_s2``, ``imu.acc_z.m_s2``: its reading in this frame
   (ROBOTIS's conversion and axes: x forward, y left, z up; the accelerometer's +9.81 along
   z is gravity's reaction, standing still; empty when not read);
-- ``read_errors``: failed reads in this frame (0, 1, or 2 when the IMU's failed too);
-  ``error``: what went wrong (empty: nothing).
+- ``read_errors``: failed reads of the positions in this frame (0 or 1); with an IMU,
+  ``imu_errors``: failed reads of it (0 or 1); ``error``: what went wrong (empty: nothing).
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ class Telemetry:
         cols += ["clamped_joints", "slowed_joints"]
         if imu:
             cols += list(IMU_COLUMNS)
-        return cols + ["read_errors", "error"]
+        return cols + ["read_errors"] + (["imu_errors"] if imu else []) + ["error"]
 
     def row(
         self,
@@ -84,6 +84,7 @@ class Telemetry:
         read_errors: int = 0,
         error: str = "",
         imu: ImuReading | None = None,
+        imu_errors: int = 0,
     ) -> None:
         cells: list[object] = [
             self._rows,
@@ -101,7 +102,10 @@ class Telemetry:
         cells += [clamped, slewed]
         if self.imu:
             cells += ([""] * 6 if imu is None else [f"{v:.6g}" for v in imu.gyro + imu.acc])
-        cells += [int(read_errors), error]
+        cells.append(int(read_errors))
+        if self.imu:
+            cells.append(int(imu_errors))
+        cells.append(error)
         self._writer.writerow(cells)
         self._rows += 1
         if self._rows % self.flush_every == 0:
