@@ -131,8 +131,10 @@ def test_power_off_keeps_the_servos_silent_until_address_24_is_written():
     assert ph.write1ByteTxRx(port, 200, 24, 1) == (OK, 0)
     assert [ph.ping(port, i)[:2] for i in range(1, 21)] == [(1020, OK)] * 20
     assert ph.read1ByteTxRx(port, 5, 65)[:2] == (0, OK)  # powered up: RAM at its defaults
+    assert ph.write1ByteTxRx(port, 5, 64, 1) == (OK, 0)  # torque on, then the power cut
     assert ph.write1ByteTxRx(port, 200, 24, 0) == (OK, 0)
     assert ph.ping(port, 1)[1] == sdk.COMM_RX_TIMEOUT
+    assert not chain.servo(5).torque  # limp without power
 
 
 def test_by_default_the_servos_answer_at_once():

@@ -71,7 +71,8 @@ class EmulatedChain:
     :class:`~biped.emulator.opencr.EmulatedOpenCR`); they answer as a servo does, and are
     not in :attr:`servos`.  An OpenCR switches the servos' power: while it is off
     (``EmulatedOpenCR(power=False)``, or a write of 0 to its address 24) no servo hears or
-    answers anything, and when it comes on every servo powers up as after a power cycle.
+    answers anything (their RAM is lost, torque off), and when it comes on every servo
+    powers up as after a power cycle.
     """
 
     def __init__(self, servos: Iterable[EmulatedServo], *, protocol: float, baudrate: int,
@@ -176,9 +177,12 @@ class EmulatedChain:
         return all(getattr(d, "power", True) for d in self.devices)
 
     def _power_switched(self, on: bool, now: float) -> None:
-        if on and self.servo_power:
-            for s in self.servos:  # power comes back: each servo boots
-                s.power_cycle(now)
+        """Power off: every servo's RAM is lost and its shaft limp (torque off); power back
+        on: each boots as after a power cycle."""
+        if on and not self.servo_power:
+            return  # another switch still keeps it off
+        for s in self.servos:
+            s.power_cycle(now)
 
     def now(self) -> float:
         return self.clock()
