@@ -21,7 +21,7 @@ from biped.errors import BipedError
 from biped.files.atomic import Terminated
 
 # The order sub-commands are listed in --help; any other module found comes after.
-ORDER = ("play", "dump", "moods", "plot", "check-config", "scan", "virtual-bus", "calibrate")
+ORDER = ("play", "dump", "moods", "fit-mood", "plot", "check-config", "scan", "virtual-bus", "calibrate")
 
 
 def _command_modules() -> list[ModuleType]:
