@@ -16,6 +16,7 @@ from biped import cli
 from biped.files.recording import read_recording
 from biped.synthesis import skeleton
 from biped.synthesis.fit import fit_mood
+from biped.synthesis.fit import shift_mood as fit_mood_shift
 from biped.synthesis.keyframes import solve_keyframes
 from biped.synthesis.mood import load_mood, mood_names
 from biped.synthesis.proportions import load_proportions
@@ -191,3 +192,31 @@ def test_the_gait_lab_form_reads_phase_and_times(tmp_path):
     assert rec.cycles == pytest.approx(2.0)
     fit = fit_mood(rec, load_mood("normal"))
     assert all(j.rms < 0.05 for j in fit.joints)
+
+
+def test_a_mood_shifted_by_an_unchanged_base_is_itself():
+    tired = load_mood("tired")
+    fit = fit_mood_shift(tired, load_mood("normal"), load_mood("normal"))
+    assert np.abs(_keyframes(fit.mood) - _keyframes(tired)).max() <= 0.05
+    assert fit.mood.posture == tired.posture and fit.mood.hands == tired.hands
+    assert fit.mood.cycle_s == tired.cycle_s and fit.mood.double_support == tired.double_support
+
+
+def test_a_mood_keeps_its_difference_from_a_moved_base():
+    # normal with a higher knee in swing and more hip sway: tired moves by just as much
+    from dataclasses import replace
+
+    normal, tired = load_mood("normal"), load_mood("tired")
+    shin = list(normal.airborne["shin.x"])
+    shin[2] += 3.0
+    moved = replace(normal, airborne={**normal.airborne, "shin.x": tuple(shin)},
+                    pelvis_y=tuple(v * 1.5 for v in normal.pelvis_y))
+    fit = fit_mood_shift(tired, normal, moved)
+    assert fit.mood.airborne["shin.x"][2] == pytest.approx(tired.airborne["shin.x"][2] + 3.0,
+                                                           abs=0.06)
+    want_y = [t + 0.5 * n for t, n in zip(tired.pelvis_y, normal.pelvis_y)]
+    assert np.allclose(fit.mood.pelvis_y, want_y, atol=0.06)
+    for leg in ("support", "airborne"):
+        for dof in ("thigh.x", "heel.x"):
+            assert np.allclose([v for v in fit.mood.leg(leg)[dof] if v is not None],
+                               [v for v in tired.leg(leg)[dof] if v is not None], atol=0.06)

@@ -521,3 +521,33 @@ def _yaml_line(text: str) -> str:
 
     plain = text and text.strip() == text and not any(c in text for c in ":#{}[],&*!|>'\"%@`")
     return text if plain and text[0].isalpha() else json.dumps(text)
+
+
+# ------------------------------------------------------- a mood moved with its base
+
+
+def shift_mood(mood: Mood, old_base: Mood, new_base: Mood) -> MoodFit:
+    """``mood`` as a difference from its base (Unuma, Anjyo & Takeuchi 1995): every leg and
+    pelvis value it gives moved by what ``old_base`` -> ``new_base`` moved the same value,
+    then the nearest values (in the curves' least squares) that keep every rule; posture,
+    hands, cycle and the values it derives stay its own."""
+    def moved(mine, old, new):
+        return tuple(None if v is None or o is None or n is None else v + (n - o)
+                     for v, o, n in zip(mine, old, new))
+
+    legs = {leg: MappingProxyType({d: moved(mood.leg(leg)[d], old_base.leg(leg)[d],
+                                            new_base.leg(leg)[d]) for d in LEG_DOFS})
+            for leg in ("support", "airborne")}
+    target = replace(mood, support=legs["support"], airborne=legs["airborne"],
+                     pelvis_y=moved(mood.pelvis_y, old_base.pelvis_y, new_base.pelvis_y),
+                     pelvis_z=moved(mood.pelvis_z, old_base.pelvis_z, new_base.pelvis_z))
+    from biped.synthesis.keyframes import solve_keyframes
+
+    table = solve_keyframes(target, load_proportions("human"), arms=False).values
+    phase = np.arange(64) / 64.0
+    cols = _LEG_COLUMNS + ("pelvis.y", "pelvis.z")
+    j = [IDX[c] for c in cols]
+    curves = _interp(table[None][:, :, j], None, phase)[0]
+    rec = Recording(f"{mood.name} moved with its base", phase,
+                    {c: curves[:, i] for i, c in enumerate(cols)}, None, 1.0)
+    return fit_mood(rec, target, name=mood.name)
