@@ -12,6 +12,7 @@ from biped.errors import RuleError
 from biped.servo.config import load_config, parse_config
 from biped.synthesis.bodyfit import SWING_MARGIN, swing_clearance
 from biped.synthesis.mood import load_mood, mood_names
+from biped.synthesis.skeleton import JOINT_LIMITS
 from biped.synthesis.proportions import LENGTH_FIELDS, load_proportions
 from biped.synthesis.walk import _ANCHOR, build_walk
 
@@ -124,3 +125,30 @@ def test_a_mood_refused_only_on_the_robot_names_the_proportions_and_the_config(t
     with pytest.raises(RuleError) as err:
         build_walk("normal", config.proportions)
     assert f"checked for the proportions 'flipper' of {path}" in str(err.value)
+
+
+@pytest.mark.parametrize("interp", ["linear", "smooth"])
+def test_a_long_stride_whose_rear_hip_reaches_its_limit_is_still_fitted(tmp_path, interp):
+    # on the Bioloid's long sole this stride needs the rear hip at its -30 deg limit while
+    # the fit is under way; the fit goes on until the feet can be put exactly down
+    path = tmp_path / "long.yaml"
+    path.write_text(textwrap.dedent("""\
+        support:
+          thigh.x: [28.9, 21.8, 3.6, -9.7]
+          shin.x: [2.9, 20.0, 11.3, 11.8]
+          heel.x: [-1.1, ~, ~, 12.6]
+        airborne:
+          thigh.x: [~, -17.6, 29.8, 30.7]
+          shin.x: [16.5, 47.2, 73.3, 26.5]
+          heel.x: [12.1, -22.9, -0.4, 4.3]
+        pelvis:
+          y: [0.0, 3.3, 3.4, 0.2]
+          z: [5.3, 4.8, 0.0, -0.7]
+    """))
+    p = BODIES["bioloid"]
+    walk = build_walk(str(path), p, interp=interp)  # no RuleError
+    assert walk.keyframes.fitted
+    ph, height = _swing_heights(walk)
+    mid = (ph >= 0.125) & (ph <= 0.375)
+    assert height[mid].min() >= SWING_MARGIN * p.leg_length * 0.99
+    assert walk.keyframes.airborne["thigh.x"][0] >= JOINT_LIMITS["left_thigh.x"][0]

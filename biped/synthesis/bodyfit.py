@@ -354,7 +354,7 @@ def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
     rows = _Linearised.at(x, A, b, poses, p)
     for _ in range(60):
         d = rows.step(x0, P, trust, warm)
-        if d is None or np.abs(d).max() < 0.05:
+        if d is None or (np.abs(d).max() < 0.05 and _rear_hip_within_limit(x, poses.mood, p)):
             break
         for t in (1.0, 0.5, 0.25):  # backtrack on the merit (the linear rules stay met)
             m = _merit(x + t * d, x0, P, poses, p)
@@ -366,10 +366,18 @@ def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
             if trust < 1e-3:
                 break
             continue
-        if t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), poses.mood, p):
+        if (t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), poses.mood, p)
+                and _rear_hip_within_limit(x, poses.mood, p)):
             break
         rows = _Linearised.at(x, A, b, poses, p)
     return x
+
+
+def _rear_hip_within_limit(x: np.ndarray, mood: Mood, p: Proportions) -> bool:
+    """Both feet can be put exactly on the ground at extended by the rear hip within its
+    joint limit (else the programme must go on: a rear hip stopped at its limit with the
+    feet a hair apart has no exact solution for :func:`_fit` to take)."""
+    return bool(rear_thigh_roots(*_legs(x), mood, p, bisections=12))
 
 
 def _fit(mood: Mood, p: Proportions) -> Fit:
