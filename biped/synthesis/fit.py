@@ -13,8 +13,9 @@ values under the paper's rules, as :mod:`biped.synthesis.bodyfit` states them:
   recorded, inform the other values), the extrema at their instants with
   ``ORDER_MARGIN_DEG``, the joint limits, and both feet on the ground at extended (the
   rear hip, which sets the stride, is a variable of the fit with that equation);
-- when those values would let the swing foot touch the ground (on the human body, with
-  either interpolation), the nearest values that keep it ``SWING_MARGIN`` above;
+- when those values would bring the swing foot nearer the ground than ``SWING_MARGIN``
+  (on the human body, with either interpolation), the nearest values that keep it so far
+  above, as the shipped moods are;
 - the posture's constants (torso and head) as the mean of their curves;
 - the cycle time where the recording has times.
 
@@ -348,17 +349,19 @@ def _exact_rear_hip(x: np.ndarray, mood: Mood, p: Proportions) -> np.ndarray:
 
 def _keeps_ground(x: np.ndarray, mood: Mood, p: Proportions) -> bool:
     """The walk of these leg values on the human body, with either interpolation, keeps
-    every rule (the swing foot above the ground included)."""
+    every rule, and its swing foot clears the ground by the body fit's margin (as the
+    shipped moods do: so that a body a little different needs no fit either)."""
+    from biped.synthesis.bodyfit import meets_margins
     from biped.synthesis.walk import build_walk
 
     s, a = _written_legs(*_legs(x), mood, p)
     m = replace(mood, support=MappingProxyType(s), airborne=MappingProxyType(a))
     try:
         for interp in ("linear", "smooth"):
-            build_walk(m, p, interp=interp)
+            ks = build_walk(m, p, interp=interp).keyframes
     except InputError:
         return False
-    return True
+    return meets_margins(ks.support, ks.airborne, m, p)
 
 
 # ------------------------------------------------------------------ the result
