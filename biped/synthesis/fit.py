@@ -3,17 +3,18 @@
 The paper's walk is a handful of values at four instants, interpolated; on the human body
 its joint curves are an affine function of those values under linear interpolation (and a
 smooth one under ``smooth``).  :func:`fit_mood` finds, by least squares over every recorded
-sample of every recorded dof, each dof weighted by 1 / its spread (both legs are one leg's values half a cycle apart), the
-values under the paper's rules, as :mod:`biped.synthesis.bodyfit` states them:
+sample of every recorded dof (both legs are one leg's values half a cycle apart), each dof
+weighted by 1 / its spread, the values under the paper's rules, as
+:mod:`biped.synthesis.bodyfit` states them:
 
 - the pelvis obliquity and rotation (0 at extended and passing, their extrema at their
   instants) from ``pelvis.y`` / ``pelvis.z``;
 - the leg values (support and airborne leg, extended / recoil / passing / anticipation),
   the support foot flat, the toes flat where the paper says (so the toe curves, when
   recorded, inform the other values), the extrema at their instants with
-  ``ORDER_MARGIN_DEG``, the joint limits, and both feet on the ground at extended (the
+  ``bodyfit.ORDER_MARGIN_DEG``, the joint limits, and both feet on the ground at extended (the
   rear hip, which sets the stride, is a variable of the fit with that equation);
-- when those values would bring the swing foot nearer the ground than ``SWING_MARGIN``
+- when those values would bring the swing foot nearer the ground than ``bodyfit.SWING_MARGIN``
   (on the human body, with either interpolation), the nearest values that keep it so far
   above, as the shipped moods are;
 - the posture's constants (torso and head) as the mean of their curves;
@@ -37,16 +38,15 @@ import numpy as np
 from biped.errors import InputError
 from biped.files.recording import Recording, RecordingError
 from biped.synthesis import skeleton
-from biped.synthesis.bodyfit import (_DEG, _FREE, _N, _NEED, _REAR_HIP, ORDER_MARGIN_DEG,
-                                     SWING_MARGIN, _ground, _legs, _linear_rules, _Poses, _qp,
-                                     _start)
+from biped.synthesis.bodyfit import (_DEG, _FREE, _N, _NEED, _REAR_HIP, _ground, _legs,
+                                     _linear_rules, _Poses, _qp, _start)
 from biped.synthesis.interp import fritsch_carlson, slopes_of
 from biped.synthesis.keyframes import rear_thigh_roots
 from biped.synthesis.mood import KEYFRAMES, LEG_DOFS, POSTURE_DOFS, Mood
 from biped.synthesis.proportions import Proportions, load_proportions
 
-__all__ = ["fit_mood", "MoodFit", "JointFit", "curve_stats", "PRIOR", "PELVIS_MARGIN_DEG",
-           "JOINT_GROUPS"]
+__all__ = ["fit_mood", "shift_mood", "mood_text", "report_lines", "MoodFit", "JointFit",
+           "curve_stats", "PRIOR", "PELVIS_MARGIN_DEG", "JOINT_GROUPS"]
 
 PRIOR = 1e-6  # pull toward the base's values, per value, against the mean squared weighted
 # residual: enough to decide what the recording does not, too little to bias what it does
@@ -465,13 +465,18 @@ def _stats_line(j: JointFit) -> str:
     return f"#   {j.name:<28} RMS {j.rms:5.2f} deg  {r}  ({j.samples} samples)"
 
 
+_ALWAYS_SHOWN = {name for name, _ in JOINT_GROUPS[:6]}  # the legs and the pelvis
+
+
 def report_lines(fit: MoodFit) -> list[str]:
-    """Per recorded joint, how the fitted walk follows the recording (posture dofs only
-    where they move or are not 0)."""
-    shown = [j for j in fit.joints
-             if j.name[0] in "hkatp" and "(" in j.name or j.r is not None or j.rms > 0.05
-             or abs(fit.mood.posture.get(j.name, 0.0)) > 0.05]
-    return [_stats_line(j) for j in shown]
+    """Per recorded joint, how the fitted walk follows the recording: the legs and the
+    pelvis, and the posture dofs that move or are not 0 (a recording of every dof need not
+    list the clavicles' zeros)."""
+    def shown(j: JointFit) -> bool:
+        return (j.name in _ALWAYS_SHOWN or j.r is not None or j.rms > 0.05
+                or abs(fit.mood.posture.get(j.name, 0.0)) > 0.05)
+
+    return [_stats_line(j) for j in fit.joints if shown(j)]
 
 
 def mood_text(fit: MoodFit, *, base: str, description: str) -> str:
