@@ -8,6 +8,7 @@ fitted back to that mood's values; noise moves them little; the fitted file pass
 from __future__ import annotations
 
 import csv
+import re
 
 import numpy as np
 import pytest
@@ -220,3 +221,73 @@ def test_a_mood_keeps_its_difference_from_a_moved_base():
         for dof in ("thigh.x", "heel.x"):
             assert np.allclose([v for v in fit.mood.leg(leg)[dof] if v is not None],
                                [v for v in tired.leg(leg)[dof] if v is not None], atol=0.06)
+
+
+# A mocap library's names for biped's joints (Mixamo's prefix on the legs).
+_MOCAP_NAMES = {"pelvis": "Hips", "abdomen": "Spine", "chest": "Spine1", "neck": "Neck",
+                "head": "Head", "right_thigh": "mixamorig:RightUpLeg",
+                "right_shin": "mixamorig:RightLeg", "right_heel": "mixamorig:RightFoot",
+                "right_toe": "mixamorig:RightToeBase", "left_thigh": "mixamorig:LeftUpLeg",
+                "left_shin": "mixamorig:LeftLeg", "left_heel": "mixamorig:LeftFoot",
+                "left_toe": "mixamorig:LeftToeBase"}
+
+
+def _rot(axis: int, deg: np.ndarray) -> np.ndarray:
+    a = np.radians(deg)
+    c, s = np.cos(a), np.sin(a)
+    out = np.zeros(a.shape + (3, 3))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    out[..., axis, axis] = 1.0
+    out[..., i, i], out[..., i, j], out[..., j, i], out[..., j, j] = c, -s, s, c
+    return out
+
+
+def _as_another_rig(text: str) -> str:
+    """biped's BVH as a mocap library would write the same motion: its joint names,
+    centimetres, every rotation as ``Xrotation Yrotation Zrotation`` (Rx Ry Rz)."""
+    head, motion = text.split("MOTION\n")
+    for ours, theirs in _MOCAP_NAMES.items():
+        head = re.sub(rf"\b(ROOT|JOINT) {ours}\n", rf"\1 {theirs}\n", head)
+    head = re.sub(r"OFFSET (\S+) (\S+) (\S+)",
+                  lambda m: "OFFSET " + " ".join(f"{100 * float(v):.4f}" for v in m.groups()),
+                  head)
+    head = head.replace("Zrotation Xrotation Yrotation", "Xrotation Yrotation Zrotation")
+    lines = motion.splitlines()
+    values = np.array([ln.split() for ln in lines[2:]], dtype=float)
+    out = values.copy()
+    out[:, :3] *= 100.0
+    for k in range(3, values.shape[1], 3):
+        z, x, y = values[:, k], values[:, k + 1], values[:, k + 2]
+        R = _rot(2, z) @ _rot(0, x) @ _rot(1, y)
+        # R = Rx(a) Ry(b) Rz(c)
+        out[:, k + 1] = np.degrees(np.arcsin(np.clip(R[:, 0, 2], -1, 1)))
+        out[:, k] = np.degrees(np.arctan2(-R[:, 1, 2], R[:, 2, 2]))
+        out[:, k + 2] = np.degrees(np.arctan2(-R[:, 0, 1], R[:, 0, 0]))
+    body = "\n".join(" ".join(f"{v:.6f}" for v in row) for row in out)
+    return head + "MOTION\n" + "\n".join(lines[:2]) + "\n" + body + "\n"
+
+
+def test_a_bvh_from_another_rig_reads_the_same_angles(tmp_path):
+    ours = _dump(tmp_path, "tired", "bvh", cycles=3)
+    theirs = tmp_path / "mocap.bvh"
+    theirs.write_text(_as_another_rig(ours.read_text()))
+    a, b = read_recording(ours), read_recording(theirs)
+    assert np.array_equal(a.phase, b.phase) and a.cycle_s == pytest.approx(b.cycle_s)
+    assert set(a.curves) == set(b.curves)
+    for dof in a.curves:
+        assert np.abs(a.curves[dof] - b.curves[dof]).max() < 1e-3, dof
+
+
+def test_a_csv_with_times_but_no_phase_is_cut_at_its_heel_strikes(tmp_path, capsys):
+    src = _dump(tmp_path, "sad", "csv", cycles=3)
+    rows = list(csv.reader(src.open()))
+    keep = [i for i, h in enumerate(rows[0]) if h not in ("phase", "cycle")]
+    timed = tmp_path / "timed.csv"
+    timed.write_text("\n".join(",".join(r[i] for i in keep) for r in rows) + "\n")
+    rec = read_recording(timed)
+    # strikes at frames 32 and 64 (the one at frame 0 has no frame before it to show the
+    # swing ending): one whole cycle
+    assert rec.cycles == 1 and len(rec.phase) == 32 and rec.cycle_s == pytest.approx(load_mood("sad").cycle_s, abs=1e-6)
+    code, out, _ = _fit_file(tmp_path, timed, capsys)
+    assert code == 0
+    assert np.abs(_keyframes(str(out)) - _keyframes("sad")).max() <= 0.5
