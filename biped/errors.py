@@ -54,6 +54,11 @@ class UsageError(InputError):
     """A command-line option with a value that breaks a rule (rate <= 0, ...)."""
 
 
+class OutputError(UsageError):
+    """A file biped was asked to write cannot be written (no such directory, no permission,
+    a read-only file system, a full disk); the target is left as it was."""
+
+
 class MoodError(InputError):
     """A mood file that cannot be read, or a mood that breaks a rule of the method."""
 

@@ -1,4 +1,5 @@
-"""biped calibrate: offsets from the zero pose written into a copy of the config, comments kept."""
+"""biped calibrate: offsets from the calibration pose written into a copy of the config, comments
+kept; the home pose (T pose, ROBOTIS's zero pose) refused."""
 
 from __future__ import annotations
 
@@ -36,10 +37,13 @@ def _bus_at(config, degrees):
     return open_bus(config, TimedEmulatedPortHandler(chain))
 
 
-def test_offsets_are_the_angles_read_in_the_zero_pose_and_nothing_else_changes(config_copy):
+def test_offsets_are_the_angles_read_in_the_calibration_pose_and_nothing_else_changes(
+        config_copy):
     config = load_config(config_copy)
     rng = np.random.default_rng(2)
-    posed = np.array([np.clip(rng.uniform(-3, 3), s.min_deg + 0.5, s.max_deg - 0.5) for s in config.servos])
+    # a few degrees off the calibration pose (arms hanging: the shoulder rolls near -90 / +90)
+    posed = np.array([np.clip(s.offset_deg + rng.uniform(-3, 3), s.min_deg + 0.5, s.max_deg - 0.5)
+                      for s in config.servos])
     before = config_copy.read_text().splitlines()
     bus = _bus_at(config, posed)
     with bus:
@@ -63,7 +67,7 @@ def test_offsets_are_the_angles_read_in_the_zero_pose_and_nothing_else_changes(c
 
 def test_pose_outside_the_limits_is_refused_and_the_file_untouched(config_copy):
     config = load_config(config_copy)
-    posed = [0.0] * len(config.servos)
+    posed = [s.offset_deg for s in config.servos]  # the calibration pose, but for the knee
     knee = next(i for i, s in enumerate(config.servos) if s.joint == "r_knee")
     s = config.servos[knee]
     posed[knee] = s.max_deg + 5 if s.max_deg + 5 < s.model.max_deg else s.min_deg - 5
@@ -112,3 +116,105 @@ def test_calibrate_command_dry_run_with_enter_on_stdin_writes_nothing(config_cop
     assert "r_el" in proc.stdout and "new offset" in proc.stdout  # the table is shown
     # the emulated robot stands at its rest pose: its angles must not become the offsets
     assert config_copy.read_bytes() == before
+
+
+def test_the_home_pose_is_refused_in_one_line_and_the_file_untouched(config_copy):
+    """ROBOTIS's zero pose (T pose, every servo at 2048) would set the shoulder rolls' offsets
+    to 0 instead of -90 / +90."""
+    config = load_config(config_copy)
+    before = config_copy.read_bytes()
+    bus = _bus_at(config, [0.0] * len(config.servos))
+    with bus, pytest.raises(ConfigError) as err:
+        calibrate(config, bus, stdin=io.StringIO("\n"), out=io.StringIO(), err=io.StringIO())
+    text = str(err.value)
+    assert "\n" not in text and "home pose (T pose" in text and "calibration pose" in text
+    assert "r_sho_roll reads 0.0° where its offset is -90°" in text
+    assert "l_sho_roll reads 0.0° where its offset is 90°" in text
+    assert config_copy.read_bytes() == before
+
+
+def test_arms_near_hanging_are_not_taken_for_the_home_pose(config_copy):
+    config = load_config(config_copy)
+    posed = [s.offset_deg + (2.0 if "sho_roll" in s.joint else 0.0) * s.sign
+             for s in config.servos]
+    with _bus_at(config, posed) as bus:
+        changes = calibrate(config, bus, stdin=io.StringIO("\n"), out=io.StringIO(),
+                            err=io.StringIO(), write=False)
+    roll = {c.joint: c.new_deg for c in changes if "sho_roll" in c.joint}
+    assert roll["r_sho_roll"] == pytest.approx(-88.0, abs=0.1)
+    assert roll["l_sho_roll"] == pytest.approx(88.0, abs=0.1)
+
+
+def test_dry_run_reads_the_calibration_pose_every_offset_unchanged(config_copy):
+    proc = subprocess.run([sys.executable, "-m", "biped", "calibrate", "--config",
+                           str(config_copy), "--dry-run"], input="\n", capture_output=True,
+                          text=True, cwd=ROOT, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    rows = [ln.split() for ln in proc.stdout.splitlines() if ln.endswith("°")]
+    assert len(rows) == len(load_config(config_copy).servos)
+    for row in rows:  # the table's change column: what the reading moves each offset by
+        assert abs(float(row[-1].rstrip("°"))) <= 0.05, row
+    assert "calibration pose" in proc.stderr and "T pose" in proc.stderr
+
+
+def _virtual_bus(config: Path, pose: str):
+    proc = subprocess.Popen([sys.executable, "-m", "biped", "virtual-bus", "--config",
+                             str(config), "--pose", pose, "--no-wire-timing"], cwd=ROOT,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    device = proc.stdout.readline().strip()
+    assert device.startswith("/dev/"), proc.stderr.read()
+    return proc, device
+
+
+def _stop(proc) -> None:
+    proc.send_signal(__import__("signal").SIGINT)
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+@pytest.mark.parametrize("pose", ["home", "zero"])
+def test_calibrate_on_a_robot_in_the_home_pose_exit_2_one_line(config_copy, pose):
+    proc, device = _virtual_bus(config_copy, pose)
+    try:
+        before = config_copy.read_bytes()
+        done = subprocess.run([sys.executable, "-m", "biped", "calibrate", "--config",
+                               str(config_copy), "--port", device], input="\n",
+                              capture_output=True, text=True, cwd=ROOT, timeout=60)
+    finally:
+        _stop(proc)
+    assert done.returncode == 2
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("biped calibrate: error: ") and "home pose (T pose" in last
+    assert "Traceback" not in done.stderr and config_copy.read_bytes() == before
+
+
+def test_calibrate_through_a_symlinked_directory_writes_the_real_config(tmp_path):
+    """``--config lnk/servos.yaml``: the real file gets the offsets, the links stay links."""
+    real_dir = tmp_path / "robot"
+    real_dir.mkdir()
+    served = tmp_path / "served.yaml"
+    shutil.copy(default_config_path(), served)
+    real = real_dir / "servos.yaml"
+    # the file to calibrate says r_el's offset is 5 deg; the robot stands at 0 there
+    text = served.read_text()
+    line = next(ln for ln in text.splitlines() if "joint: r_el," in ln)
+    real.write_text(text.replace(line, line.replace("offset: 0.0", "offset: 5.0")))
+    (tmp_path / "lnk").symlink_to(real_dir)
+    (tmp_path / "cfg.yaml").symlink_to(real)
+    proc, device = _virtual_bus(served, "calibration")
+    try:
+        for given in (tmp_path / "lnk" / "servos.yaml", tmp_path / "cfg.yaml"):
+            real.write_text(text.replace(line, line.replace("offset: 0.0", "offset: 5.0")))
+            assert load_config(real).servos[4].offset_deg == 5.0
+            done = subprocess.run([sys.executable, "-m", "biped", "calibrate", "--config",
+                                   str(given), "--port", device], input="\n",
+                                  capture_output=True, text=True, cwd=ROOT, timeout=60)
+            assert done.returncode == 0, done.stderr
+            assert load_config(real).servos[4].offset_deg == 0.0
+            assert (tmp_path / "lnk").is_symlink() and (tmp_path / "cfg.yaml").is_symlink()
+            assert sorted(p.name for p in real_dir.iterdir()) == ["servos.yaml"]
+    finally:
+        _stop(proc)

@@ -33,8 +33,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "their return delay time, as on a real bus (the default)")
     timing.add_argument("--no-wire-timing", dest="wire_timing", action="store_false",
                         help="answer at once, as fast as the machine can")
-    parser.add_argument("--pose", choices=("rest", "zero"), default="rest",
-                        help="where the servos stand at start (default: rest)")
+    parser.add_argument("--pose", choices=("rest", "home", "calibration", "zero"),
+                        default="rest",
+                        help="where the servos stand at start: rest (default: the config's "
+                             "rest pose), home (the T pose, every servo at its zero position: "
+                             "ROBOTIS's zero pose; zero says the same) or calibration "
+                             "(standing straight, arms hanging: what biped calibrate reads)")
     parser.add_argument("--power", choices=("on", "off"), default="on",
                         help="the servos' power at start, with an OpenCR in the config (its "
                              "address 24): off keeps every servo silent until 1 is written "
@@ -61,10 +65,11 @@ def run(args: argparse.Namespace) -> int:
     if args.sim:
         import time
 
+        from biped.servo.poses import Pose
         from biped.sim.robot import SimRobot
 
-        # --pose zero: every servo at its zero position, the model's home pose
-        pose = None if args.pose == "rest" else [0.0] * len(config.servos)
+        pose = {Pose.REST: None, Pose.HOME: [0.0] * len(config.servos),
+                Pose.CALIBRATION: [s.offset_deg for s in config.servos]}[Pose.parse(args.pose)]
         bus = SimRobot.from_config(config, clock=time.monotonic, wire_timing=args.wire_timing,
                                    pose=pose, power=power).chain
     else:

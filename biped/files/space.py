@@ -64,8 +64,13 @@ def check_room(nbytes: int, rows: int, target: str | os.PathLike[str] | None, *,
     :func:`tempfile.gettempdir` (the BVH writer does), which needs the room too."""
     places: list[tuple[str | None, str, Path | int, str]] = []  # file, key, where, why
     if target is not None:
-        t = Path(target)
-        places.append((str(t), key, t.parent if str(t.parent) else Path("."), ""))
+        from biped.files.atomic import resolve_target
+
+        to = resolve_target(target, key=key)
+        if not to.straight:  # a device or a pipe holds nothing
+            real = to.path
+            places.append((str(to.given), key, real.parent if str(real.parent) else Path("."),
+                           ""))
     else:
         fd = _stdout_file()
         if fd is not None:

@@ -1,7 +1,11 @@
-"""``biped calibrate``: measured zero-pose angles become the config's ``offset`` values.
+"""``biped calibrate``: angles measured in the calibration pose become the config's ``offset``
+values.
 
-In the zero pose every skeleton angle is 0, so each servo's joint angle there
-(``sign * 0 + offset``) is its offset: the angle read from the servo is the new offset.
+In the calibration pose (standing straight, arms hanging, feet flat, head level: see
+:mod:`biped.servo.poses`) every skeleton angle is 0, so each servo's joint angle there
+(``sign * 0 + offset``) is its offset: the angle read from the servo is the new offset.  The
+home pose (T pose, ROBOTIS's "zero pose") is another pose: read there, the OP3's shoulder
+rolls would get offset 0 instead of -90 / +90, and :func:`check_offsets` refuses it.
 The config file is edited as text, only the number after each ``offset:`` key (or the
 key added where it was missing), so its comments and layout stay; the result is
 validated as a config before it replaces the file (temp file + ``os.replace``).
@@ -78,7 +82,7 @@ def rewrite_offsets(text: str, servos: Sequence, offsets: Mapping[str, float], *
 
 
 def measured_offsets(servos: Sequence, positions) -> list[OffsetChange]:
-    """New offsets from the present positions read in the zero pose (servo order)."""
+    """New offsets from the present positions read in the calibration pose (servo order)."""
     out = []
     for spec, pos in zip(servos, list(positions)):
         new = float(spec.model.degrees_of(int(pos)))
@@ -86,8 +90,34 @@ def measured_offsets(servos: Sequence, positions) -> list[OffsetChange]:
     return out
 
 
+#: a servo whose offset is at least this far from its zero position tells the two poses apart
+HOME_TELL_DEG = 45.0
+#: ... and reads within this of its zero position when the robot stands in the home pose
+HOME_NEAR_DEG = 20.0
+
+
+def looks_like_home_pose(changes: Sequence[OffsetChange]) -> list[OffsetChange]:
+    """The servos that show the robot stands in the home pose (T pose) rather than the
+    calibration pose: every servo whose offset is far from its zero position (the OP3's
+    shoulder rolls, -90 / +90) reads near 0 (empty list: not the home pose)."""
+    tell = [c for c in changes if abs(c.old_deg) >= HOME_TELL_DEG]
+    if tell and all(abs(c.new_deg) <= HOME_NEAR_DEG for c in tell):
+        return tell
+    return []
+
+
 def check_offsets(changes: Sequence[OffsetChange], servos: Sequence, *, file: str) -> None:
-    """Every new offset must lie within its joint's limits; lists each that does not."""
+    """Every new offset must lie within its joint's limits (lists each that does not), and
+    the pose must not be the home pose (T pose)."""
+    from biped.servo.poses import CALIBRATION_POSE, HOME_POSE
+
+    home = looks_like_home_pose(changes)
+    if home:
+        said = ", ".join(f"{c.joint} reads {c.new_deg:.1f}° where its offset is "
+                         f"{c.old_deg:g}°" for c in home)
+        raise ConfigError(f"{said}: the robot stands in the {HOME_POSE}, not the "
+                          f"{CALIBRATION_POSE}; lower the arms and calibrate again; nothing "
+                          "was written", file=file)
     by_joint = {s.joint: s for s in servos}
     bad = []
     for c in changes:
@@ -96,8 +126,8 @@ def check_offsets(changes: Sequence[OffsetChange], servos: Sequence, *, file: st
             bad.append(f"{c.joint} (id {c.id}) reads {c.new_deg:.1f}°, outside its limits "
                        f"{s.min_deg:g}..{s.max_deg:g}°")
     if bad:
-        raise ConfigError("; ".join(bad) + "; is the robot in its zero pose? nothing was written",
-                          file=file)
+        raise ConfigError("; ".join(bad) + f"; is the robot in the {CALIBRATION_POSE}? "
+                          "nothing was written", file=file)
 
 
 def calibrate(config, bus, *, stdin: TextIO, out: TextIO, err: TextIO,
@@ -117,9 +147,10 @@ def calibrate(config, bus, *, stdin: TextIO, out: TextIO, err: TextIO,
     for text in bus.check(servos):
         print(f"biped calibrate: warning: {text}", file=err)
     bus.torque_off()
-    print("Torque is off. Pose the robot in its zero pose: standing straight, arms hanging, "
-          "feet flat, head level; then press Enter (Ctrl-C: cancel, nothing is written).",
-          file=err, flush=True)
+    print("Torque is off. Pose the robot in its calibration pose: standing straight, arms "
+          "hanging, feet flat, head level (not ROBOTIS's zero pose, the T pose with the arms "
+          "out sideways; see docs/calibration-pose.png); then press Enter (Ctrl-C: cancel, "
+          "nothing is written).", file=err, flush=True)
     if not stdin.readline():
         raise UsageError("stdin ended before Enter was pressed; nothing was written", key="calibrate")
     positions = bus.read_positions()

@@ -7,7 +7,6 @@ request, build the walks, open the bus, find the servos to drive, play, report.
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from dataclasses import dataclass
@@ -163,11 +162,7 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
     if request.telemetry is not None:
         from biped.files.atomic import check_writable
 
-        target = check_writable(request.telemetry, key="--telemetry")
-        parent = target.resolve().parent
-        if not os.access(parent, os.W_OK):
-            raise UsageError(f"cannot write {request.telemetry}: {parent} is not a writable "
-                             "directory", key="--telemetry")
+        check_writable(request.telemetry, key="--telemetry", probe=True)
 
 
 def check_sim_options(request: PlayRequest) -> None:
@@ -190,11 +185,11 @@ def check_sim_options(request: PlayRequest) -> None:
     from biped.files.atomic import check_writable
 
     if request.sim_report is not None:
-        check_writable(request.sim_report, key="--sim-report")
+        check_writable(request.sim_report, key="--sim-report", probe=True)
     if request.video is not None:
         from biped.sim.video import offscreen_gl
 
-        check_writable(request.video, key="--video")
+        check_writable(request.video, key="--video", probe=True)
         if Path(request.video).suffix.lower() not in (".mp4", ".gif"):
             raise UsageError(f"{request.video}: valid: a .mp4 or .gif file", key="--video")
         offscreen_gl()  # one line naming what is missing where no off-screen GL works

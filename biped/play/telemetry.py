@@ -2,7 +2,9 @@
 
 Rows go to ``FILE.csv.partial`` (flushed every ``flush_every`` rows, so it can be watched
 with ``tail -f``); at any ending, faults included, the file is closed and renamed to
-``FILE.csv`` in one step, so ``FILE.csv`` is always whole.  A process killed outright
+``FILE.csv`` in one step, so ``FILE.csv`` is always whole (a symlink is followed to its
+file, the ``.partial`` beside that; a device or a pipe is written straight, as
+:func:`biped.files.atomic.atomic_open` does).  A process killed outright
 (SIGKILL, power loss) leaves the ``.partial`` file, whole up to its last flushed row.
 
 Columns (a name's last part is its unit where it has one):
@@ -48,12 +50,18 @@ class Telemetry:
 
     def __init__(self, path: str | Path, joints: Sequence[str], *, flush_every: int = 25,
                  imu: bool = False) -> None:
+        from biped.files.atomic import resolve_target
+
+        target = resolve_target(path, key="--telemetry")
         self.path = Path(path)
         self.imu = bool(imu)
-        self.partial = self.path.with_name(self.path.name + ".partial")
+        self._real = target.path
+        #: where the rows go until the end (None: written straight, a device or a pipe)
+        self.partial = (None if target.straight
+                        else self._real.with_name(self._real.name + ".partial"))
         self.joints = list(joints)
         self.flush_every = max(1, int(flush_every))
-        self._file = open(self.partial, "w", newline="", encoding="utf-8")
+        self._file = open(self.partial or self._real, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
         self._writer.writerow(self.header(self.joints, imu=self.imu))
         self._rows = 0
@@ -119,10 +127,14 @@ class Telemetry:
         """Close and publish the file whole as ``path``; safe to call twice."""
         if not self.closed:
             self.closed = True
-            self._file.flush()
-            os.fsync(self._file.fileno())
-            self._file.close()
-            os.replace(self.partial, self.path)
+            try:
+                self._file.flush()
+                if self.partial is not None:
+                    os.fsync(self._file.fileno())
+            finally:
+                self._file.close()
+            if self.partial is not None:
+                os.replace(self.partial, self._real)
         return self.path
 
     def __enter__(self) -> "Telemetry":

@@ -119,17 +119,24 @@ class EmulatedChain:
     def from_config(cls, config, *, pose: str = "rest", history: int = HISTORY_CAPACITY,
                     power: bool = True, imu_source=None, **kw) -> "EmulatedChain":
         """All servos of a :class:`biped.servo.config.RobotConfig` on the config's protocol
-        and baud rate (keywords override, e.g. ``wire_timing``), standing at their rest
-        position (``pose="rest"``) or at the model's zero position (``pose="zero"``), each
-        keeping its last ``history`` goals (see :class:`~biped.emulator.history.GoalHistory`).
+        and baud rate (keywords override, e.g. ``wire_timing``), standing in ``pose`` (a
+        :class:`~biped.servo.poses.Pose` or its name): the rest pose (their rest positions),
+        the home pose (the model's zero position; "zero" says the same) or the calibration
+        pose (each at its offset), each keeping its last ``history`` goals (see
+        :class:`~biped.emulator.history.GoalHistory`).
         The config's IMU (``config.imu``) is an emulated OpenCR at its id, the servos' power
         on at start unless ``power`` is False, its IMU reading ``imu_source`` (default: a
         robot standing still)."""
-        if pose not in ("rest", "zero"):
-            raise ValueError(f"pose {pose!r}; valid: rest, zero")
-        servos = [EmulatedServo(spec.id, spec.model,
-                                position=spec.rest_position if pose == "rest" else None,
-                                history=history)
+        from biped.servo.poses import Pose
+
+        try:
+            which = Pose.parse(pose) if isinstance(pose, str) else Pose(pose)
+        except ValueError:
+            valid = ", ".join(p.value for p in Pose)
+            raise ValueError(f"pose {pose!r}; valid: {valid}") from None
+        positions = {Pose.REST: lambda s: s.rest_position, Pose.HOME: lambda s: None,
+                     Pose.CALIBRATION: lambda s: int(s.model.position_of(s.offset_deg))}[which]
+        servos = [EmulatedServo(spec.id, spec.model, position=positions(spec), history=history)
                   for spec in config.servos]
         kw.setdefault("protocol", config.bus.protocol)
         kw.setdefault("baudrate", config.bus.baudrate)
