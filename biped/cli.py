@@ -36,6 +36,13 @@ def _command_modules() -> list[ModuleType]:
 
 
 class _Parser(argparse.ArgumentParser):
+    """Every parser of biped: no abbreviated options (a robot command must not guess that
+    ``--cycle`` meant ``--cycles``), and errors in one line."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # argparse's own exits 2 too; keep it one line
         self.exit(2, f"{self.prog}: error: {message}\n")
 
@@ -63,6 +70,9 @@ def parse_args(parser: argparse.ArgumentParser, argv: list[str] | None) -> argpa
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    if not (sys.argv[1:] if argv is None else argv):  # `biped` alone: how to use it
+        parser.print_help(sys.stderr)
+        return 2
     args = parse_args(parser, argv)
     try:
         return int(args._run(args) or 0)

@@ -37,7 +37,9 @@ def speed(value: object, key: str = "--speed") -> Speed:
     except (TypeError, ValueError):
         x = math.nan
     if not (math.isfinite(x) and 0 < x <= MAX_SPEED):
-        raise UsageError(f"{value!r} is not a speed; {SPEED_RULE}", key=key)
+        why = ("not a number" if math.isnan(x) else f"faster than {MAX_SPEED:g}, the most"
+               if x > MAX_SPEED else "not above 0")
+        raise UsageError(f"{value!r} is not a speed ({why}); {SPEED_RULE}", key=key)
     return x
 
 

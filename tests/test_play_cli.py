@@ -237,7 +237,8 @@ def test_the_same_speed_rule_in_play_dump_and_plot(capsys):
         for bad in ("fast", "100", "0"):
             assert main([*command, "--speed", bad]) == 2
             err = capsys.readouterr().err
-            said.add(err.split("is not a speed; ", 1)[1].strip())
+            assert "is not a speed (" in err
+            said.add(err.split("; valid: ", 1)[1].strip())
     assert len(said) == 1
 
 

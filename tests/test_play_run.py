@@ -584,3 +584,22 @@ def test_the_op3_config_on_a_protocol_1_robot_says_which_protocol_and_baud_answe
     assert f"{len(ax.servos)} servos (id 1-{len(ax.servos)}) answer at Protocol 1.0, 1000000 baud" in text
     assert "config" in text
     assert not any(s.history for s in emu.servos)  # nothing moved
+
+
+def test_refused_at_the_start_the_summary_says_nothing_moved_and_no_more(config, tmp_path):
+    from biped.bus import position_limits
+    from biped.play.start import START_LIMIT_SLACK_DEG
+
+    sm = ServoMap(config)
+    spec = config.servos[13]
+    lo, hi = position_limits(spec)
+    steps = int((START_LIMIT_SLACK_DEG + 10) / spec.model.deg_per_step)
+    start = np.array(sm.rest_position, dtype=np.int64)
+    start[13] = hi + steps if hi + steps <= spec.model.max_position else lo - steps
+    clock = VirtualClock(0.0)
+    result, _, out, _ = _play(config, tmp_path, emu=_emulated(config, clock, positions=start),
+                              clock=clock, cycles=0.5)
+    assert result.exit_code == 5
+    assert "nothing was sent to the servos" in out and "torque: off" in out
+    for word in ("frames:", "rate:", "lateness:", "clamps per joint", "tracking error"):
+        assert word not in out

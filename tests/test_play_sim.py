@@ -78,5 +78,54 @@ def test_video_of_a_walk_has_its_frames(tmp_path):
     # identical frames of a still scene, so at most that many
     st = result.stats
     seconds = st.frames / st.rate_hz
-    assert 0.5 * seconds * 30 <= len(frames) <= seconds * 30 + 2
-    assert frames.shape[1:3] == (480, 640)
+    # a GIF is recorded at 10 fps, 320 x 240 (each of its frames is stored whole)
+    assert 0.5 * seconds * 10 <= len(frames) <= seconds * 10 + 2
+    assert frames.shape[1:3] == (240, 320)
+    assert [p.name for p in tmp_path.iterdir()] == ["walk.gif"]  # its temporary file renamed
+
+
+def _needs_video():
+    from biped.sim.video import VideoUnavailable, offscreen_gl
+
+    try:
+        offscreen_gl()
+    except VideoUnavailable as err:
+        pytest.skip(f"no off-screen GL here: {err}")
+
+
+def test_a_video_that_cannot_be_written_is_refused_before_anything_moves(capsys):
+    # /proc takes no new file, even from root
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "1",
+                     "--video", "/proc/walk.mp4"])
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert code == 2 and len(lines) == 1
+    assert lines[0].startswith("biped play: error: /proc/walk.mp4: --video: cannot write here")
+    assert "frames:" not in captured.out and "gait:" not in captured.out
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".gif"])
+@pytest.mark.skipif(not __import__("os").path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_recorder_failing_mid_walk_stops_the_recording_not_the_walk(tmp_path, suffix):
+    """The video's file is a full disk (a link to /dev/full): ffmpeg fails at its first
+    frames (mp4), Pillow at the end (GIF).  The walk goes on to its end and exits 0; one
+    warning says the recording stopped; no lost port, no ffmpeg command line, no video named."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    _needs_video()
+    link = tmp_path / f"full{suffix}"
+    link.symlink_to("/dev/full")
+    proc = subprocess.run([sys.executable, "-m", "biped", "play", "--mood", "normal", "--sim",
+                           "--fast", "--cycles", "1", "--video", str(link)],
+                          capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert proc.returncode == 0, proc.stderr
+    warned = [ln for ln in proc.stderr.splitlines() if "--video" in ln]
+    assert len(warned) == 1 and "the recording stopped" in warned[0]
+    assert "no video was written" in warned[0]
+    assert "port was lost" not in proc.stderr and "FFMPEG" not in proc.stderr.upper()
+    assert "video:" not in proc.stdout and "ending: the cycles are done" in proc.stdout
+    assert link.is_symlink() and __import__("os").readlink(link) == "/dev/full"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [link.name]

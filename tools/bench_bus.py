@@ -122,7 +122,7 @@ def cpu_name() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--frames", type=int, default=300)
     parser.add_argument("--scans", type=int, default=20)
     parser.add_argument("--config", default=str(ROOT / "config" / "servos.yaml"))

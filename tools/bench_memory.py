@@ -149,7 +149,7 @@ def bench_virtual_bus(root: Path, seconds: float, fast: bool, sample_s: float) -
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], allow_abbrev=False)
     ap.add_argument("--minutes", type=float, default=60.0, help="minutes of walking")
     ap.add_argument("--fast", action="store_true", help="the hour on a virtual clock / back "
                     "to back (see the module text)")

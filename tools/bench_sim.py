@@ -154,7 +154,7 @@ def run_driver(seconds: float, rate_hz: float = 125.0, *, physics: bool = True) 
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     ap.add_argument("--seconds", type=float, default=20.0, help="sim seconds per run")
     ap.add_argument("--repeats", type=int, default=3, help="runs per case (median reported)")
     ap.add_argument("--driver-seconds", type=float, default=60.0,

@@ -195,7 +195,8 @@ def machine() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, allow_abbrev=False,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=60.0, help="length of the 125 Hz hold run (default 60)")
     ap.add_argument("--rate", type=float, default=125.0, help="rate of the hold run (default 125)")
     ap.add_argument("--sweep-seconds", type=float, default=2.0, help="length of each sweep run (default 2)")

@@ -38,7 +38,7 @@ def peak_bytes(fn) -> int:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     ap.add_argument("--mood", default="normal")
     ap.add_argument("--proportions", default="human")
     ap.add_argument("--interp", default="linear", choices=("linear", "smooth"))

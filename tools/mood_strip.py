@@ -61,7 +61,7 @@ def frames_of(mood: str, cycle: int, width: int, height: int) -> list[np.ndarray
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], allow_abbrev=False)
     ap.add_argument("--out", default=str(ROOT / "docs" / "moods.png"))
     ap.add_argument("--moods", default=",".join(MOODS))
     ap.add_argument("--cycle", type=int, default=2, help="the cycle shown (default 2)")

@@ -47,8 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                            f"{defaults.RATE_HZ:g} frames per second, play's rate)")
     rate.add_argument("--rate", default=None, metavar="HZ", help="frames per second instead")
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
-                        help="between keyframes: linear (the paper) or smooth (shape-"
-                             "preserving periodic cubic)")
+                        help="the paper's walk between its keyframes: linear (default, as in the "
+                             "paper) or smooth (shape-preserving periodic cubic); only with "
+                             "--gait paper: the robot gait plans curves of its own")
     parser.add_argument("--period", default=None, metavar="S",
                         help="cycle duration in seconds (default: the mood's, Froude-scaled "
                              "to the proportions)")

@@ -104,7 +104,7 @@ def check(spec: str) -> int:
     from biped.synthesis.mood import load_mood
 
     mood = load_mood(spec)  # a file that does not load is one error line (exit 2)
-    print(f"{spec}: on every shipped body")
+    print(f"mood {spec} on every shipped body:")  # the name as given, never re-cased
     bodies = _bodies()
     width = max(len(b.label) for b in bodies)
     refused = 0

@@ -43,7 +43,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "feet); paper: exactly the paper's walk, for a robot on a stand "
                              f"(default {defaults.GAIT.value})")
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
-                        help="interpolation between keyframes (default linear, as in the paper)")
+                        help="the paper's walk between its keyframes: linear (default, as in the "
+                             "paper) or smooth (shape-preserving periodic cubic); only with "
+                             "--gait paper: the robot gait plans curves of its own")
     parser.add_argument("--telemetry", metavar="FILE.csv",
                         help="write one CSV row per frame: commanded and present positions, lateness, errors")
     parser.add_argument("--hold", action="store_true", help="leave torque on at the end")
@@ -56,7 +58,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      help="write the simulation's report: fell, fell_at_s, upright_s, duration_s, "
                           "forward_m, lateral_m, yaw_deg, max_tilt_deg, planned_m, clamped_frames")
     sim.add_argument("--video", metavar="FILE.mp4|FILE.gif",
-                     help="record the robot from the side (off-screen rendering: EGL or OSMesa)")
+                     help="record the robot from the side (off-screen rendering: EGL or "
+                          "OSMesa): .mp4 (recommended: 30 fps, 640x480) or .gif (10 fps, "
+                          "320x240; a GIF stores every frame whole, several MB for a short "
+                          "walk)")
     sim.add_argument("--viewer", action="store_true",
                      help="watch in MuJoCo's interactive viewer (needs a display)")
     sim.add_argument("--floor-friction", metavar="MU", type=float, default=1.0,

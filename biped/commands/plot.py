@@ -50,7 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "polygons, and its margin over time")
     add_body_arguments(parser)
     parser.add_argument("--interp", choices=("linear", "smooth"), default="linear",
-                        help="interpolation between keyframes (default linear, as in the paper)")
+                        help="the paper's walk between its keyframes: linear (default, as in the "
+                             "paper) or smooth (shape-preserving periodic cubic); only with "
+                             "--gait paper: the robot gait plans curves of its own")
     parser.add_argument("--speed", default=None, metavar="FACTOR",
                         help="play the cycle this much faster (0.5: twice as long); auto: the "
                              "robot's speed, as `biped play` (default: auto with --space servo, "

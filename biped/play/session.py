@@ -124,6 +124,11 @@ def play(
             print(f"sim report: {result.sim_report.write_json(request.sim_report)}", file=out)
     if video is not None:
         print(f"video: {video}", file=out)
+    elif sim is not None and sim.video_failure is not None:
+        why, at = sim.video_failure
+        when = "" if at is None else f" at {at:.1f} s"
+        warn(f"--video {request.video}: the recording stopped{when} ({why}); no video was "
+             "written, the walk went on")
     return result
 
 
@@ -321,7 +326,10 @@ def open_sim(request: PlayRequest, config, clock: Clock):
                                torso_mass_scale=request.torso_mass_scale,
                                wire_timing=request.wire_timing)
     if request.video is not None:
-        sim.attach_video(request.video)
+        from biped.sim.video import video_settings
+
+        fps, width, height = video_settings(request.video)
+        sim.attach_video(request.video, fps, width=width, height=height)
     return sim
 
 

@@ -146,6 +146,10 @@ def summary_text(stats: PlayStats, limits: Mapping[str, LimitReport], *,
                  ending: str = "", torque: str = "") -> str:
     """The end summary, several lines: ``limits`` holds the clamps and slow-downs of the
     frames sent (:attr:`LimitTally.report`), ``torque`` the line on how torque was left."""
+    if stats.frames == 0:  # refused before anything moved: no walk to sum up
+        return "\n".join(x for x in (f"ending: {ending}" if ending else None,
+                                      "nothing was sent to the servos: no frame, no move",
+                                      torque or None) if x is not None)
     p50, p99, mx = stats.lateness_ms()
     rate = stats.achieved_rate()
     lines = [

@@ -169,6 +169,8 @@ class SimRobot:
         self.motions: list[PhysicsMotion | None] = [None] * nu
         self.monitor = TorsoMonitor(world, monitor_hz)
         self.video = None
+        #: (why, sim time) a video's recording stopped before its end, else None
+        self.video_failure: tuple[str, float | None] | None = None
         self.chain: EmulatedChain | None = None
         #: the chain clock's time of world time 0: the first torque on (None before it)
         self.start: float | None = None
@@ -392,9 +394,15 @@ class SimRobot:
                                    planned_m=planned_m, clamped_frames=clamped_frames)
 
     def close(self) -> Path | None:
-        """Finish the video, if one is recorded; returns its path."""
+        """Finish the video, if one is recorded; returns its path (None: none was recorded,
+        or its recording failed: :attr:`video_failure` says why)."""
         video, self.video = self.video, None
-        return video.close() if video is not None else None
+        if video is None:
+            return None
+        path = video.close()
+        if video.failure is not None:
+            self.video_failure = (video.failure, video.failed_at_s)
+        return path
 
     def __enter__(self) -> SimRobot:
         return self

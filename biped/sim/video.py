@@ -11,6 +11,16 @@ written by imageio with imageio-ffmpeg (H.264) as the frames come; ``.gif`` by P
 close (GIF stores delays in 1/100 s, and Pillow merges identical consecutive frames, adding
 up their delays).
 
+The file is written as :func:`biped.files.atomic.atomic_open` writes: into a temporary file
+beside it (a symlink followed to its file), renamed onto it at :meth:`VideoRecorder.close`;
+a device or a pipe is written straight.  A writer that fails half-way (a full disk, ffmpeg
+gone) stops the recording, not the walk: :attr:`VideoRecorder.failure` says why, the
+temporary file is removed and :meth:`~VideoRecorder.close` returns None.
+
+A GIF holds every frame whole (no motion compression): it is recorded at
+:data:`GIF_FPS` frames per second and at most :data:`GIF_SIZE`, and an mp4 is the better
+choice for anything longer than a few seconds.
+
 Off-screen OpenGL: MuJoCo picks its GL backend once, from MUJOCO_GL, when it is first
 imported.  If MUJOCO_GL is set it is used as is; if not, EGL then OSMesa are tried (each in a
 child process, since a failed GL backend cannot be undone in-process) and the first that
@@ -20,8 +30,10 @@ in one line what is missing and how to get it.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -33,7 +45,22 @@ from biped.errors import UsageError
 from biped.sim import SimUnavailable, require_mujoco
 from biped.sim.world import CAMERA, SimWorld
 
-__all__ = ["VideoRecorder", "VideoUnavailable", "offscreen_gl", "open_viewer"]
+__all__ = ["GIF_FPS", "GIF_SIZE", "VideoRecorder", "VideoUnavailable", "offscreen_gl",
+           "open_viewer", "video_settings"]
+
+#: a GIF's frame rate (GIF delays are in 1/100 s: 10 fps is exact) and largest size (w, h)
+GIF_FPS = 10.0
+GIF_SIZE = (320, 240)
+MP4_FPS = 30.0
+MP4_SIZE = (640, 480)
+
+
+def video_settings(path: str | Path) -> tuple[float, int, int]:
+    """(fps, width, height) biped records ``path`` at: an mp4 at 30 fps, 640 x 480; a GIF,
+    which stores each frame whole, at 10 fps, 320 x 240 (a 10 s walk: a few MB, not 15)."""
+    if Path(path).suffix.lower() == ".gif":
+        return (GIF_FPS, *GIF_SIZE)
+    return (MP4_FPS, *MP4_SIZE)
 
 mujoco = require_mujoco()
 
@@ -149,6 +176,8 @@ class VideoRecorder:
 
     def __init__(self, world: SimWorld, path: str | Path, *, fps: float = 30.0,
                  width: int = 640, height: int = 480) -> None:
+        from biped.files.atomic import resolve_target
+
         self.world = world
         self.path = Path(path)
         self.fps = float(fps)
@@ -161,6 +190,16 @@ class VideoRecorder:
                     or value % 2:
                 raise UsageError(f"{value!r} must be an even number of pixels in 16..{top}",
                                  key=key)
+        target = resolve_target(self.path, key="--video")
+        self._real = target.path
+        # where the frames go until close: a temporary file beside the real one (its
+        # suffix kept: the writers choose the format by it), or a device straight
+        self._tmp: Path | None = None if target.straight else self._real.with_name(
+            f".{self._real.stem}.{os.getpid()}.tmp{self._real.suffix}")
+        #: why the recording stopped before its end (None: it did not)
+        self.failure: str | None = None
+        #: sim time of the frame at which it stopped
+        self.failed_at_s: float | None = None
         offscreen_gl()
         try:
             self._renderer = mujoco.Renderer(world.model, height, width)
@@ -176,11 +215,17 @@ class VideoRecorder:
             import imageio.v2 as imageio
 
             # macro_block_size 1: keep the size asked for (H.264 pads it itself).
-            self._mp4 = imageio.get_writer(str(self.path), format="FFMPEG", mode="I",
-                                           fps=self.fps, codec="libx264", quality=7,
-                                           macro_block_size=1, pixelformat="yuv420p")
+            # ffmpeg's own log would print its command line on a failure: the failure is said
+            # once, by biped.
+            self._mp4 = imageio.get_writer(str(self._tmp or self._real), format="FFMPEG",
+                                           mode="I", fps=self.fps, codec="libx264", quality=7,
+                                           macro_block_size=1, pixelformat="yuv420p",
+                                           ffmpeg_log_level="quiet")
 
     def next_frame_time(self) -> float:
+        """When the next frame is due (never, once the recording failed)."""
+        if self.failure is not None:
+            return math.inf
         return self._start + self.frames / self.fps
 
     def step_to(self, t: float) -> None:
@@ -193,35 +238,67 @@ class VideoRecorder:
 
     def capture(self) -> None:
         """Grab the world as it is now as the next frame."""
+        if self.failure is not None:
+            return
         m, d = self.world.model, self.world.data
         # mj_step leaves positions and cameras one step behind the state; bring them up to
         # date (this changes nothing the next step depends on).
         mujoco.mj_forward(m, d)
-        self._renderer.update_scene(d, camera=CAMERA)
-        image = self._renderer.render()
-        if self._mp4 is not None:
-            self._mp4.append_data(image)
-        else:
-            self._gif_frames.append(image.copy())
+        try:
+            self._renderer.update_scene(d, camera=CAMERA)
+            image = self._renderer.render()
+            if self._mp4 is not None:
+                self._mp4.append_data(image)
+            else:
+                self._gif_frames.append(image.copy())
+        except Exception as err:  # noqa: BLE001 -- ffmpeg fails as OSError, RuntimeError...
+            self._fail(err)  # the recording stops; the walk (and the bus) go on
+            return
         self.frame_times.append(self.world.time)
         self.frames += 1
 
-    def close(self) -> Path:
-        """Finish the file; returns its path."""
-        if self._mp4 is not None:
-            self._mp4.close()
-            self._mp4 = None
-        elif self._gif_frames:
-            from PIL import Image
+    def _fail(self, err: BaseException) -> None:
+        """Stop recording: say why, drop the writer and the partial file."""
+        self.failure = _why(err)
+        self.failed_at_s = self.world.time - self._start
+        writer, self._mp4 = self._mp4, None
+        if writer is not None:
+            with contextlib.suppress(Exception):
+                writer.close()
+        self._gif_frames = []
+        self._discard()
 
-            images = [Image.fromarray(f) for f in self._gif_frames]
-            images[0].save(self.path, save_all=True, append_images=images[1:],
-                           duration=round(1000.0 / self.fps), loop=0)
-            self._gif_frames = []
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-        return self.path
+    def _discard(self) -> None:
+        if self._tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                self._tmp.unlink()
+
+    def close(self) -> Path | None:
+        """Finish the file; returns its path (None: the recording failed, nothing written)."""
+        try:
+            if self._mp4 is not None:
+                writer, self._mp4 = self._mp4, None
+                writer.close()
+            elif self._gif_frames and self.failure is None:
+                from PIL import Image
+
+                images = [Image.fromarray(f) for f in self._gif_frames]
+                self._gif_frames = []
+                images[0].save(self._tmp or self._real, format="GIF", save_all=True,
+                               append_images=images[1:], duration=round(1000.0 / self.fps),
+                               loop=0)
+            if self.failure is None and self._tmp is not None and self._tmp.exists():
+                os.replace(self._tmp, self._real)
+        except Exception as err:  # noqa: BLE001 -- a full disk at the end: no video, said once
+            if self.failure is None:
+                self.failure = _why(err)
+                self.failed_at_s = self.world.time - self._start
+            self._discard()
+        finally:
+            if self._renderer is not None:
+                self._renderer.close()
+                self._renderer = None
+        return None if self.failure is not None else self.path
 
     def __enter__(self) -> VideoRecorder:
         return self
@@ -229,6 +306,14 @@ class VideoRecorder:
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
         self.close()
+
+
+def _why(err: BaseException) -> str:
+    """One line of what a writer's failure was (ffmpeg's messages run over many lines)."""
+    if isinstance(err, OSError) and err.strerror:
+        return err.strerror
+    lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+    return re.sub(r"^\[Errno \d+\]\s*", "", lines[0]) if lines else type(err).__name__
 
 
 def open_viewer(world: SimWorld):

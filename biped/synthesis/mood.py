@@ -153,9 +153,11 @@ def _read_mood_file(path: Path) -> tuple[YamlMap, dict[str, int]]:
         raise MoodError(f"not UTF-8 text (byte {err.start}); valid: a YAML file in UTF-8",
                         file=str(path)) from None
     data = read_yaml(text, file=str(path), error=MoodError)
-    if data is None:
-        data = YamlMap()
-        data.line, data.lines = 1, {}
+    if data is None or isinstance(data, YamlMap) and not data:
+        # an empty file would walk as the normal mood without a word
+        raise MoodError("the mood file is empty; valid: a mapping of keys (description, base, "
+                        "cycle_s, support, airborne, pelvis, hands, posture), e.g. "
+                        "'base: normal' and the values that differ", file=str(path), line=1)
     if not isinstance(data, YamlMap):
         raise MoodError("a mood file must be a mapping of keys (description, base, cycle_s, "
                         "support, airborne, pelvis, hands, posture)", file=str(path), line=1)
@@ -409,7 +411,8 @@ def _mood_path(spec: str, *, relative_to: Path | None = None, ctx: _Ctx | None =
         return p
     p = MOOD_DIR / f"{spec}.yaml"
     if not p.is_file():
-        msg = f"unknown mood {spec!r}; valid: {', '.join(mood_names())} or a path to a .yaml file"
+        msg = (f"unknown mood {spec!r}; valid: {', '.join(mood_names())}, NAME:W (a blend, "
+               "W in 0..1) or a path to a .yaml file")
         raise ctx.err(key, msg) if ctx else MoodError(msg, key=key)
     return p
 
@@ -454,6 +457,10 @@ def _split_weight(spec: str) -> tuple[str, float | None]:
     head, sep, tail = spec.rpartition(":")
     if not sep or not head or re.fullmatch(r"[A-Za-z]", head) or _names_a_mood(spec):
         return spec, None  # no colon, a Windows drive letter, or a file whose name has one
+    if ":" in head and not _names_a_mood(head) and _names_a_mood(head.split(":", 1)[0]):
+        raise MoodError(f"{spec!r} has more than one weight; valid: NAME, NAME:W (W in 0..1, "
+                        "e.g. tired:0.5: half-way from normal to tired) or FILE.yaml[:W]; in a "
+                        "schedule, cycles follow '=' (tired:0.5=2)", key="mood")
     try:
         weight = float(tail)
     except ValueError:
