@@ -4,7 +4,8 @@ Each sub-command is a module in :mod:`biped.commands` with ``NAME``, ``HELP``,
 ``add_arguments(parser)`` and ``run(args) -> int``; this file only finds them, parses the
 arguments and turns errors into one line on stderr and an exit status:
 2 bad input, 3 a servo's hardware error, 4 the bus or port, 5 a joint too far outside its
-limits to switch torque on (:class:`~biped.errors.StartPoseError`), 130 interrupted (Ctrl-C),
+limits to switch torque on (:class:`~biped.errors.StartPoseError`), 6 the robot fell
+(:class:`~biped.errors.FallError`: in ``play --sim``), 130 interrupted (Ctrl-C),
 128 + N ended by signal N while writing a file (143 SIGTERM, 129 SIGHUP).
 """
 

@@ -1,5 +1,10 @@
 """The exception tree of biped.
 
+Exit statuses: 1 a bug or other failure, 2 bad input (:class:`InputError`), 3 a servo's
+hardware error (:class:`HardwareError`), 4 the bus or the port (:class:`BusError`), 5 a
+start pose outside the limits (:class:`StartPoseError`), 6 the robot fell
+(:class:`FallError`); the command line adds 130 for Ctrl-C and 128 + N for signal N.
+
 Every error the program raises on purpose is a :class:`BipedError`.  Each class also
 inherits the built-in exception a Python user would expect (``ValueError`` for bad
 input, ``TimeoutError`` for a servo that does not answer, ``OSError`` for a lost port),
@@ -176,3 +181,18 @@ class StartPoseError(BipedError, ValueError):
     failure of the servos (3) or of the bus (4): the bus works, the pose is the problem."""
 
     exit_code = 5
+
+
+# --- the robot fell -> exit 6 ----------------------------------------------------------------
+
+
+class FallError(BipedError):
+    """The robot fell during the walk: the simulated one (``biped play --sim``), or a real one
+    whose IMU saw it (exit 6, whatever else the walk did).  ``fell_at_s``: seconds into the
+    walk (negative: during the ramp to its first frame)."""
+
+    exit_code = 6
+
+    def __init__(self, message: str, *, fell_at_s: float | None = None) -> None:
+        self.fell_at_s = fell_at_s
+        super().__init__(message)

@@ -82,6 +82,10 @@ def test_signal_to_a_real_time_dry_run(tmp_path, signum, code):
     assert "Traceback" not in err and "frames:" in out
     rows = list(csv.DictReader(tel.open()))
     assert rows[-1]["stage"] == "ramp_out"
+    # said at once, off a terminal too: what happens now, and what a second Ctrl-C does
+    said = [ln for ln in err.splitlines() if "stopping:" in ln]
+    assert len(said) == 1 and "finishing the step, then standing (" in said[0]
+    assert "Ctrl-C again cuts torque at once and the robot falls" in said[0]
 
 
 @pytest.fixture()

@@ -222,3 +222,113 @@ def test_play_sim_says_what_the_simulation_measured_of_the_gait(capsys):
     assert code == 0 and "sim: upright for the whole walk" in out
     line = next(x for x in out.splitlines() if x.startswith("sim: measured: "))
     assert "steps/min" in line and "swing foot" in line and "torso lean" in line
+
+
+# --- checked before the walk is planned ----------------------------------------------------
+
+
+def test_a_missing_port_is_said_before_any_gait_derivation(tmp_path):
+    """A fresh install (an empty gait cache) and a wrong --port: "no such device" at once,
+    nothing derived, nothing cached."""
+    import subprocess
+    import sys
+
+    cache = tmp_path / "cache"
+    env = dict(os.environ, BIPED_CACHE_DIR=str(cache))
+    env.pop("BIPED_PORT", None)
+    env.pop("BIPED_CONFIG", None)
+    proc = subprocess.run([sys.executable, "-m", "biped", "play", "--mood", "normal", "--port",
+                           str(tmp_path / "ttyUSB9")], capture_output=True, text=True, env=env,
+                          cwd=Path(__file__).resolve().parents[1], timeout=120)
+    assert proc.returncode == 4, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "ttyUSB9" in lines[0] and "deriving" not in proc.stdout
+    assert "gait:" not in proc.stdout
+    assert not cache.exists() or not any(cache.rglob("*.npz"))
+
+
+def test_a_bad_mood_and_a_bodiless_config_are_said_before_the_port_is_opened(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: tired\nsupport: {bogus: 1}\n")
+    missing_port = str(tmp_path / "ttyUSB9")
+    assert cli.main(["play", "--mood", str(bad), "--port", missing_port]) == 2
+    assert "bogus" in capsys.readouterr().err
+    text = (ROBOTS / "op3.yaml").read_text()
+    assert "\nbody:" in text
+    bodiless = tmp_path / "servos.yaml"
+    bodiless.write_text(_without_body(text))
+    assert cli.main(["play", "--mood", "normal", "--config", str(bodiless),
+                     "--port", missing_port]) == 2
+    err = capsys.readouterr().err
+    assert "no body" in err and "ttyUSB9" not in err
+
+
+def _without_body(text: str) -> str:
+    """The config's text without its ``body:`` section (the key and its indented lines)."""
+    out, skipping = [], False
+    for line in text.splitlines(keepends=True):
+        if line.startswith("body:"):
+            skipping = True
+            continue
+        if skipping and (line.startswith((" ", "\t")) or not line.strip()):
+            continue
+        skipping = False
+        out.append(line)
+    return "".join(out)
+
+
+def test_ignore_missing_refuses_a_missing_leg_servo_for_the_robot_gait(config, tmp_path):
+    from biped.emulator import Faults
+    from biped.errors import ServoMismatchError
+
+    knee = next(s for s in config.servos if s.joint == "r_knee")
+    clock = VirtualClock(0.0)
+    servos = [EmulatedServo(s.id, s.model) for s in config.servos]
+    emu = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
+                        clock=clock, faults=Faults(absent={knee.id}))
+    req = PlayRequest(mood="normal", dry_run=True, cycles=2, ignore_missing=True)
+    out = io.StringIO()
+    with pytest.raises(ServoMismatchError) as err:
+        play(req, out=out, err=io.StringIO(), emulated=emu, clock=clock)
+    text = str(err.value)
+    assert f"servo {knee.id} (r_knee) does not answer" in text and "fall" in text
+    assert "--gait paper" in text and err.value.exit_code == 4
+    assert not any(s.history for s in emu.servos)  # nothing moved
+    assert "gait:" not in out.getvalue()  # refused before the walk was planned
+
+
+def test_ignore_missing_walks_the_robot_gait_without_a_head_servo(config, tmp_path):
+    from biped.emulator import Faults
+
+    pan = next(s for s in config.servos if s.joint == "head_pan")
+    clock = VirtualClock(0.0)
+    servos = [EmulatedServo(s.id, s.model) for s in config.servos]
+    emu = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
+                        clock=clock, faults=Faults(absent={pan.id}))
+    err = io.StringIO()
+    result = play(PlayRequest(mood="normal", dry_run=True, cycles=2, ignore_missing=True),
+                  out=io.StringIO(), err=err, emulated=emu, clock=clock)
+    assert result.exit_code == 0 and "head_pan" in err.getvalue()
+    knee = next(s for s in config.servos if s.joint == "r_knee")
+    assert len(emu.servo(knee.id).history) == 1 + result.stats.frames
+
+
+def test_a_head_tilt_moved_into_its_limits_while_planning_is_said(config, tmp_path):
+    """The sad mood's head tilt lies beyond the OP3's range: the plan moves it inside, and
+    the output and the summary say so instead of "clamps per joint: none"; every head tilt
+    sent lies within its limits."""
+    result, emu, rows, out = _play(config, tmp_path, mood="sad", cycles=2)
+    assert result.exit_code == 0
+    said = [ln for ln in out.splitlines() if ln.startswith("gait: moved into the limits: ")]
+    assert len(said) == 1 and "sad: head_tilt: moved " in said[0]
+    assert "moved into the limits while planning: sad: head_tilt: moved " in result.summary
+    assert "clamps per joint: none while sending" in result.summary
+    tilt = next(s for s in config.servos if s.joint == "head_tilt")
+    sent = np.array([int(r["head_tilt.cmd.steps"]) for r in rows])
+    assert tilt.min_position <= sent.min() and sent.max() <= tilt.max_position
+
+
+def test_a_mood_within_the_limits_says_nothing_was_moved(config, tmp_path):
+    result, _, _, out = _play(config, tmp_path, mood="normal", cycles=2)
+    assert "moved into the limits" not in out + result.summary
+    assert "clamps per joint: none\n" in result.summary

@@ -603,3 +603,50 @@ def test_refused_at_the_start_the_summary_says_nothing_moved_and_no_more(config,
     assert "nothing was sent to the servos" in out and "torque: off" in out
     for word in ("frames:", "rate:", "lateness:", "clamps per joint", "tracking error"):
         assert word not in out
+
+
+# --- what Ctrl-C says -------------------------------------------------------------------------
+
+
+def _stopping_seconds(text):
+    import re
+
+    return [float(x) for x in re.findall(r"stopping: [a-z ,]+ \(([0-9.]+) s\)", text)]
+
+
+@pytest.mark.parametrize("gait", ["paper", "robot"])
+def test_ctrl_c_says_at_once_what_happens_and_counts_it_down(config, tmp_path, gait):
+    """The first Ctrl-C: one line at once saying the robot finishes its step and stands, how
+    long that takes and what a second Ctrl-C does; the status line counts it down to 0."""
+    from biped.play.status import StatusLine
+
+    at = {}
+
+    def hook(player, stage, index):
+        if stage == "walk" and "k" not in at and player.stats.walk_frames == 60:
+            at["k"], at["frames"] = player.stats.walk_frames, player.stats.frames
+            os.kill(os.getpid(), signal.SIGINT)
+        if player.stats.stopping is not None and "said" not in at:
+            at["said"] = player.stats.frames  # the frame after which it was said
+
+    clock = VirtualClock(0.0)
+    status_stream = io.StringIO()
+    out, err = io.StringIO(), io.StringIO()
+    req = PlayRequest(mood="normal", dry_run=True, rate_hz=RATE, speed=1.0 if gait == "paper"
+                      else "auto", gait=gait, config=config.path)
+    emu = _emulated(config, clock)
+    result = play(req, out=out, err=err, emulated=emu, clock=clock, on_frame=hook,
+                  status=StatusLine(status_stream, interval_s=0.0, enabled=True))
+    assert result.exit_code == 130
+    said = [ln for ln in err.getvalue().splitlines() if "stopping:" in ln]
+    assert len(said) == 1, err.getvalue()
+    assert said[0].startswith("biped play: stopping: finishing the step, then standing (")
+    assert "Ctrl-C again cuts torque at once and the robot falls" in said[0]
+    assert at["said"] == at["frames"] + 1  # said with the next frame: at once
+    estimate = _stopping_seconds(said[0])[0]
+    actual = (result.stats.frames - at["said"]) / RATE  # frames still sent until standing
+    assert abs(estimate - actual) <= 0.25 * actual + 0.1, (estimate, actual)
+    shown = _stopping_seconds(status_stream.getvalue())
+    assert len(shown) > 10 and shown[-1] <= 0.1
+    assert all(b <= a + 0.05 for a, b in zip(shown, shown[1:]))  # a countdown
+    assert result.stats.ramp_out_frames > 0 and _torque_off_everywhere(emu)

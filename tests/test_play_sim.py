@@ -26,7 +26,8 @@ def test_play_sim_writes_the_report_with_every_key(tmp_path, capsys):
                      "--cycles", "1", "--sim-report", str(path)])
     out = capsys.readouterr().out
     report = json.loads(path.read_text())
-    assert code == 0 and set(report) == KEYS
+    assert set(report) == KEYS
+    assert code == (6 if report["fell"] else 0)  # written whole when it fell, too
     assert "sim: " in out and f"sim report: {path}" in out
     # the walking time is the cycle's (speed auto slows it) and the plan is one stride
     assert report["duration_s"] > 1.0
@@ -129,3 +130,27 @@ def test_a_recorder_failing_mid_walk_stops_the_recording_not_the_walk(tmp_path, 
     assert "video:" not in proc.stdout and "ending: the cycles are done" in proc.stdout
     assert link.is_symlink() and __import__("os").readlink(link) == "/dev/full"
     assert sorted(p.name for p in tmp_path.iterdir()) == [link.name]
+
+
+def test_a_fall_in_the_simulation_is_exit_6_and_the_summary_says_when(capsys):
+    """The paper's walk fells the simulated OP3: exit 6 (FallError), one error line saying
+    when, and the summary's sim lines say it too."""
+    from biped.errors import FallError
+
+    code = cli.main(["play", "--mood", "normal", "--gait", "paper", "--sim", "--fast",
+                     "--cycles", "2"])
+    captured = capsys.readouterr()
+    assert code == 6 == FallError.exit_code
+    err = captured.err.strip().splitlines()
+    assert err[-1].startswith("biped play: error: the simulated robot fell ")
+    assert " s into the " in err[-1] and "Traceback" not in captured.err
+    fell = [ln for ln in captured.out.splitlines() if ln.startswith("sim: fell at ")]
+    assert len(fell) == 1
+    # the error line and the summary name the same instant
+    assert fell[0].split("fell at ")[1].split(" s")[0] == \
+        err[-1].split("fell ")[1].split(" s")[0]
+
+
+def test_a_walk_that_stays_up_exits_0():
+    result = play(PlayRequest(mood="normal", sim=True, fast=True, cycles=2))
+    assert not result.sim_report.fell and result.exit_code == 0 and result.error is None

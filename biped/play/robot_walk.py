@@ -54,7 +54,7 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
     ``say`` is given a line before a long first derivation."""
     from biped.gait import GaitPlanError, GaitTrack, TrackEntry, load_body
     from biped.gait.cache import cache_dir
-    from biped.gait.moodgait import gait_params, robot_factors
+    from biped.gait.moodgait import mood_figures, params_from, robot_factors
     from biped.synthesis.mood import load_mood
 
     require_body(config)
@@ -64,7 +64,12 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         f"config, kept in {cache_dir() or 'this process'}; about half a minute)"))
     if speed != defaults.AUTO:
         factors = dataclasses.replace(factors, tempo=float(speed), tempo_by="--speed")
-    params = [gait_params(load_mood(spec), body, config, factors) for spec, _ in entries]
+    figs = [mood_figures(load_mood(spec), body, config) for spec, _ in entries]
+    params = [params_from(fig, body, factors) for fig in figs]
+    # the arm and head curves the plan moved into the joints' limits (a head tilt beyond the
+    # OP3's range): said, since nothing is clamped when the frames are sent
+    limit_notes = [f"{spec}: {note}" for (spec, _), fig in zip(entries, figs)
+                   for note in fig.notes]
     if check is not None:
         check(params)
     counts, notes = whole_cycles(entries)
@@ -88,7 +93,7 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
                          f"{c.speed_limit_dps[j]:.0f}: the servos would lag behind the "
                          f"balance it plans; valid: auto ({robot_factors(body, config).tempo:.3f}"
                          " on this body) or a slower factor", key="--speed")
-    return RobotWalk(track, config, factors=factors, notes=notes)
+    return RobotWalk(track, config, factors=factors, notes=notes, limit_notes=limit_notes)
 
 
 def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int | None], list[str]]:
@@ -137,11 +142,15 @@ class RobotWalk:
     #: frames are servo angles, not skeleton angles
     joint_space = True
 
-    def __init__(self, track, config, *, factors=None, notes: Sequence[str] = ()) -> None:
+    def __init__(self, track, config, *, factors=None, notes: Sequence[str] = (),
+                 limit_notes: Sequence[str] = ()) -> None:
         self.track = track
         self.factors = factors
         #: what the track changed of the counts asked for (whole cycles, the least it walks)
         self.notes = list(notes)
+        #: the mood curves moved into the joints' limits while planning ("sad: head_tilt:
+        #: moved +4.1 deg into -33..23 deg"), which no clamp count shows
+        self.limit_notes = list(limit_notes)
         names = list(track.joint_names)
         self.columns = np.array([names.index(s.joint) for s in config.servos], dtype=np.intp)
         self.labels = [e.label for e in track.entries]
@@ -157,7 +166,9 @@ class RobotWalk:
         """The line said before a dump: the moods, their cycles and the factors."""
         moods = ", ".join(f"{label} (cycle {p:.3f} s)" for label, p in zip(self.labels,
                                                                           self.periods))
-        return "; ".join([f"robot gait: {moods}", str(self.factors), *self.notes])
+        moved = ([f"moved into the limits while planning: {'; '.join(self.limit_notes)}"]
+                 if self.limit_notes else [])
+        return "; ".join([f"robot gait: {moods}", str(self.factors), *self.notes, *moved])
 
     # --- sampled as biped dump samples a walk -------------------------------------------
 
@@ -254,6 +265,12 @@ class TrackEnd:
         self._walked = cycles
         end = self.track.duration_s
         return end is not None and t_next > end + self.EPS
+
+    def seconds_left(self, k: int, cycles: float, next_cycles: float) -> float | None:
+        """After frame ``k``: the seconds of walking left before the track stands still
+        (None: it has no end yet)."""
+        end = self.track.duration_s
+        return None if end is None else max(0.0, end - (k + 1) / self.rate_hz)
 
     def walked(self, next_cycles: float) -> float:
         """Cycles walked once the last frame has had its time."""

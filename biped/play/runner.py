@@ -39,8 +39,9 @@ from biped.play.recorder import Recorder, WalkInfo
 from biped.play.schedule import ScheduledWalk
 from biped.play.servos import DrivenServos
 from biped.play.start import START_LIMIT_SLACK_DEG, StartGuard
-from biped.play.status import PlayStats, StatusLine, summary_text
-from biped.play.stop import ENDINGS, EXIT_INTERRUPTED, Aborted, StopControl, stop_signals
+from biped.play.status import PlayStats, StatusLine, stopping_text, summary_text
+from biped.play.stop import (ENDINGS, EXIT_INTERRUPTED, SIGNAL_ENDINGS, Aborted, StopControl,
+                             stop_signals)
 from biped.play.telemetry import Telemetry
 from biped.play.torque import TorqueControl, TorqueState
 
@@ -122,6 +123,7 @@ class Player:
             temperatures=TemperatureWatch(bus, self.servos.joint_of), on_frame=hook,
             imu_observers=[walk.observe_imu] if hasattr(walk, "observe_imu") else None)
         self.last_deg: np.ndarray | None = None  # (S,) the last commanded joint degrees
+        self._ramp_out_s: float | None = None  # after a signal: the ramp to rest, estimated
 
     @property
     def imu(self):
@@ -199,11 +201,15 @@ class Player:
                              self.opts.rate_hz, fraction=self.opts.ramp_fraction)
         goals = self.servos.steps(frames)
         self.stats.mood = stage.replace("_", " ")
-        for deg, pos in zip(frames, goals):
+        for i, (deg, pos) in enumerate(zip(frames, goals)):
             if stage == "ramp_in" and self.stop.reason is not None:
                 return
+            if stage == "ramp_out":
+                self._stopping("back to the rest pose", (len(frames) - i) / self.opts.rate_hz)
             self.loop.frame(stage, pos, read=read)
             self.last_deg = deg
+        if stage == "ramp_out" and self.stats.stopping is not None:
+            self.stats.stopping_s = 0.0
 
     def _walk(self) -> str:
         """Walk until the cycles are done or an ending is asked for, then to the step's end."""
@@ -225,7 +231,47 @@ class Player:
             if end.is_last(k, frame.cycles, upcoming[0].cycles):
                 self.stats.cycles = end.walked(upcoming[0].cycles)
                 return end.reason
+            if self.stop.reason in SIGNAL_ENDINGS:
+                left = end.seconds_left(k, frame.cycles, upcoming[0].cycles)
+                if left is not None:
+                    self._stopping("finishing the step, then standing",
+                                   left + self._ramp_out_estimate(end, frame.entry))
             k += 1
+
+    # --- a stop asked for by a signal ---------------------------------------------------
+
+    def _ramp_out_estimate(self, walk_end, entry: int) -> float:
+        """Seconds the ramp to rest takes from the pose where the walk will end (worked out
+        once; the walk's own sampling only goes forward, so the pose is sampled aside)."""
+        if self._ramp_out_s is None:
+            smap = self.servos.map
+            if self.walk.joint_space:  # the robot gait: its track, standing still at its end
+                track = self.walk.track
+                end = track.sample(np.array([track.duration_s])).command_deg[0, self.walk.columns]
+            else:  # the paper's walk of this entry at the end of the step
+                w = self.walk.walks[entry]
+                cycles = np.array([walk_end.end * self.walk.periods[entry]])
+                end = smap.joint_degrees(np.asarray(w.sample(cycles).angles, float)[0])
+            end = np.clip(np.asarray(end, float), smap.lower_deg, smap.upper_deg)
+            frames = ramp_frames(end, self.servos.rest_deg_all,
+                                 self.servos.speed_limit_dps_all, self.opts.rate_hz,
+                                 fraction=self.opts.ramp_fraction)
+            self._ramp_out_s = len(frames) / self.opts.rate_hz
+        return self._ramp_out_s
+
+    def _stopping(self, doing: str, seconds: float) -> None:
+        """After Ctrl-C or SIGTERM: say at once what happens until the robot stands and
+        what a second Ctrl-C does; then count it down on the status line."""
+        if self.stop.reason not in SIGNAL_ENDINGS:
+            return
+        st = self.stats
+        first = st.stopping is None
+        if first or doing != st.stopping:
+            st.stopping = doing
+        st.stopping_s = seconds
+        if first:
+            self.status.clear()
+            print(f"biped play: {stopping_text(st)}", file=self.log, flush=True)
 
     # --- torque and faults ------------------------------------------------------------
 
@@ -310,7 +356,8 @@ class Player:
             error=error,
             telemetry=None if telemetry is None else telemetry.path,
             summary=summary_text(self.stats, self.recorder.tally.report, ending=ending,
-                                 torque=self.torque.summary(held=held)),
+                                 torque=self.torque.summary(held=held),
+                                 planned=getattr(self.walk, "limit_notes", ())),
             warnings=self.warnings,
             torque_on=torque_on,
         )

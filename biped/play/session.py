@@ -82,23 +82,30 @@ def play(
     check_options(request, emulated=emulated is not None)
     schedule, cycles = request_schedule(request)
     check_has_end(request, cycles)
+    # the config, the moods, the port and the servos are checked before the walk is built:
+    # the robot gait's first derivation on a fresh install takes about a minute
     config = load_config(request.config)
     servomap = ServoMap(config)
-    if defaults.Gait(request.gait) is defaults.Gait.ROBOT:
-        swalk = build_robot_walk(request, schedule, config, cycles, out)
-    else:
-        speed = resolve_speed(request.speed, config, request.interp, out)
-        swalk = build_walks(request, schedule, config.proportions, speed)
-        if request.fast:
-            check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s), cycles)
-        warn_lagging_joints(swalk, servomap, speed, warn)
+    robot = defaults.Gait(request.gait) is defaults.Gait.ROBOT
+    legs = robot_leg_joints(config) if robot else ()
+    check_moods(schedule)
     clock = clock if clock is not None else (
         VirtualClock(time.monotonic()) if request.fast else RealClock())
     sim = open_sim(request, config, clock) if request.sim and emulated is None else None
     bus = open_play_bus(request, config, clock, emulated if sim is None else sim.chain)
     try:
         bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
-                                   warn=warn, note=lambda text: print(text, file=out))
+                                   warn=warn, note=lambda text: print(text, file=out),
+                                   needed=legs)
+        if robot:
+            swalk = build_robot_walk(request, schedule, config, cycles, out)
+        else:
+            speed = resolve_speed(request.speed, config, request.interp, out)
+            swalk = build_walks(request, schedule, config.proportions, speed)
+            if request.fast:
+                check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s),
+                                cycles)
+            warn_lagging_joints(swalk, servomap, speed, warn)
         bus.prepare()
         player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
@@ -109,6 +116,7 @@ def play(
         if sim is not None:
             result.sim_report, result.sim_measures = simulation_report(sim, result, swalk,
                                                                        request.rate_hz)
+            fell(result)
     finally:
         bus.close()
         video = sim.close() if sim is not None else None
@@ -247,6 +255,8 @@ def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: f
     print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
     for note in walk.notes:
         print(f"gait: {note}", file=out)
+    for note in walk.limit_notes:
+        print(f"gait: moved into the limits: {note}", file=out)
     return walk
 
 
@@ -333,6 +343,23 @@ def open_sim(request: PlayRequest, config, clock: Clock):
     return sim
 
 
+def fell(result: PlayResult) -> None:
+    """A simulated robot that fell ends the play with exit 6 (:class:`FallError`), unless
+    the walk already ended in an error of its own (which is what the user must see first)."""
+    from biped.errors import FallError
+
+    report = result.sim_report
+    if report is None or not report.fell or result.error is not None:
+        return
+    at = report.fell_at_s
+    when = ("during the ramp to the walk's first frame" if at is not None and at < 0
+            else f"{at:.2f} s into the {report.duration_s:.2f} s walk" if at is not None
+            else "during the walk")
+    result.error = FallError(f"the simulated robot fell {when} (see the sim: lines above)",
+                             fell_at_s=at)
+    result.exit_code = FallError.exit_code
+
+
 def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook | None:
     """The per-frame hook: the caller's, and with ``--viewer`` the viewer brought up to
     date (at most 60 times a second of wall time)."""
@@ -368,12 +395,34 @@ def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
     return report, sim.monitor.measures(sim.sim_time(start), sim.sim_time(end))
 
 
-def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn, note: Warn | None = None):
+def robot_leg_joints(config) -> tuple[str, ...]:
+    """The joints of the robot gait's legs on ``config``'s body (the gait balances the body
+    on them: none may be missing); UsageError where the config has no body."""
+    from biped.gait import load_body
+    from biped.play.robot_walk import require_body
+
+    require_body(config)
+    body = load_body(config.body)
+    return tuple(body.joint_names[j] for leg in body.legs.values() for j in leg.joints)
+
+
+def check_moods(schedule: Schedule) -> None:
+    """Every mood of the schedule loads (its file, its keys): a bad one is refused before the
+    port is opened and the walk is planned."""
+    from biped.synthesis.mood import load_mood
+
+    for entry in schedule.entries:
+        load_mood(entry.spec)
+
+
+def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn, note: Warn | None = None,
+                 needed=()):
     """The bus to drive and the indexes (into ``servos``) of the servos it drives.  With an
     OpenCR in the config the servos' power is switched on first (said through ``note``).
     Devices on ids the config does not name are warned about; refuses on any other
-    difference, or, with ``ignore_missing``, only on devices of the wrong model (then the
-    bus returned addresses only the servos that answer, and has no IMU if it is missing)."""
+    difference, or, with ``ignore_missing``, only on devices of the wrong model and on
+    missing servos of the joints in ``needed`` (the robot gait's legs) (then the bus
+    returned addresses only the servos that answer, and has no IMU if it is missing)."""
     from biped.bus.scanning import device_text
 
     said = bus.power_servos()
@@ -400,6 +449,14 @@ def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn, note: Warn | 
     missing = [s for s in servos if s.id not in found]
     if len(missing) == len(servos):
         raise ServoMismatchError(["no servo of the config answers"])
+    legs = [s for s in missing if s.joint in needed]
+    if legs:
+        raise ServoMismatchError([
+            f"servo {s.id} ({s.joint}) does not answer" for s in legs] + [
+            "the robot gait balances the robot on every leg joint: walking without "
+            f"{'it' if len(legs) == 1 else 'them'} would make it fall, so --ignore-missing "
+            "leaves out arm and head servos only; connect it, or play the paper's walk on a "
+            "robot on a stand (--gait paper)"])
     for s in missing:
         warn(f"servo {s.id} ({s.joint}) does not answer; walking without it (--ignore-missing)")
     if imu is not None and imu.id not in found:

@@ -38,6 +38,10 @@ class PlayStats:
     clamped_frames: int = 0  # walking frames sent with at least one servo clamped
     mood: str = ""
     hottest: tuple[int, str, float] | None = None  # (id, joint, degC)
+    #: after Ctrl-C or SIGTERM: what the player does until it stands, and about how many
+    #: seconds that takes (the status line counts it down)
+    stopping: str | None = None
+    stopping_s: float = 0.0
     # Lateness as a histogram of 1 us bins (the last bin takes everything from 50 ms up)
     # plus the exact maximum: memory and the status line's cost stay flat however long the
     # walk, and p50/p99 are exact to one bin.
@@ -101,7 +105,16 @@ class PlayStats:
         return int(math.floor(self.cycles + 1e-9))
 
 
+def stopping_text(stats: PlayStats) -> str:
+    """The line said when a stop is asked for, and the status line until the robot stands."""
+    from biped.play.stop import AGAIN
+
+    return f"stopping: {stats.stopping} ({max(stats.stopping_s, 0.0):.1f} s); {AGAIN}"
+
+
 def status_text(stats: PlayStats, clamps: int) -> str:
+    if stats.stopping is not None:
+        return stopping_text(stats)
     rate = stats.achieved_rate()
     rate_s = "-" if rate != rate else f"{rate:.1f} Hz"
     hot = "-" if stats.hottest is None else f"{stats.hottest[1]} {stats.hottest[2]:.0f}°C"
@@ -143,10 +156,12 @@ class StatusLine:
 
 
 def summary_text(stats: PlayStats, limits: Mapping[str, LimitReport], *,
-                 ending: str = "", torque: str = "") -> str:
+                 ending: str = "", torque: str = "", planned: Sequence[str] = ()) -> str:
     """The end summary, several lines: ``limits`` holds the clamps and slow-downs of the
-    frames sent (:attr:`LimitTally.report`), ``torque`` the line on how torque was left."""
-    if stats.frames == 0:  # refused before anything moved: no walk to sum up
+    frames sent (:attr:`LimitTally.report`), ``planned`` what the plan itself moved into the
+    limits (the robot gait's arm and head curves), ``torque`` the line on how torque was
+    left."""
+    if stats.frames == 0 and stats.walk_frames == 0:  # refused before anything moved
         return "\n".join(x for x in (f"ending: {ending}" if ending else None,
                                       "nothing was sent to the servos: no frame, no move",
                                       torque or None) if x is not None)
@@ -168,7 +183,9 @@ def summary_text(stats: PlayStats, limits: Mapping[str, LimitReport], *,
         lines.append("clamps per joint: " + ", ".join(
             f"{r.joint} {r.clamped_frames} (largest {r.largest_excess_deg:.1f}°)" for r in hit))
     else:
-        lines.append("clamps per joint: none")
+        lines.append("clamps per joint: none" + (" while sending" if planned else ""))
+    if planned:
+        lines.append("moved into the limits while planning: " + "; ".join(planned))
     slow = [r for r in limits.values() if r.slewed_frames > 0]
     if slow:
         lines.append("frames slowed to the speed limit, per joint: "

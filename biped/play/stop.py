@@ -10,7 +10,8 @@ import threading
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["ENDINGS", "EXIT_INTERRUPTED", "Aborted", "StopControl", "WalkEnd", "stop_signals"]
+__all__ = ["AGAIN", "ENDINGS", "EXIT_INTERRUPTED", "SIGNAL_ENDINGS", "Aborted", "StopControl",
+           "WalkEnd", "stop_signals"]
 
 #: exit status after an interruption by Ctrl-C
 EXIT_INTERRUPTED = 130
@@ -22,6 +23,13 @@ ENDINGS = {
     "SIGTERM": "SIGTERM: walked to the end of the step, rested",
     "Ctrl-C": "Ctrl-C: walked to the end of the step, rested",
 }
+
+
+#: the endings asked for by a signal: the player says at once what it does about them
+SIGNAL_ENDINGS = ("Ctrl-C", "SIGTERM")
+
+#: what a second Ctrl-C does, said when the first one comes
+AGAIN = "Ctrl-C again cuts torque at once and the robot falls"
 
 
 class Aborted(Exception):
@@ -102,6 +110,14 @@ class WalkEnd:
             step_end = math.ceil(cycles * 2.0 - eps) / 2.0
             self.end = step_end if self.end is None else min(self.end, step_end)
         return self.end is not None and next_cycles > self.end + eps
+
+    def seconds_left(self, k: int, cycles: float, next_cycles: float) -> float | None:
+        """After frame ``k`` (at ``cycles``, the next at ``next_cycles``): about how many
+        seconds of walking are left before the end (None: no end yet)."""
+        if self.end is None:
+            return None
+        per_frame = max(next_cycles - cycles, self.EPS)
+        return max(0.0, (self.end - next_cycles) / per_frame) / self.rate_hz
 
     def walked(self, next_cycles: float) -> float:
         """Cycles walked once the last frame has had its time: up to where the next frame
