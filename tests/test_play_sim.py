@@ -125,7 +125,7 @@ def test_a_recorder_failing_mid_walk_stops_the_recording_not_the_walk(tmp_path, 
     assert proc.returncode == 0, proc.stderr
     warned = [ln for ln in proc.stderr.splitlines() if "--video" in ln]
     assert len(warned) == 1 and "the recording stopped" in warned[0]
-    assert "no video was written" in warned[0]
+    assert "no video is written, the walk goes on" in warned[0]
     assert "port was lost" not in proc.stderr and "FFMPEG" not in proc.stderr.upper()
     assert "video:" not in proc.stdout and "ending: the cycles are done" in proc.stdout
     assert link.is_symlink() and __import__("os").readlink(link) == "/dev/full"
@@ -154,3 +154,24 @@ def test_a_fall_in_the_simulation_is_exit_6_and_the_summary_says_when(capsys):
 def test_a_walk_that_stays_up_exits_0():
     result = play(PlayRequest(mood="normal", sim=True, fast=True, cycles=2))
     assert not result.sim_report.fell and result.exit_code == 0 and result.error is None
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/dev/full"), reason="needs /dev/full")
+def test_an_mp4_recorder_failing_is_said_during_the_walk(tmp_path):
+    import io
+
+    _needs_video()
+    link = tmp_path / "full.mp4"
+    link.symlink_to("/dev/full")
+    said_at = []
+
+    def hook(player, stage, index):
+        if player.warnings and not said_at:
+            said_at.append((stage, player.stats.walk_frames))
+
+    err = io.StringIO()
+    result = play(PlayRequest(mood="normal", sim=True, fast=True, cycles=2, video=link),
+                  out=io.StringIO(), err=err, on_frame=hook)
+    assert result.exit_code == 0 and result.error is None
+    assert said_at and said_at[0][0] in ("ramp_in", "walk")  # not after the end
+    assert err.getvalue().count("the recording stopped") == 1

@@ -132,11 +132,8 @@ def play(
             print(f"sim report: {result.sim_report.write_json(request.sim_report)}", file=out)
     if video is not None:
         print(f"video: {video}", file=out)
-    elif sim is not None and sim.video_failure is not None:
-        why, at = sim.video_failure
-        when = "" if at is None else f" at {at:.1f} s"
-        warn(f"--video {request.video}: the recording stopped{when} ({why}); no video was "
-             "written, the walk went on")
+    elif sim is not None and sim.video_failure is not None and not sim.video_said:
+        warn(video_stopped(request.video, *sim.video_failure))  # at the end (a GIF's writing)
     return result
 
 
@@ -361,24 +358,39 @@ def fell(result: PlayResult) -> None:
 
 
 def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook | None:
-    """The per-frame hook: the caller's, and with ``--viewer`` the viewer brought up to
+    """The per-frame hook: the caller's; with ``--video``, a recording that stopped said at
+    once (as a warning above the status line); with ``--viewer`` the viewer brought up to
     date (at most 60 times a second of wall time)."""
-    if sim is None or not request.viewer:
+    if sim is None or not (request.viewer or request.video is not None):
         return on_frame
-    from biped.sim.video import open_viewer
+    viewer = None
+    if request.viewer:
+        from biped.sim.video import open_viewer
 
-    viewer = open_viewer(sim.world)
+        viewer = open_viewer(sim.world)
     last = [0.0]
+    video = sim.video
 
     def hook(player, stage: str, index: int) -> None:
-        now = time.monotonic()
-        if now - last[0] >= 1.0 / 60.0 and viewer.is_running():
-            last[0] = now
-            viewer.sync()
+        if video is not None and video.failure is not None and not sim.video_said:
+            sim.video_said = True
+            player._warn(video_stopped(request.video, video.failure, video.failed_at_s))
+        if viewer is not None:
+            now = time.monotonic()
+            if now - last[0] >= 1.0 / 60.0 and viewer.is_running():
+                last[0] = now
+                viewer.sync()
         if on_frame is not None:
             on_frame(player, stage, index)
 
     return hook
+
+
+def video_stopped(path, why: str, at: float | None) -> str:
+    """The warning for a video whose recording stopped before its end."""
+    when = "" if at is None else f" at {at:.1f} s"
+    return (f"--video {path}: the recording stopped{when} ({why}); no video is written, the "
+            "walk goes on")
 
 
 def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):

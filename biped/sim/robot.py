@@ -171,6 +171,8 @@ class SimRobot:
         self.video = None
         #: (why, sim time) a video's recording stopped before its end, else None
         self.video_failure: tuple[str, float | None] | None = None
+        #: whether the player has said so already (during the walk)
+        self.video_said = False
         self.chain: EmulatedChain | None = None
         #: the chain clock's time of world time 0: the first torque on (None before it)
         self.start: float | None = None
