@@ -63,8 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(2 * width / 100, height / 100 + 1.0))
-    for ax, pose, title in ((axes[0], calibration, "calibrate in this pose: the " + CALIBRATION_POSE),
-                            (axes[1], home, "not in this one: the " + HOME_POSE)):
+    panels = ((axes[0], calibration, "calibrate in this pose: the " + CALIBRATION_POSE),
+              (axes[1], home, "not in this one: the " + HOME_POSE))
+    for ax, pose, title in panels:
         ax.imshow(render(pose, width, height, azimuth=180.0))
         ax.set_xticks([])
         ax.set_yticks([])

@@ -87,7 +87,8 @@ not_driven: [
 #   dof          the skeleton dof it follows (<object>.<axis>), or null to hold `offset`
 #   sign         1 or -1: -1 when a positive skeleton angle turns the servo negative
 #   offset       deg, optional (default 0): the servo's angle when the dof is 0;
-#                `biped calibrate` rewrites this key
+#                `biped calibrate` rewrites this key, reading the robot in the calibration
+#                pose (standing straight, arms hanging), not the home (T) pose below
 #   min, max     deg, the servo's angle limits (from its zero position, after sign/offset);
 #                must lie within the model's range (XM430: -180..179.9) and contain offset
 #   speed_limit  deg/s, > 0: largest change of the joint angle per second (XM430-W350
