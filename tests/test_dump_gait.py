@@ -11,6 +11,7 @@ import pytest
 
 from biped.cli import main
 from biped.emulator import EmulatedChain, EmulatedServo
+from biped.emulator.engine.chain import imu_devices
 from biped.play.clock import VirtualClock
 from biped.play.session import PlayRequest, play
 from biped.servo.config import load_config
@@ -37,7 +38,8 @@ def _play_goals(config, **kw):
     and each servo's goals (its history: the present-pose write, the ramp, the walk, ...)."""
     clock = VirtualClock(0.0)
     emu = EmulatedChain([EmulatedServo(s.id, s.model) for s in config.servos],
-                        protocol=config.bus.protocol, baudrate=config.bus.baudrate, clock=clock)
+                        protocol=config.bus.protocol, baudrate=config.bus.baudrate, clock=clock,
+                        devices=imu_devices(config))  # the OP3's OpenCR, as play expects it
     req = PlayRequest(dry_run=True, fast=True, rate_hz=RATE, config=config.path, gait="robot",
                       **kw)
     out = io.StringIO()

@@ -285,7 +285,8 @@ def test_ignore_missing_refuses_a_missing_leg_servo_for_the_robot_gait(config, t
     clock = VirtualClock(0.0)
     servos = [EmulatedServo(s.id, s.model) for s in config.servos]
     emu = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
-                        clock=clock, faults=Faults(absent={knee.id}))
+                        clock=clock, faults=Faults(absent={knee.id}),
+                        devices=imu_devices(config))
     req = PlayRequest(mood="normal", dry_run=True, cycles=2, ignore_missing=True)
     out = io.StringIO()
     with pytest.raises(ServoMismatchError) as err:
@@ -304,7 +305,7 @@ def test_ignore_missing_walks_the_robot_gait_without_a_head_servo(config, tmp_pa
     clock = VirtualClock(0.0)
     servos = [EmulatedServo(s.id, s.model) for s in config.servos]
     emu = EmulatedChain(servos, protocol=config.bus.protocol, baudrate=config.bus.baudrate,
-                        clock=clock, faults=Faults(absent={pan.id}))
+                        clock=clock, faults=Faults(absent={pan.id}), devices=imu_devices(config))
     err = io.StringIO()
     result = play(PlayRequest(mood="normal", dry_run=True, cycles=2, ignore_missing=True),
                   out=io.StringIO(), err=err, emulated=emu, clock=clock)
