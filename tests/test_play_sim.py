@@ -146,6 +146,9 @@ def test_a_fall_in_the_simulation_is_exit_6_and_the_summary_says_when(capsys):
     assert " s into the " in err[-1] and "Traceback" not in captured.err
     fell = [ln for ln in captured.out.splitlines() if ln.startswith("sim: fell at ")]
     assert len(fell) == 1
+    ending = captured.out.splitlines()[[ln.startswith("ending: ") for ln in
+                                        captured.out.splitlines()].index(True)]
+    assert "; the robot fell " in ending and " s into the " in ending
     # the error line and the summary name the same instant
     assert fell[0].split("fell at ")[1].split(" s")[0] == \
         err[-1].split("fell ")[1].split(" s")[0]

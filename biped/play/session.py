@@ -354,6 +354,10 @@ def fell(result: PlayResult) -> None:
             else "during the walk")
     result.error = FallError(f"the simulated robot fell {when} (see the sim: lines above)",
                              fell_at_s=at)
+    # the summary's first line says how the walk ended: the fall is part of it
+    first = f"ending: {result.ending}"
+    if result.summary.startswith(first):
+        result.summary = f"{first}; the robot fell {when}" + result.summary[len(first):]
     result.exit_code = FallError.exit_code
 
 
