@@ -152,13 +152,19 @@ def test_the_servo_model_comes_from_the_robot_file():
     body = load_body(root / "biped" / "robots" / "op3.xml")
     s = ServoModel.from_body(body)
     n = body.n_joints
-    # biped's OP3 file: kp 21.1 on every position servo, damping 1.084, armature 0.045
+    # biped's OP3 file: kp 21.1 on every position servo, damping 0.851 (the XM430-W350's
+    # back-EMF: 4.1 N*m stalled, 0 at 276 deg/s), armature 0.045, drive 4.1 N*m
     assert s.stiffness_nm_per_rad == (21.1,) * n
-    assert s.damping_nms_per_rad == pytest.approx((1.084,) * n)
+    assert s.damping_nms_per_rad == pytest.approx((0.851,) * n)
     assert s.armature_kgm2 == pytest.approx((0.045,) * n)
+    assert s.drive_nm == pytest.approx((4.1,) * n)
+    no_load = np.degrees(np.array(s.drive_nm) / np.array(s.damping_nms_per_rad))
+    assert no_load == pytest.approx(np.full(n, 276.0), abs=1.0)
     q = np.zeros((1, n))
     tau = np.ones((1, n))
     assert s.command(q, q, q, tau) == pytest.approx(np.full((1, n), 1 / 21.1))
+    # the duty: 1 N*m of the drive's 4.1
+    assert s.duty(np.degrees(s.command(q, q, q, tau)), q) == pytest.approx(np.full((1, n), 1 / 4.1))
 
 
 def test_the_servo_command_adds_sag_lag_and_inertia():

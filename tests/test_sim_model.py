@@ -86,7 +86,10 @@ def test_xm430_actuator_and_joint_numbers(model):
     assert model.actuator_forcelimited.all()
     assert np.allclose(model.actuator_forcerange, [-4.1, 4.1])
     hinge_dofs = model.jnt_dofadr[model.actuator_trnid[:, 0]]
-    assert np.allclose(model.dof_damping[hinge_dofs], 1.084)
+    # the XM430-W350's back-EMF at 12 V: the 4.1 N*m stall torque over its 46 rpm no-load
+    # speed, so the torque falls linearly to 0 at 276 deg/s (the Menagerie's 1.084: 217)
+    assert np.allclose(model.dof_damping[hinge_dofs], 0.851)
+    assert np.degrees(4.1 / 0.851) == pytest.approx(46 * 6, abs=1.0)
     assert np.allclose(model.dof_armature[hinge_dofs], 0.045)
     assert np.allclose(model.dof_frictionloss[hinge_dofs], 0.03)
 

@@ -23,6 +23,7 @@ the servo's own dead band absorbs better than a jump would.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,11 +44,13 @@ class ServoModel:
     """A position servo: ``stiffness_nm_per_rad`` (P gain as torque per error),
     ``damping_nms_per_rad`` (torque per speed), ``armature_kgm2`` (reflected inertia);
     each one number for every joint or a tuple of one per joint (the body's joint order).
-    The MuJoCo Menagerie's OP3 uses 21.1, 1.084, 0.045 for its XM430-W350 servos."""
+    ``drive_nm``: the most torque its drive gives (the position actuator's force range).
+    biped's OP3 file: 21.1, 0.851 (the XM430-W350's back-EMF), 0.045 and 4.1."""
 
     stiffness_nm_per_rad: Gain
     damping_nms_per_rad: Gain = 0.0
     armature_kgm2: Gain = 0.0
+    drive_nm: Gain = math.inf  # the largest torque the drive gives (the actuator's force range)
 
     @classmethod
     def from_body(cls, body: Body) -> "ServoModel":
@@ -61,7 +64,10 @@ class ServoModel:
         return cls(stiffness_nm_per_rad=tuple(float(a.kp) for a in act),
                    damping_nms_per_rad=tuple(float(d + a.kv)
                                              for d, a in zip(body.damping, act)),
-                   armature_kgm2=tuple(float(a) for a in body.armature))
+                   armature_kgm2=tuple(float(a) for a in body.armature),
+                   drive_nm=tuple(math.inf if a.forcerange is None
+                                  else float(min(-a.forcerange[0], a.forcerange[1]))
+                                  for a in act))
 
     def command(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
                 tau: np.ndarray) -> np.ndarray:
@@ -70,6 +76,16 @@ class ServoModel:
                                                          self.damping_nms_per_rad,
                                                          self.armature_kgm2))
         return q + (tau + b * qd + j * qdd) / k
+
+    def duty(self, command_deg: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
+        """The share of its drive each servo needs to follow ``angles_deg`` when sent
+        ``command_deg`` (both (N, J), degrees): kp times the lead over the drive's limit.
+        Beyond 1 (either sign) the servo cannot give what the plan needs and lags it; at
+        speed the back-EMF (the damping) takes its share of the drive too, so this is the
+        torque-speed line's test, not only the stall torque's."""
+        k = np.asarray(self.stiffness_nm_per_rad, dtype=float)
+        drive = np.asarray(self.drive_nm, dtype=float)
+        return np.radians(command_deg - angles_deg) * k / drive
 
 
 def _subtree_masks(body: Body) -> np.ndarray:

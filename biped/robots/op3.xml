@@ -27,17 +27,24 @@
   <compiler angle="radian" autolimits="true"/>
 
   <default>
-    <!-- Joint friction as in the Menagerie's OP3: damping 1.084 N*m*s/rad, armature
-         (reflected rotor inertia of the geared servo) 0.045 kg*m^2, dry friction 0.03 N*m.
+    <!-- The geared servo's own dynamics (Dynamixel XM430-W350 at 12 V).  Its DC motor gives
+         torque = stall * (duty - speed / no-load speed), stall 4.1 N*m, no load 46 rpm
+         (4.82 rad/s; ROBOTIS e-Manual, XM430-W350 specifications): the back-EMF term is a
+         damping of 4.1 / 4.82 = 0.851 N*m*s/rad, so that at full duty the torque falls
+         linearly to 0 at 276 deg/s (the Menagerie's 1.084 would stop it at 217 deg/s).
+         The duty part is the actuator below.  Armature (reflected rotor inertia) 0.045
+         kg*m^2 and dry gear friction 0.03 N*m as the Menagerie's OP3.
          Range: the XM430's full turn; the servo angle limits are enforced by biped's servo
          map, the mechanical stops by the collision geometry. -->
-    <joint type="hinge" damping="1.084" armature="0.045" frictionloss="0.03"
+    <joint type="hinge" damping="0.851" armature="0.045" frictionloss="0.03"
            range="-3.14159 3.14159"/>
     <!-- Contact time constant 4 ms (twice the 2 ms time step), as the Menagerie's OP3. -->
     <geom solref="0.004 1" rgba="0.75 0.75 0.78 1"/>
     <!-- Dynamixel XM430-W350 in position mode: kp 21.1 N*m/rad as the Menagerie's OP3;
-         torque limited to its stall torque, 4.1 N*m at 12 V (ROBOTIS e-Manual, XM430-W350
-         specifications; the Menagerie uses 5 N*m). -->
+         the drive (the PWM duty times the stall torque) limited to the stall torque, 4.1 N*m
+         at 12 V (the Menagerie uses 5 N*m); with the joint's damping above this is the
+         servo's torque-speed line.  biped's simulation scales the range by PWM Limit / 885,
+         which scales the whole line as a lower duty does. -->
     <position kp="21.1" forcerange="-4.1 4.1" ctrlrange="-3.14159 3.14159"/>
     <default class="torso">
       <geom type="box" rgba="0.25 0.25 0.28 1"/>

@@ -91,8 +91,12 @@ not_driven: [
 #                pose (standing straight, arms hanging), not the home (T) pose below
 #   min, max     deg, the servo's angle limits (from its zero position, after sign/offset);
 #                must lie within the model's range (XM430: -180..179.9) and contain offset
-#   speed_limit  deg/s, > 0: largest change of the joint angle per second (XM430-W350
-#                turns at most about 276 deg/s at 12 V without load)
+#   speed_limit  deg/s, > 0: largest change of the commanded angle per second.  The
+#                XM430-W350 turns at most 276 deg/s at 12 V without load (e-Manual; its
+#                torque falls linearly from 4.1 N*m stalled to 0 there); 240 is the
+#                speed it still reaches carrying 0.55 N*m, and a command never moves
+#                faster than that (the robot gait's own test of what a servo can follow
+#                is its drive's duty: docs/gait.md)
 #
 # Signs: the OP3's joint axes (x forward, y left, z up; positive by the right-hand rule)
 # compared with the skeleton's clinical signs (the same for both sides).  Every servo at
