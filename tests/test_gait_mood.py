@@ -2,7 +2,7 @@
 
 Properties: the moods keep their order and their ratios to the normal walk in cadence,
 stride, swing height and lean (one spatial and one tempo factor for all of them; the
-clearance all of Froude's, not the stride's factor); the
+clearance Froude's scaled like the stride, never below LIFT_FLOOR of it); the
 factors are derived for the body and config (a bigger body gets its own), and at them
 every shipped mood plans within its limits; arm and head curves come from the paper walk
 on the robot's own proportions; the mood files' double_support key.
@@ -17,8 +17,8 @@ import pytest
 
 from biped.gait import cache
 from biped.gait.body import load_body
-from biped.gait.moodgait import (STRIDE_LEGS, figures, gait_params, leg_length_m,
-                                 robot_factors)
+from biped.gait.moodgait import (DUTY_SHARE, LIFT_FLOOR, STRIDE_LEGS, SUPPORT_SHARE,
+                                 figures, gait_params, leg_length_m, robot_factors)
 from biped.servo.config import load_config
 from biped.synthesis import skeleton
 from biped.synthesis.mood import default_double_support, load_mood, mood_names
@@ -81,9 +81,12 @@ def test_the_moods_keep_their_order_and_ratios_on_the_robot(op3, params):
     lean = {m: p.torso_pitch_deg for m, p in params.items()}
     assert lean == pytest.approx({"normal": 0.0, "bored": 8.0, "brisk": 2.0, "sad": 14.0,
                                   "tired": 16.0})
-    # double support from the mood files: tired and sad longer, brisk shorter
+    # double support from the mood files (the robot's share of it): tired and sad longer,
+    # brisk shorter
     ds = {m: p.double_support for m, p in params.items()}
     assert ds["tired"] > ds["normal"] and ds["sad"] > ds["normal"] > ds["brisk"]
+    assert ds == pytest.approx({m: SUPPORT_SHARE * load_mood(m).double_support_share
+                                for m in ds})
 
 
 def test_one_spatial_and_one_tempo_factor_for_every_mood(op3, params):
@@ -101,17 +104,18 @@ def test_one_spatial_and_one_tempo_factor_for_every_mood(op3, params):
     assert f.spatial_by and f.tempo_by
 
 
-def test_the_clearance_is_froudes_and_the_stride_gives_way(op3, params):
-    """The swing clearance is the mood's (H_h) scaled by the body (lambda): all of
-    Froude's, the clearance first (a robot that trips is worse than one that steps shorter),
-    not the stride's spatial factor, which left the OP3's foot 3-6 mm up."""
+def test_the_clearance_goes_with_the_stride_down_to_its_floor(op3, params):
+    """The swing clearance is the mood's (H_h) scaled by the body (lambda) and by the
+    stride's spatial factor, but never below LIFT_FLOOR of Froude's: at the robot's pace a
+    clearance of the stride's share left softer servos' soles 2 mm up, scuffing."""
     body, config = op3
     f = robot_factors(body, config)
     fig = {m: figures(m, body, config) for m in mood_names()}
     L = leg_length_m(body)
-    assert f.lift == 1.0 and f.spatial < f.lift
+    assert f.lift == pytest.approx(max(f.spatial, LIFT_FLOOR))
     for m, p in params.items():
-        assert p.step_height_m == pytest.approx(fig[m].clearance_m * f.leg_ratio, rel=1e-9)
+        assert p.step_height_m == pytest.approx(fig[m].clearance_m * f.leg_ratio * f.lift,
+                                                rel=1e-9)
     h = {m: p.step_height_m for m, p in params.items()}
     # the moods' ratios to normal are the paper walk's: tired lowest, brisk highest
     for m in h:
@@ -119,11 +123,30 @@ def test_the_clearance_is_froudes_and_the_stride_gives_way(op3, params):
                                                    rel=1e-9)
     assert h["tired"] < h["sad"] < h["normal"] < h["bored"] < h["brisk"]
     assert _order(h) == _order({m: g.clearance_m for m, g in fig.items()})
-    # the OP3 steps over a cable: normal lifts its foot 0.11 leg lengths (28 mm), tired
-    # 0.07 (17 mm); and with that the stride is still at least the 71 mm per cycle normal
-    # took before the clearance (with its 3-6 mm) was raised
-    assert h["normal"] >= 0.11 * L and h["tired"] >= 0.065 * L
-    assert params["normal"].stride_m >= 0.071
+    # tired shuffles, yet clears a cable: 0.04 leg lengths (10 mm); normal 0.06 (15 mm)
+    assert h["tired"] >= 0.04 * L and h["normal"] >= 0.06 * L
+
+
+def test_the_pace_is_the_servos_drive(op3, params):
+    """The tempo is the fastest at which no shipped mood asks a servo's drive for more
+    than it gives (duty beyond 1, the torque-speed line) for more than DUTY_SHARE of its
+    cycle and stop: close to that share, and within it."""
+    from biped.gait.track import GaitTrack, TrackEntry
+
+    body, config = op3
+    f = robot_factors(body, config)
+    assert "drive" in f.tempo_by
+    worst = 0.0
+    for m in ("brisk", "normal", "sad"):
+        track = GaitTrack(body, [TrackEntry(params[m], 2, m)], config=config)
+        j, share = track.checks.saturated()
+        worst = max(worst, share)
+        assert share <= DUTY_SHARE * 1.1, (m, track.joint_names[j], share)
+    # brisk, the fastest, sets it: its drive saturates near the share
+    assert worst >= 0.5 * DUTY_SHARE
+    # three times the pace the walk had with the stall torque only (normal 0.051 m/s)
+    v = {m: p.stride_m / p.period_s for m, p in params.items()}
+    assert v["normal"] >= 0.15 and v["brisk"] >= 0.2
 
 
 def test_the_arms_and_head_follow_the_paper_walk_on_the_robot(op3, params):
@@ -139,9 +162,11 @@ def test_the_arms_and_head_follow_the_paper_walk_on_the_robot(op3, params):
         ph = np.arange(64) / 64
         want = smap.joint_degrees(walk.angles_at(ph))[:, smap.joints.index("r_sho_pitch")]
         got = cur.at(ph)[:, cur.joints.index("r_sho_pitch")]
-        # the swing about its mean, scaled by the spatial factor; the mean as it is
+        # the swing about its mean, scaled by the arms' factor (at least the stride's);
+        # the mean as it is
+        assert f.arms >= f.spatial
         assert got.mean() == pytest.approx(want.mean(), abs=0.05)
-        assert np.ptp(got) == pytest.approx(f.spatial * np.ptp(want), rel=0.03)
+        assert np.ptp(got) == pytest.approx(f.arms * np.ptp(want), rel=0.03)
         assert np.corrcoef(got, want)[0, 1] > 0.999
     # brisk swings its arms more than normal, tired and sad hardly at all
     swing = {m: np.ptp(p.upper.at(np.arange(64) / 64)[:, p.upper.joints.index("r_sho_pitch")])

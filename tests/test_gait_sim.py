@@ -40,7 +40,11 @@ def test_a_few_cycles_walk_upright_and_straight(bench, mood):
     assert r.beyond_limits == 0 and r.passed
     assert r.lean_deg == pytest.approx(track.entries[0].params.torso_pitch_deg, abs=1.0)
     # the swing foot rises as high as planned (the lowest sole corner's highest point in
-    # a swing): no drag from servo sag; Froude's clearance, normal 29 mm, tired 17 mm
+    # a swing): no drag from servo sag; normal 17 mm, tired (a shuffle) 10 mm
     plan = track.entries[0].params.step_height_m
     assert r.swing_height_m == pytest.approx(plan, rel=0.15)
-    assert r.swing_height_m >= {"normal": 25e-3, "tired": 14e-3}[mood]
+    assert r.swing_height_m >= {"normal": 14e-3, "tired": 8e-3}[mood]
+    # at the robot's own pace (three times the 51 mm/s normal walked before the servos
+    # had their torque-speed line), and the simulated robot covers it (>= 80 % above)
+    p = track.entries[0].params
+    assert p.stride_m / p.period_s >= {"normal": 0.15, "tired": 0.10}[mood]

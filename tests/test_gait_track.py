@@ -14,7 +14,7 @@ import pytest
 
 from biped.gait.body import Side, load_body
 from biped.gait.errors import GaitPlanError
-from biped.gait.moodgait import gait_params
+from biped.gait.moodgait import DUTY_SHARE, gait_params
 from biped.gait.params import GaitParams
 from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
@@ -130,10 +130,11 @@ def test_schedule_changes_have_no_jump_in_command_or_speed(schedule):
     tr = schedule
     t = np.arange(0.0, tr.duration_s, 1e-3)
     fr = tr.sample(t)
+    # the servos' drives keep up but for the walk's allowed share
+    assert tr.checks.saturated()[1] <= DUTY_SHARE
     for arr in (fr.command_deg, fr.angles_deg):
         v = np.diff(arr, axis=0) / 1e-3  # deg/s
         a = np.diff(v, axis=0) / 1e-3  # deg/s^2
-        assert np.abs(v).max() < 240.0
         # around each part's joint (start -> cycle -> change -> cycle -> ... -> stop)
         # neither the angle nor the speed jumps: no larger step there than anywhere else
         joints = np.array([s.t0 for s in tr._segments[1:]])
@@ -214,7 +215,8 @@ def test_every_frame_keeps_the_zmp_margin_through_start_changes_and_stop(schedul
 def test_every_shipped_mood_keeps_the_joint_and_speed_limits(tracks, mood):
     c = tracks[mood].checks
     assert c.within_limits, str(c)
-    assert c.speed_ratio() <= 1.0, str(c)
+    # the drive saturates for no more than the share the tempo was derived for
+    assert c.saturated()[1] <= DUTY_SHARE, str(c)
     assert c.min_zmp_margin_m >= tracks[mood].entries[0].params.zmp_margin_m
 
 

@@ -1,94 +1,39 @@
 """The mood on a robot: gait parameters for a body from the mood's own paper walk.
 
     params = gait_params("tired", body, config)          # a GaitParams
-    f = robot_factors(body, config)                        # the two shared factors
+    f = robot_factors(body, config)                        # the shared factors
 
-What a mood gives (:func:`mood_figures`), from its paper walk on the human body
-(``build_walk(mood, "human")``): the cycle T_h, the stride S_h (advance per cycle), the
-swing clearance H_h (the highest the airborne foot's lowest point rises over its swing,
-both feet's mean), the trunk lean (abdomen.x + chest.x: the OP3's trunk is rigid, so the
-whole torso leans and the hips hold it, a hip-pitch offset), the pelvis list and turn
-(half the range of pelvis.y and pelvis.z over the cycle); from the mood file its
-``double_support``; from its paper walk on the ROBOT's proportions (the config's; the
-arms solved for the robot's own arm by :mod:`biped.synthesis.arm_ik`), the arm and head
-joints as curves of the cycle's phase (servo angles through the config's map; the head's
-tilt is neck.x + head.x, its pan neck.z + head.z, the head relative to the trunk), fitted
-by their first harmonics (:class:`~biped.gait.curves.JointCurves`).
-
-Scaled by the body (Froude similarity; L = the hip pitch axes' height above the soles with
-the legs straight, against the human proportions' leg length; lambda = L / L_human):
+A mood gives (:func:`mood_figures`) its paper walk's cycle T_h, stride S_h and swing
+clearance H_h on the human body, its trunk lean, pelvis list and turn, its
+``double_support``, and its arm and head curves from its paper walk on the robot's own
+proportions.  On a body of leg ratio lambda (Froude similarity):
 
     period_s      = T_h * sqrt(lambda) / tempo
-    stride_m      = S_h * lambda * spatial
-    step_height_m = H_h * lambda * lift
-    the swings that go with the stride (each arm joint about its mean over the cycle, the
-    pelvis list and turn) times ``spatial``
+    stride_m      = S_h * lambda * spatial         (the pelvis list and turn times spatial)
+    step_height_m = H_h * lambda * lift            (lift = spatial, at least LIFT_FLOOR)
+    upper curves  = their swing about the mean times ``arms``; postures as they are
+    double_support = the mood's times SUPPORT_SHARE
 
-and the postures as they are (the trunk's lean, the head, where the arms hang and how
-the elbows bend).  A walk scaled to ``spatial`` of its stride on legs of the same length
-swings its joints about ``spatial`` as far, and people swing their arms less as their
-steps shorten; the arms' swing at the human amplitude would also set the cadence alone
-(brisk's 90 deg shoulder swing needs over 270 deg/s at a 1 s cycle, more than an
-XM430-W350 turns).  ``spatial``, ``lift`` and ``tempo`` are
-ONE set for every mood on the body, so the moods keep their ratios to each other (a mood
-is a difference from the normal walk: Unuma, Anjyo & Takeuchi 1995).  The program derives
-them (:func:`robot_factors`), not a table per robot or per mood:
+``spatial``, ``tempo``, ``lift`` and ``arms`` are ONE set for every mood on the body, so the
+moods keep their ratios to each other (a mood is a difference from the normal walk: Unuma,
+Anjyo & Takeuchi 1995).  They are derived (:func:`robot_factors`), not tabled:
 
-- spatial: the largest <= 1 for which the longest shipped stride is at most
-  ``STRIDE_LEGS`` leg lengths (cap; the longest strides measured to walk, open-loop, on
-  the MuJoCo OP3 in every world: 0.12 m per cycle on its 0.25 m legs) and every shipped
-  mood plans (its multi-body ZMP ``zmp_margin_m`` inside the support polygon) with its
-  planned angles and servo commands, over a cycle and over its stop (whose half step
-  bends the swing ankle most), ``LIMIT_MARGIN_DEG`` inside every joint's limits (the
-  config's servo limits within the model's ranges), with the swing at Froude's clearance;
-- lift: the clearance's share of Froude's (H_h * lambda): all of it (``LIFT`` = 1), and
-  the stride gives way first (a robot that trips is worse than one that steps shorter).
-  The clearance is not the stride's ``spatial``: the swing's knee and ankle are bent by
-  the crouch plus the lift whatever the stride (on the OP3 the clearance at spatial would
-  be 3-6 mm, and any cable trips it).  Lifting the foot while it is still behind the hip
-  dorsiflexes the swing ankle most (about 54 deg on the OP3 at Froude's clearance from
-  the crouch below, within its 70); the lift's cost is the swing knee's speed, which sets
-  the tempo;
-- tempo: the largest <= 1 for which every shipped mood's commands (sag and lag
-  compensated for the robot file's servos) turn no servo faster than ``SPEED_SHARE`` of
-  its config speed limit (the swing knee's, lifting and lowering the foot, on the OP3).
+- spatial: the largest <= 1 at which the longest shipped stride is at most STRIDE_LEGS leg
+  lengths and every shipped mood plans LIMIT_MARGIN_DEG inside every joint's limits (its
+  cycle and its stop, commands and angles);
+- tempo: the largest <= 1 at which no shipped mood asks a servo's drive for more than it
+  gives (:meth:`~biped.gait.servo.ServoModel.duty` beyond 1: the torque-speed line, the
+  back-EMF included) for more than DUTY_SHARE of its cycle and stop.  The plan is what
+  the servos can follow, so what balances in the plan balances on the robot;
+- arms: as far as the mood's own swing where the arm and head joints turn at most
+  ARM_SPEED_SHARE of their servo's no-load speed, at least spatial.
 
-On the OP3 the tempo the knee allows (0.42: normal's cycle 1.37 s, 87 steps a minute) is
-slow enough that the pelvis sways nearly over the stance sole, and the stance hip's
-adduction (the config's 10 deg, where the legs would cross) sets the spatial factor
-(0.19: normal's stride 77 mm), bored's the first; the single-support ZMP is kept
-``INSET_SOLE`` sole widths inside the sole's centre for it.
-
-Spatial and tempo are found by a few secant steps on plans of the five shipped moods (the
-joint excursions grow with the stride, the speeds with the cadence), to within 3 % of the
-speed share and 0.3 deg (or 2 % of the factor) of the nearest limit; ~4 s of CPU a step,
-a few steps on the OP3, ~25 s cold (the start and change windows are checked when a track
-is built: :class:`~biped.gait.track.GaitTrack` refuses commands beyond a joint limit).  The
-result is cached in this process and on disk (:mod:`biped.gait.cache`, keyed by the
-robot file, the config's proportions and limits, and the shipped mood files).  A user's
-robot gets its own factors the same way; a user's mood walks with the shipped moods'
-factors.
-
-Robot-walk choices that are not the mood's, the same for every mood (fractions of the
-body, as measured to walk on the OP3): the crouch (``CROUCH_LEGS`` leg lengths), the
-ZMP margin (``MARGIN_SOLE`` sole lengths) and inset (``INSET_SOLE`` sole widths), the
-swing sole's toe-down pitch.  The crouch and the pitch are the tempo's: a lift of h
-needs the hip-to-ankle distance to shrink by h, and the more the knee is already bent
-the less it turns for that (the distance changes with the sine of half the knee angle),
-so a deeper crouch lets the swing knee lift the foot at a faster cadence; a toe-down
-sole turns about its toe and so lifts the ankle higher than the clearance (6 deg: 6.6 mm
-more on the OP3's 127 mm sole).  Measured on the OP3 (the factors derived, Froude's
-clearance kept): crouch 0.06 leg lengths, pitch 6 deg: tempo 0.283, spatial 0.230;
-crouch 0.10: 0.335, 0.202; crouch 0.14: 0.365, 0.186; pitch 0: 0.305, 0.253; crouch
-0.14, pitch 0: 0.391, 0.215; crouch 0.18 (45 mm), pitch 0: 0.416, 0.190, the knee at
-72-100 deg of its 130, every shipped walk balanced in every world of
-tools/bench_track_sim.py.  (ROBOTIS walks the OP3 from a 35 mm crouch:
-op3_walking_module param.yaml.)  A swing height held at a steady speed with smooth
-turns (peak rate 2.86 against the bump's 3.43) lowered the knee's planned speed 17 %
-but raised its sag and lag compensated command's (the inertial terms follow the lift's
-acceleration and jerk at lift-off): the bump stays.  Arm and head curves beyond a
-joint's limits are moved (shifted, or scaled about their mean when their range does not
-fit) to ``LIMIT_MARGIN_DEG`` inside them, and :attr:`MoodFigures.notes` says so.
+Secant steps on plans of the shipped moods find them (a few seconds a step); the result is
+cached in this process and on disk (:mod:`biped.gait.cache`).  A user's robot gets its own
+factors the same way; a user's mood walks with the shipped moods' factors.  The choices
+that are the body's, not the mood's (the crouch, the double support's share, the ZMP margin
+and inset, the clearance's floor) are fractions of the body; docs/gait.md gives what each
+was measured to do on the simulated OP3.
 """
 
 from __future__ import annotations
@@ -109,16 +54,18 @@ from biped.gait.servo import ServoModel
 from biped.gait.table import tabulate
 
 __all__ = ["gait_params", "robot_factors", "mood_figures", "RobotFactors", "MoodFigures",
-           "leg_length_m", "STRIDE_LEGS", "SPEED_SHARE", "LIMIT_MARGIN_DEG"]
+           "leg_length_m", "STRIDE_LEGS", "DUTY_SHARE", "LIMIT_MARGIN_DEG"]
 
-STRIDE_LEGS = 0.48
-SPEED_SHARE = 0.9
+STRIDE_LEGS = 0.8  # ROBOTIS's engine on the model: 0.05 m steps walk, 0.06 fall (a cycle)
+DUTY_SHARE = 0.10  # the share of a cycle a servo's drive may saturate (see the module)
+ARM_SPEED_SHARE = 0.6  # of the servo's no-load speed, for the arm and head swings
 LIMIT_MARGIN_DEG = 1.0
-CROUCH_LEGS = 0.18  # the tempo's (see the module)
+CROUCH_LEGS = 0.12  # 30 mm on the OP3: a deeper crouch loads the stance knee more
+SUPPORT_SHARE = 0.5  # the robot's double support: this share of the mood's
+LIFT_FLOOR = 0.6  # the swing clearance's least share of Froude's (see the module)
 MARGIN_SOLE = 0.08
 INSET_SOLE = 0.30
 SWING_PITCH_DEG = 0.0  # level: a toe-down sole lifts the ankle higher (see the module)
-LIFT = 1.0  # the swing clearance's share of Froude's: all of it (see the module)
 _SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
 _MAX_STEPS = 12
 
@@ -144,7 +91,9 @@ class MoodFigures:
 class RobotFactors:
     """The body's scale (``leg_ratio`` = lambda) and the shared factors, with what set
     each (``spatial_by``, ``tempo_by``: the mood and joint, or the stride cap); ``lift``
-    scales the Froude clearance (1: the mood's H_h * lambda)."""
+    scales Froude's clearance (the stride's ``spatial``: a shorter step lifts less);
+    ``arms`` the arm and head swings about their means (as far as the servos' speed lets
+    them at the tempo, at least ``spatial``)."""
 
     leg_ratio: float
     spatial: float
@@ -152,11 +101,12 @@ class RobotFactors:
     spatial_by: str
     tempo_by: str
     lift: float = 1.0
+    arms: float = 1.0
 
     def __str__(self) -> str:
         return (f"leg ratio {self.leg_ratio:.3f}; spatial factor {self.spatial:.3f} "
-                f"({self.spatial_by}); lift factor {self.lift:.3f}; tempo factor "
-                f"{self.tempo:.3f} ({self.tempo_by})")
+                f"({self.spatial_by}); lift factor {self.lift:.3f}; arm swing factor "
+                f"{self.arms:.3f}; tempo factor {self.tempo:.3f} ({self.tempo_by})")
 
 
 def leg_length_m(body: Body) -> float:
@@ -266,14 +216,15 @@ def params_from(fig: MoodFigures, body: Body, factors: RobotFactors) -> GaitPara
     return GaitParams(period_s=fig.period_s * math.sqrt(lam) / factors.tempo,
                       stride_m=fig.stride_m * lam * factors.spatial,
                       step_height_m=fig.clearance_m * lam * factors.lift,
-                      double_support=fig.double_support, crouch_m=CROUCH_LEGS * L,
+                      double_support=fig.double_support * SUPPORT_SHARE,
+                      crouch_m=CROUCH_LEGS * L,
                       torso_pitch_deg=fig.lean_deg,
                       torso_roll_deg=fig.list_deg * factors.spatial,
                       torso_yaw_deg=fig.turn_deg * factors.spatial,
                       zmp_margin_m=MARGIN_SOLE * length, zmp_inset_m=INSET_SOLE * width,
                       swing_pitch_deg=SWING_PITCH_DEG,
                       upper=fig.upper.moved(np.zeros(len(fig.upper.joints)),
-                                            np.full(len(fig.upper.joints), factors.spatial)))
+                                            np.full(len(fig.upper.joints), factors.arms)))
 
 
 # ------------------------------------------------------------------ the factors
@@ -303,12 +254,13 @@ def _body_bytes(body: Body) -> bytes:
 @dataclass(frozen=True)
 class _Trial:
     """Every shipped mood planned at one (spatial, tempo): the least room to a joint
-    limit (deg) and the fastest command over its limit's allowed share, each with who."""
+    limit (deg) and the longest a servo's drive saturates, over its allowed share
+    (``DUTY_SHARE``), each with who."""
 
     slack_deg: float
     slack_by: str
-    speed_ratio: float
-    speed_by: str
+    duty_ratio: float
+    duty_by: str
 
 
 def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
@@ -317,7 +269,7 @@ def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
     from biped.gait.track import _limits, _margins, _window_part
     from biped.gait.transitions import plan_stop
 
-    lim, speed = _limits(body, config)
+    lim, _ = _limits(body, config)
     lo = np.array([lim.get(n, (-np.inf, np.inf))[0] for n in body.joint_names])
     hi = np.array([lim.get(n, (-np.inf, np.inf))[1] for n in body.joint_names])
     slack, slack_by, ratio, ratio_by = math.inf, "", 0.0, ""
@@ -354,11 +306,15 @@ def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
             j = int(np.argmin(room))
             if room[j] < slack:
                 slack, slack_by = float(room[j]), f"{fig.name}: {body.joint_names[j]}"
-        cmd = np.concatenate([vals["command_deg"], vals["command_deg"][:1]])
-        sp = np.abs(np.diff(cmd, axis=0)).max(axis=0) * 1e3 / (SPEED_SHARE * speed)
-        j = int(np.argmax(sp))
-        if sp[j] > ratio:
-            ratio, ratio_by = float(sp[j]), f"{fig.name}: {body.joint_names[j]}"
+        # the drive each servo needs for the plan, over the cycle and the stop together
+        u = np.abs(np.concatenate([servo.duty(vals["command_deg"], vals["angles_deg"]),
+                                   servo.duty(ends["command_deg"], ends["angles_deg"])]))
+        share = (u > 1.0).mean(axis=0) / DUTY_SHARE
+        j = int(np.argmax(share))
+        if share[j] > ratio:
+            ratio = float(share[j])
+            ratio_by = (f"{fig.name}: {body.joint_names[j]}'s drive saturated "
+                        f"{100 * share[j] * DUTY_SHARE:.0f} % of the time")
     return _Trial(slack, slack_by, ratio, ratio_by)
 
 
@@ -376,10 +332,13 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
     spatial_by = f"the stride cap: {longest.name} {STRIDE_LEGS:g} leg lengths"
     feasible, bad = 0.0, math.inf  # the largest spatial factor seen to keep the limits,
     history: list[tuple[float, float]] = []  # the smallest seen not to; (factor, room)
-    speeds: list[tuple[float, float]] = []  # (tempo, speed ratio)
+    duties: list[tuple[float, float]] = []  # (tempo, duty ratio)
+    tempo_ok, tempo_bad = 0.0, math.inf  # the fastest seen within the duty, the slowest not
     bracket_tempo = tempo
     for _ in range(_MAX_STEPS):
-        tr = _trial(figs, body, config, RobotFactors(lam, spatial, tempo, "", "", LIFT), servo)
+        arms = _arm_factor(figs, body, lam, tempo, spatial, servo)
+        f = RobotFactors(lam, spatial, tempo, "", "", max(spatial, LIFT_FLOOR), arms)
+        tr = _trial(figs, body, config, f, servo)
         # the room depends on the tempo too (a slower walk sways further over the stance
         # foot): what was seen at a tempo more than 5 % away no longer brackets the factor
         if abs(tempo / bracket_tempo - 1.0) > 0.05:
@@ -395,21 +354,33 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
         # to break a limit, or less than 0.3 deg from the nearest limit
         spatial_done = tr.slack_deg >= -1e-6 and (spatial >= cap or bad - spatial < 0.02 * spatial
                                                   or tr.slack_deg < 0.3)
-        tempo_done = tr.speed_ratio <= 1.0 and (tr.speed_ratio > 0.97 or tempo >= 1.0)
-        if spatial_done and tempo_done:
-            by = f"the servo speeds: {tr.speed_by}" if tempo < 1.0 else "Froude's cadence"
-            return RobotFactors(lam, spatial, tempo, spatial_by, by, LIFT)
-        # the speeds grow faster than the cadence (the compensation's inertial terms go
-        # with its square): a power law through the last two trials, exponent 2 at first
-        if math.isfinite(tr.speed_ratio) and tr.speed_ratio > 0:
-            speeds.append((tempo, tr.speed_ratio))
-            power = 2.0
-            if len(speeds) >= 2 and abs(math.log(speeds[-1][0] / speeds[-2][0])) > 1e-3:
-                (t0, r0), (t1, r1) = speeds[-2], speeds[-1]
-                power = min(4.0, max(1.0, math.log(r1 / r0) / math.log(t1 / t0)))
-            tempo = min(1.0, tempo * (0.985 / tr.speed_ratio) ** (1.0 / power))
+        if tr.duty_ratio <= 1.0:
+            tempo_ok = max(tempo_ok, tempo)
         else:
-            tempo *= 0.8
+            tempo_bad = min(tempo_bad, tempo)
+        tempo_done = tr.duty_ratio <= 1.0 and (tr.duty_ratio > 0.9 or tempo >= 1.0
+                                               or tempo_bad - tempo < 0.01 * tempo)
+        if spatial_done and tempo_done:
+            by = f"the servos' drive: {tr.duty_by}" if tempo < 1.0 else "Froude's cadence"
+            return RobotFactors(lam, spatial, tempo, spatial_by, by, max(spatial, LIFT_FLOOR),
+                                arms)
+        # the saturated share grows steeply with the cadence (the back-EMF with the speeds,
+        # the inertia with their square): a power law through the last two trials
+        if math.isfinite(tr.duty_ratio) and tr.duty_ratio > 0:
+            duties.append((tempo, tr.duty_ratio))
+            power = 3.0
+            if len(duties) >= 2 and abs(math.log(duties[-1][0] / duties[-2][0])) > 1e-3:
+                (t0, r0), (t1, r1) = duties[-2], duties[-1]
+                if r0 > 0 and r1 > 0 and r1 != r0:
+                    power = min(8.0, max(1.0, math.log(r1 / r0) / math.log(t1 / t0)))
+            nxt = tempo * (0.95 / tr.duty_ratio) ** (1.0 / power)
+        elif math.isfinite(tr.duty_ratio):
+            nxt = tempo * 1.25  # nothing saturates yet
+        else:
+            nxt = tempo * 0.8
+        if not tempo_ok < nxt < tempo_bad:  # keep within what is known
+            nxt = (tempo_ok + tempo_bad) / 2 if math.isfinite(tempo_bad) else nxt
+        tempo = min(1.0, nxt)
         if spatial_done:
             continue
         if not math.isfinite(tr.slack_deg):
@@ -427,8 +398,30 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
             nxt = (feasible + min(bad, cap)) / 2 if feasible > 0 else min(nxt, 0.9 * bad)
         spatial = nxt
     raise GaitPlanError(f"no spatial and tempo factors make every shipped mood walk on "
-                        f"{body.file} within its limits with Froude's swing clearance "
+                        f"{body.file} within its limits and its servos' drive "
                         f"({spatial_by})", key="factors")
+
+
+def _arm_factor(figs: list[MoodFigures], body: Body, lam: float, tempo: float,
+                spatial: float, servo: ServoModel) -> float:
+    """How far the arm and head curves swing about their means at ``tempo``: as far as
+    the mood's own (1) where the fastest of them turns at most ``ARM_SPEED_SHARE`` of its
+    servo's no-load speed (the drive over the back-EMF), at least ``spatial``."""
+    drive = np.broadcast_to(np.asarray(servo.drive_nm, dtype=float), (body.n_joints,))
+    emf = np.broadcast_to(np.asarray(servo.damping_nms_per_rad, dtype=float), (body.n_joints,))
+    with np.errstate(divide="ignore"):
+        no_load = np.degrees(np.where(emf > 0, drive / emf, np.inf))
+    phase = np.arange(_SAMPLES) / _SAMPLES
+    best = 1.0
+    for fig in figs:
+        if not fig.upper.joints:
+            continue
+        period = fig.period_s * math.sqrt(lam) / tempo
+        peak = np.abs(fig.upper.at(phase, 1)).max(axis=0) / period
+        top = ARM_SPEED_SHARE * no_load[[body.joint_index[n] for n in fig.upper.joints]]
+        with np.errstate(divide="ignore"):
+            best = min(best, float(np.min(np.where(peak > 0, top / peak, np.inf))))
+    return max(min(best, 1.0), spatial)
 
 
 def robot_factors(body: Body, config, *, on_derive=None) -> RobotFactors:

@@ -160,6 +160,8 @@ class TrackChecks:
     command_excess_deg: np.ndarray
     angle_excess_deg: np.ndarray
     speed_limit_dps: np.ndarray | None
+    duty_share: np.ndarray | None = None  # per joint: share of the time its drive saturates
+    peak_duty: np.ndarray | None = None  # per joint: the largest |duty| the plan asks
 
     @property
     def within_limits(self) -> bool:
@@ -170,6 +172,14 @@ class TrackChecks:
         if self.speed_limit_dps is None:
             return math.nan
         return float(np.max(self.max_command_speed_dps / self.speed_limit_dps))
+
+    def saturated(self) -> tuple[int, float]:
+        """The joint (index) whose drive the plan saturates longest, and that share of the
+        time (:meth:`biped.gait.servo.ServoModel.duty` beyond 1)."""
+        if self.duty_share is None:
+            return 0, 0.0
+        j = int(np.argmax(self.duty_share))
+        return j, float(self.duty_share[j])
 
     def fastest(self) -> int:
         """The joint (index) whose command comes nearest its speed limit (without limits:
@@ -567,6 +577,16 @@ class GaitTrack:
             return self._segments[-1].t1
         raise GaitPlanError("no strike of a periodic walk is left to stop at", key="stop")
 
+    def steady_s(self) -> tuple[float, float]:
+        """Track time from the end of the start to the beginning of the stop (its end
+        when it has no stop yet): the walk at its own pace, without the weight shift in and
+        the settling out."""
+        segs = self._segments
+        t0 = segs[0].t1 if segs[0].kind == "start" else segs[0].t0
+        stops = [g.t0 for g in segs if g.kind == "stop"]
+        t1 = stops[0] if stops else segs[-1].t1
+        return float(t0), float(max(t0, t1))
+
     @property
     def start_pose_deg(self) -> np.ndarray:
         """(J,) the planned angles standing before the start (degrees)."""
@@ -662,6 +682,7 @@ class GaitTrack:
         lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in self.joint_names])
         hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in self.joint_names])
         cmd_ex, ang_ex = np.zeros(j), np.zeros(j)
+        over, total, peak = np.zeros(j), 0, np.zeros(j)
         for name, part in self.parts():
             tab = part.table
             tm = np.arange(tab.start_s, tab.end_s, 1.0 / _MARGIN_RATE_HZ)
@@ -676,11 +697,16 @@ class GaitTrack:
                                 (vals["angles_deg"], ang_speed, ang_ex)):
                 np.maximum(sp, np.abs(np.diff(arr, axis=0)).max(axis=0) * _CHECK_RATE_HZ, out=sp)
                 np.maximum(ex, np.maximum(arr.max(axis=0) - hi, lo - arr.min(axis=0)), out=ex)
+            u = np.abs(self.servo.duty(vals["command_deg"], vals["angles_deg"]))
+            over += (u > 1.0).sum(axis=0)
+            total += len(u)
+            np.maximum(peak, u.max(axis=0), out=peak)
         return TrackChecks(min_zmp_margin_m=best[0], where=best[1], joints=self.joint_names,
                            max_command_speed_dps=cmd_speed, max_angle_speed_dps=ang_speed,
                            command_excess_deg=np.maximum(cmd_ex, 0.0),
                            angle_excess_deg=np.maximum(ang_ex, 0.0),
-                           speed_limit_dps=self.speed_limits_dps)
+                           speed_limit_dps=self.speed_limits_dps,
+                           duty_share=over / max(total, 1), peak_duty=peak)
 
     def _refuse_if_unsafe(self) -> None:
         """A track whose commands go beyond a joint's limit is refused (one line naming

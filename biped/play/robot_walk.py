@@ -54,7 +54,7 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
     ``say`` is given a line before a long first derivation."""
     from biped.gait import GaitPlanError, GaitTrack, TrackEntry, load_body
     from biped.gait.cache import cache_dir
-    from biped.gait.moodgait import mood_figures, params_from, robot_factors
+    from biped.gait.moodgait import DUTY_SHARE, mood_figures, params_from, robot_factors
     from biped.synthesis.mood import load_mood
 
     require_body(config)
@@ -85,12 +85,12 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
                          f"valid: auto ({auto:.3f} on this body) or a factor at which the walk "
                          "balances within the joints' limits", key="--speed") from None
     c = track.checks
-    if speed != defaults.AUTO and c.speed_ratio() > 1.0:
-        # a servo that cannot follow lags behind the balance the plan was made for
-        j = c.fastest()
-        raise UsageError(f"{speed}: the robot gait at this tempo turns {c.joints[j]} at "
-                         f"{c.max_command_speed_dps[j]:.0f} deg/s, over its speed limit of "
-                         f"{c.speed_limit_dps[j]:.0f}: the servos would lag behind the "
+    j, share = c.saturated()
+    if speed != defaults.AUTO and share > DUTY_SHARE:
+        # a servo whose drive cannot give what the plan needs lags the balance it plans
+        raise UsageError(f"{speed}: the robot gait at this tempo asks more of "
+                         f"{c.joints[j]}'s drive than it gives {100 * share:.0f} % of the walk "
+                         f"(at most {100 * DUTY_SHARE:.0f} %): the servos would lag behind the "
                          f"balance it plans; valid: auto ({robot_factors(body, config).tempo:.3f}"
                          " on this body) or a slower factor", key="--speed")
     return RobotWalk(track, config, factors=factors, notes=notes, limit_notes=limit_notes)
@@ -231,6 +231,10 @@ class RobotWalk:
     def planned_advance_m(self, *, cycles: float, walking_s: float) -> float:
         """How far the plan carries the body in the first ``walking_s`` of the walk."""
         return float(self.track.planned_advance_m(walking_s))
+
+    def steady_s(self) -> tuple[float, float]:
+        """Walk time of its steady part: from the end of the start to the stop."""
+        return self.track.steady_s()
 
 
 class TrackEnd:
