@@ -13,7 +13,8 @@ from biped.play.session import PlayRequest, play  # noqa: E402
 from biped.sim.report import REPORT_KEYS  # noqa: E402
 
 KEYS = {"fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m", "yaw_deg",
-        "max_tilt_deg", "planned_m", "clamped_frames"}
+        "max_tilt_deg", "planned_m", "clamped_frames", "speed_mps", "cadence_spm", "stride_m",
+        "swing_height_m", "lean_deg", "torque_limited_pct", "torque"}
 
 
 def test_the_report_keys_are_exactly_the_documented_ones():
@@ -37,6 +38,53 @@ def test_play_sim_writes_the_report_with_every_key(tmp_path, capsys):
     assert (report["fell_at_s"] is None) == (not report["fell"])
 
 
+def test_the_robot_gait_reports_its_steady_pace_and_the_servos_effort(tmp_path, capsys):
+    """The steady part (start and stop left out) as measured, and per servo the share of
+    the walk at its drive's limit with its peak and RMS torque: within the goals (at most
+    15 % at the limit, the knee's RMS at most 2 N*m)."""
+    path = tmp_path / "report.json"
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "4",
+                     "--sim-report", str(path)])
+    out = capsys.readouterr().out
+    r = json.loads(path.read_text())
+    assert code == 0 and not r["fell"]
+    assert r["speed_mps"] >= 0.14 and r["speed_mps"] > r["forward_m"] / r["duration_s"]
+    assert 95 <= r["cadence_spm"] <= 125 and 0.15 <= r["stride_m"] <= 0.2
+    assert r["swing_height_m"] > 0.01 and abs(r["lean_deg"]) < 3
+    assert set(r["torque"]) == {"r_sho_pitch", "l_sho_pitch", "r_sho_roll", "l_sho_roll",
+                                "r_el", "l_el", "r_hip_yaw", "l_hip_yaw", "r_hip_roll",
+                                "l_hip_roll", "r_hip_pitch", "l_hip_pitch", "r_knee", "l_knee",
+                                "r_ank_pitch", "l_ank_pitch", "r_ank_roll", "l_ank_roll",
+                                "head_pan", "head_tilt"}
+    worst = max(v["limited_pct"] for v in r["torque"].values())
+    assert r["torque_limited_pct"] == worst and worst <= 15.0
+    for knee in ("r_knee", "l_knee"):
+        t = r["torque"][knee]
+        assert 0 < t["rms_nm"] <= 2.0 and t["rms_nm"] <= t["peak_nm"] <= 4.1 + 1e-6
+    assert "steady" in out and "drive's limit" in out
+
+
+def test_the_world_option_changes_the_world_and_bad_keys_are_one_line(tmp_path, capsys):
+    path = tmp_path / "r.json"
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "2",
+                     "--world", "slope_deg=3,latency_ms=8,kp_scale=0.8,friction=0.7",
+                     "--sim-report", str(path)])
+    out = capsys.readouterr().out
+    assert code == 0 and not json.loads(path.read_text())["fell"]
+    assert "world friction=0.7,slope_deg=3,kp_scale=0.8,latency_ms=8" in out
+    for bad, says in (("slope=3", "unknown key 'slope'; valid: friction, torso_mass, slope_deg"),
+                      ("slope_deg=45", "slope_deg=45 is out of range; valid: -20 .. 20"),
+                      ("kp_scale=soft", "kp_scale='soft' is not a number"),
+                      ("latency_ms", "'latency_ms' is not KEY=VALUE")):
+        code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "2",
+                         "--world", bad])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and f"--world: {says}" in err[0], err
+    code = cli.main(["play", "--mood", "normal", "--sim", "--fast", "--cycles", "2",
+                     "--floor-friction", "0.6", "--world", "friction=0.7"])
+    assert code == 2 and "friction is given by --floor-friction too" in capsys.readouterr().err
+
+
 def test_the_paper_walk_does_not_keep_the_robot_up():
     """The reason the robot gait exists: the paper's walk, replayed on the simulated OP3,
     throws it on the floor within a couple of seconds (heel strike, rear foot on its toe, no
@@ -47,7 +95,8 @@ def test_the_paper_walk_does_not_keep_the_robot_up():
 
 
 @pytest.mark.parametrize("option", [["--sim-report", "r.json"], ["--video", "v.mp4"],
-                                    ["--viewer"], ["--floor-friction", "0.6"]])
+                                    ["--viewer"], ["--floor-friction", "0.6"],
+                                    ["--world", "slope_deg=3"]])
 def test_sim_options_need_sim(option, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code = cli.main(["play", "--mood", "normal", "--dry-run", "--fast", "--cycles", "1",

@@ -204,6 +204,28 @@ def test_slow_move_tracks_the_profile_and_takes_the_time_it_should(config):
     assert set(rig.bus.read_item(Item.MOVING).values()) == {0}  # all at rest again
 
 
+def test_latency_holds_each_command_back_by_its_time(config):
+    """With ``latency_ms`` a goal reaches the shaft that much later: the actuator's target
+    is still the old one just before, the new one (advancing at its profile) just after."""
+    from biped.sim.worlds import WorldOptions
+
+    rig = Rig(config, world=WorldOptions(latency_ms=8.0))
+    rig.frames(0.1)
+    i = rig.index("head_pan")
+    before = rig.robot.setpoint[i]
+    goals = rig.rest.copy()
+    goals[i] += 200  # about 17.6 deg
+    t0 = rig.clock()
+    rig.bus.write_goals(goals)
+    rig.clock.sleep_until(t0 + 0.006)
+    rig.bus.read_positions()
+    assert rig.robot.setpoint[i] == pytest.approx(before, abs=1e-12)
+    rig.clock.sleep_until(t0 + 0.010)
+    rig.bus.read_positions()
+    assert rig.robot.goal[i] > before + math.radians(15)
+    assert rig.robot.setpoint[i] > before
+
+
 # --- torque limit and overload -----------------------------------------------------------
 
 
@@ -358,7 +380,12 @@ def test_report_of_a_short_stand(config, tmp_path):
     assert d["planned_m"] == 0.0 and d["clamped_frames"] == 3
     lines = report.lines()
     assert lines[0] == "sim: upright for the whole walk (1.00 s)"
-    assert len(lines) == 6 and all(line.startswith("sim: ") for line in lines)
+    assert len(lines) == 7 and all(line.startswith("sim: ") for line in lines)
+    # standing: every servo holds well within its drive, the knees carry the most
+    assert d["torque_limited_pct"] == 0.0 and len(d["torque"]) == len(config.servos)
+    hot = max(d["torque"], key=lambda j: d["torque"][j]["rms_nm"])
+    assert hot in ("r_knee", "l_knee", "r_hip_pitch", "l_hip_pitch", "r_ank_pitch",
+                   "l_ank_pitch") and 0.1 < d["torque"][hot]["rms_nm"] < 2.0
     path = report.write_json(tmp_path / "report.json")
     assert json.loads(path.read_text()) == d
     assert [p.name for p in tmp_path.iterdir()] == ["report.json"]  # no temporary left

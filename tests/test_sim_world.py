@@ -291,3 +291,41 @@ def test_video_file_suffix_is_checked(tmp_path):
     from biped.sim.world import SimWorld
     with pytest.raises(UsageError, match=r"\.mp4 or \.gif"):
         VideoRecorder(SimWorld(settle=0.0), tmp_path / "x.avi")
+
+
+@needs_mujoco
+@pytest.mark.parametrize("drive", [1.0, 0.5])
+def test_a_servo_turns_on_the_xm430s_torque_speed_line(drive):
+    """Driven flat out (a far target), a joint without a gravity load (the head's pan)
+    speeds up to where the drive less the back-EMF meets the gear friction: 276 deg/s at
+    12 V without load less the 0.03 N*m of friction; half the drive (PWM Limit 442 of 885)
+    halves it."""
+    from biped.sim.world import SimWorld
+
+    w = SimWorld(settle=0.0)
+    i = w.joint_names.index("head_pan")
+    w.set_force_limit(i, 4.1 * drive)
+    q = w.targets()
+    q[i] = 3.0
+    w.set_targets(q)
+    w.step_to(0.3)  # the rotor's time constant is J / b = 0.046 / 0.851: 54 ms
+    speed = math.degrees(w.joint_velocities()[i])
+    line = math.degrees((4.1 * drive - 0.03) / 0.851)
+    assert speed == pytest.approx(line, rel=0.02)
+    assert line == pytest.approx(276.0 * drive, rel=0.02)
+
+
+@needs_mujoco
+def test_the_world_options_slope_and_soften():
+    from biped.sim.world import SimWorld
+
+    flat, up = SimWorld(settle=0.0), SimWorld(settle=0.0, slope_deg=5.0, kp_scale=0.7)
+    g = up.model.opt.gravity
+    assert math.degrees(math.atan2(-g[0], -g[2])) == pytest.approx(5.0)
+    assert np.linalg.norm(g) == pytest.approx(np.linalg.norm(flat.model.opt.gravity))
+    assert up.model.actuator_gainprm[:, 0] == pytest.approx(0.7 * flat.model.actuator_gainprm[:, 0])
+    assert up.model.actuator_biasprm[:, 1] == pytest.approx(0.7 * flat.model.actuator_biasprm[:, 1])
+    with pytest.raises(UsageError, match="slope_deg"):
+        SimWorld(slope_deg=40.0)
+    with pytest.raises(UsageError, match="kp_scale"):
+        SimWorld(kp_scale=0.0)

@@ -56,7 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sim = parser.add_argument_group("the simulated robot (with --sim)")
     sim.add_argument("--sim-report", metavar="FILE.json",
                      help="write the simulation's report: fell, fell_at_s, upright_s, duration_s, "
-                          "forward_m, lateral_m, yaw_deg, max_tilt_deg, planned_m, clamped_frames")
+                          "forward_m, lateral_m, yaw_deg, max_tilt_deg, planned_m, clamped_frames, "
+                          "and the steady walk: speed_mps, cadence_spm, stride_m, swing_height_m, "
+                          "lean_deg, torque_limited_pct, torque (per joint)")
     sim.add_argument("--video", metavar="FILE.mp4|FILE.gif",
                      help="record the robot from the side (off-screen rendering: EGL or "
                           "OSMesa): .mp4 (recommended: 30 fps, 640x480) or .gif (10 fps, "
@@ -68,6 +70,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      help="the floor's sliding friction (default 1.0)")
     sim.add_argument("--torso-mass", metavar="SCALE", type=float, default=1.0,
                      help="scale the torso's mass and inertia (default 1.0)")
+    sim.add_argument("--world", metavar="KEY=VALUE[,...]",
+                     help="the world to walk in: friction, torso_mass (scale), slope_deg (+ "
+                          "uphill), kp_scale (servo stiffness), latency_ms (command to servo); "
+                          "e.g. slope_deg=-3,latency_ms=8 (default: the nominal world)")
     parser.add_argument("--read-every", metavar="N", type=int, default=1,
                         help="read present positions every N-th frame (default 1: every frame)")
     parser.add_argument("--ignore-missing", action="store_true",
@@ -107,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
         viewer=args.viewer,
         floor_friction=args.floor_friction,
         torso_mass_scale=args.torso_mass,
+        world=args.world,
     )
     result = play(request, out=sys.stdout, err=sys.stderr)  # checks the rest of the request
     if result.error is not None:

@@ -53,6 +53,7 @@ class PlayRequest:
     viewer: bool = False  # --sim: MuJoCo's interactive viewer
     floor_friction: float = 1.0  # --sim: the floor's sliding friction
     torso_mass_scale: float = 1.0  # --sim: the torso's mass and inertia, scaled
+    world: str | None = None  # --sim: KEY=VALUE,... (biped.sim.worlds.WorldOptions)
     gait: defaults.Gait | str = defaults.GAIT  # the balanced robot walk, or the paper's
 
 
@@ -92,6 +93,8 @@ def play(
     clock = clock if clock is not None else (
         VirtualClock(time.monotonic()) if request.fast else RealClock())
     sim = open_sim(request, config, clock) if request.sim and emulated is None else None
+    if sim is not None:
+        print(f"sim: {sim.describe()}", file=out)
     bus = open_play_bus(request, config, clock, emulated if sim is None else sim.chain)
     try:
         bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
@@ -181,7 +184,8 @@ def check_sim_options(request: PlayRequest) -> None:
     anything is built."""
     asked = [(request.sim_report is not None, "--sim-report"), (request.video is not None,
              "--video"), (request.viewer, "--viewer"), (request.floor_friction != 1.0,
-             "--floor-friction"), (request.torso_mass_scale != 1.0, "--torso-mass")]
+             "--floor-friction"), (request.torso_mass_scale != 1.0, "--torso-mass"),
+             (request.world is not None, "--world")]
     if not request.sim:
         for given, key in asked:
             if given:
@@ -192,6 +196,7 @@ def check_sim_options(request: PlayRequest) -> None:
     require_mujoco()
     validate.positive(request.floor_friction, "--floor-friction")
     validate.positive(request.torso_mass_scale, "--torso-mass")
+    sim_world(request)
     from biped.files.atomic import check_writable
 
     if request.sim_report is not None:
@@ -324,13 +329,29 @@ def open_play_bus(request: PlayRequest, config, clock: Clock, emulated=None):
     return open_robot_bus(config, backend, device=request.port, hold=request.hold)
 
 
+def sim_world(request: PlayRequest):
+    """The simulated world the request asks for: ``--world`` over ``--floor-friction`` and
+    ``--torso-mass`` (one key given both ways is refused)."""
+    from biped.sim.worlds import WorldOptions
+
+    base = WorldOptions(friction=request.floor_friction, torso_mass=request.torso_mass_scale)
+    if request.world is None:
+        return base
+    world = WorldOptions.parse(request.world, base)
+    for key, flag, given in (("friction", "--floor-friction", request.floor_friction != 1.0),
+                             ("torso_mass", "--torso-mass", request.torso_mass_scale != 1.0)):
+        if given and f"{key}=" in request.world.replace(" ", ""):
+            raise UsageError(f"{key} is given by {flag} too; valid: one of the two",
+                             key="--world")
+    return world
+
+
 def open_sim(request: PlayRequest, config, clock: Clock):
     """The simulated robot of ``config`` standing on its floor in the rest pose, on
     ``clock``, with the video attached if one is asked for."""
     from biped.sim.robot import SimRobot
 
-    sim = SimRobot.from_config(config, clock=clock, floor_friction=request.floor_friction,
-                               torso_mass_scale=request.torso_mass_scale,
+    sim = SimRobot.from_config(config, clock=clock, world=sim_world(request),
                                wire_timing=request.wire_timing)
     if request.video is not None:
         from biped.sim.video import video_settings
@@ -407,7 +428,10 @@ def simulation_report(sim, result: PlayResult, swalk, rate_hz: float):
     else:
         start, end = st.first_walk_due, st.last_walk_due + 1.0 / rate_hz
     planned = swalk.planned_advance_m(cycles=st.cycles, walking_s=end - start)
-    report = sim.report(start, end, planned_m=planned, clamped_frames=st.clamped_frames)
+    steady = swalk.steady_s() if hasattr(swalk, "steady_s") else (0.0, end - start)
+    steady = (start + steady[0], min(end, start + steady[1]))
+    report = sim.report(start, end, planned_m=planned, clamped_frames=st.clamped_frames,
+                        steady=steady)
     return report, sim.monitor.measures(sim.sim_time(start), sim.sim_time(end))
 
 

@@ -19,13 +19,24 @@ torso sank below 60 % of its standing height or tilted more than 45 deg from upr
     max_tilt_deg  largest tilt of the torso from upright during the walk, deg
     planned_m     the distance the walk itself would cover (strides walked x stride), m
     clamped_frames  frames in which any servo command was clamped to its limits
+    speed_mps     steady speed: forward over the whole cycles between the start and the
+                  stop (the start's weight shift and the stop's settling left out), m/s
+    cadence_spm   steps a minute (median time between foot strikes), steady part
+    stride_m      advance per cycle (one foot, strike to strike), steady part, m
+    swing_height_m  median of each swing's highest lowest-sole-corner, steady part, m
+    lean_deg      mean forward pitch of the torso, steady part, deg
+    torque_limited_pct  the worst joint's share of the walk at its drive's limit, %
+    torque        per servo joint: ``limited_pct`` (its share of the walk at the limit),
+                  ``peak_nm`` and ``rms_nm`` of its motor torque (the drive less the
+                  back-EMF: what heats the motor), over the walk
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +54,11 @@ LIFT_M = 0.004
 
 #: The keys of ``--sim-report FILE.json``, in this order.
 REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m",
-               "yaw_deg", "max_tilt_deg", "planned_m", "clamped_frames")
+               "yaw_deg", "max_tilt_deg", "planned_m", "clamped_frames", "speed_mps",
+               "cadence_spm", "stride_m", "swing_height_m", "lean_deg", "torque_limited_pct",
+               "torque")
+#: An output counts as at its drive's limit above this share of it.
+AT_LIMIT = 0.98
 
 
 class TorsoMonitor:
@@ -72,6 +87,12 @@ class TorsoMonitor:
                        for names in (("l_sole", "l_sole_wide"), ("r_sole", "r_sole_wide"))]
         signs = np.array([[sx, sy, -1.0] for sx in (-1, 1) for sy in (-1, 1)])
         self._corners = [[signs * w.model.geom_size[g] for g in side] for side in self._soles]
+        m = w.model
+        self._vadr = m.jnt_dofadr[m.actuator_trnid[:, 0]].copy()
+        self._emf = m.dof_damping[self._vadr].copy()  # the servo's back-EMF (the damping)
+        # per sample and actuator: motor torque (N*m) and whether the drive is at its limit
+        self._motor = np.empty((1024, m.nu))
+        self._limited = np.empty((1024, m.nu), dtype=bool)
         self._n = 0
         #: sim time of the next sample
         self.next_due = world.time
@@ -91,6 +112,12 @@ class TorsoMonitor:
         pitch = math.asin(max(-1.0, min(1.0, 2.0 * (qw * qy - qz * qx))))
         if self._n == len(self._rows):
             self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+            self._motor = np.concatenate([self._motor, np.empty_like(self._motor)])
+            self._limited = np.concatenate([self._limited, np.empty_like(self._limited)])
+        d, on = w.data, w.torque_enabled()
+        force = d.actuator_force
+        self._motor[self._n] = np.where(on, force - self._emf * d.qvel[self._vadr], 0.0)
+        self._limited[self._n] = on & (np.abs(force) >= AT_LIMIT * w.model.actuator_forcerange[:, 1])
         feet = []
         for side, corners in zip(self._soles, self._corners):
             xpos, xmat = w.data.geom_xpos, w.data.geom_xmat
@@ -158,9 +185,33 @@ class TorsoMonitor:
             steps=steps,
         )
 
+    def torque(self, walk_start: float, walk_end: float,
+               joints: Sequence[str] | None = None) -> dict[str, dict[str, float]]:
+        """Per actuator (``joints``: those to report, default all) over sim time
+        ``walk_start`` .. ``walk_end``: ``limited_pct``, ``peak_nm``, ``rms_nm`` (see the
+        module)."""
+        t = self._rows[:self._n, 0]
+        during = (t >= walk_start) & (t <= walk_end)
+        if not during.any():
+            during = np.zeros_like(during)
+            during[-1] = True
+        motor, limited = self._motor[:self._n][during], self._limited[:self._n][during]
+        names = self.world.joint_names
+        out = {}
+        for i, name in enumerate(names):
+            if joints is not None and name not in joints:
+                continue
+            out[name] = {"limited_pct": round(100.0 * float(limited[:, i].mean()), 2),
+                         "peak_nm": round(float(np.abs(motor[:, i]).max()), 3),
+                         "rms_nm": round(float(np.sqrt((motor[:, i] ** 2).mean())), 3)}
+        return out
+
     def report(self, walk_start: float, walk_end: float, *, planned_m: float,
-               clamped_frames: int) -> SimReport:
-        """The report of a walk from sim time ``walk_start`` to ``walk_end``."""
+               clamped_frames: int, steady: tuple[float, float] | None = None,
+               joints: Sequence[str] | None = None) -> SimReport:
+        """The report of a walk from sim time ``walk_start`` to ``walk_end``; ``steady``: the
+        sim times of its steady part (default the whole walk); ``joints``: the actuators
+        servos drive (for the torque figures; default all)."""
         for key, value in (("walk_start", walk_start), ("walk_end", walk_end),
                            ("planned_m", planned_m)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
@@ -184,6 +235,10 @@ class TorsoMonitor:
         lateral = float(-d[0] * math.sin(heading) + d[1] * math.cos(heading))
         during = (t >= t[i0]) & (t <= t[_nearest(t, walk_end)])
         duration = walk_end - walk_start
+        s0, s1 = steady if steady is not None else (walk_start, walk_end)
+        gait = self.measures(max(s0, walk_start), min(s1, up_end))
+        torque = self.torque(walk_start, up_end, joints)
+        worst = max((v["limited_pct"] for v in torque.values()), default=0.0)
         return SimReport(
             fell=fell,
             fell_at_s=_r(self.fell_at - walk_start) if fell else None,
@@ -195,6 +250,13 @@ class TorsoMonitor:
             max_tilt_deg=_r(math.degrees(float(tr["tilt"][during].max()))),
             planned_m=_r(planned_m),
             clamped_frames=int(clamped_frames),
+            speed_mps=_r(gait.speed_mps),
+            cadence_spm=round(gait.cadence_steps_min, 1),
+            stride_m=_r(gait.stride_m),
+            swing_height_m=_r(gait.swing_height_m),
+            lean_deg=round(gait.lean_deg, 2),
+            torque_limited_pct=worst,
+            torque=torque,
         )
 
 
@@ -258,6 +320,13 @@ class SimReport:
     max_tilt_deg: float
     planned_m: float
     clamped_frames: int
+    speed_mps: float = 0.0
+    cadence_spm: float = 0.0
+    stride_m: float = 0.0
+    swing_height_m: float = 0.0
+    lean_deg: float = 0.0
+    torque_limited_pct: float = 0.0
+    torque: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """Exactly :data:`REPORT_KEYS`, JSON-ready."""
@@ -290,8 +359,18 @@ class SimReport:
             f"sim: sideways drift {self.lateral_m:+.3f} m ({side})",
             f"sim: turn {self.yaw_deg:+.1f} deg ({turn})",
             f"sim: largest torso tilt {self.max_tilt_deg:.1f} deg",
-            f"sim: mean speed {self.mean_speed_m_s:.3f} m/s while upright",
-        ]
+            f"sim: mean speed {self.mean_speed_m_s:.3f} m/s while upright; steady "
+            f"{self.speed_mps:.3f} m/s (the start and the stop left out)",
+        ] + ([self.torque_line()] if self.torque else [])
+
+    def torque_line(self) -> str:
+        """The servos' effort in one line: the joint longest at its drive's limit, and the
+        highest RMS torque (what heats a motor on a long walk)."""
+        limited = max(self.torque, key=lambda j: self.torque[j]["limited_pct"])
+        hot = max(self.torque, key=lambda j: self.torque[j]["rms_nm"])
+        return (f"sim: servos at their drive's limit at most {self.torque_limited_pct:.1f} % of "
+                f"the walk ({limited}); highest RMS torque {self.torque[hot]['rms_nm']:.2f} N*m "
+                f"({hot}, peak {self.torque[hot]['peak_nm']:.2f})")
 
     def write_json(self, path: str | Path, *, key: str = "--sim-report") -> Path:
         """Write :meth:`to_dict` to ``path`` whole or not at all; returns the path."""

@@ -39,6 +39,7 @@ board's registers are (:mod:`biped.imu.reading`).
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
@@ -51,6 +52,7 @@ from biped.errors import ConfigError, UsageError
 from biped.sim import OP3_XML, require_mujoco
 from biped.sim.report import SimReport, TorsoMonitor
 from biped.sim.world import SimWorld
+from biped.sim.worlds import WorldOptions
 
 mujoco = require_mujoco()
 
@@ -129,8 +131,11 @@ class SimRobot:
     """
 
     def __init__(self, world: SimWorld, *, monitor_hz: float = 100.0,
-                 overload_after_s: float = OVERLOAD_AFTER_S) -> None:
+                 overload_after_s: float = OVERLOAD_AFTER_S, latency_s: float = 0.0) -> None:
         self.world = world
+        #: from a command reaching the servo to its shaft acting on it
+        self.latency_s = float(latency_s)
+        self._pending: deque[tuple[float, int, float, float]] = deque()
         self.overload_after_s = float(overload_after_s)
         if not (math.isfinite(self.overload_after_s) and self.overload_after_s > 0):
             raise UsageError(f"{overload_after_s!r} must be a finite number > 0 (s)",
@@ -187,6 +192,7 @@ class SimRobot:
     @classmethod
     def from_config(cls, config, *, clock: Callable[[], float],
                     floor_friction: float = 1.0, torso_mass_scale: float = 1.0,
+                    world: WorldOptions | None = None,
                     wire_timing: bool = False,
                     pose: Mapping[str, float] | Sequence[float] | None = None,
                     monitor_hz: float = 100.0, overload_after_s: float = OVERLOAD_AFTER_S,
@@ -219,12 +225,16 @@ class SimRobot:
         steps = [int(s.model.position_of(a)) for s, a in zip(servos, deg)]
         # the world stands in the angles of those whole steps, so the registers agree with it
         q0 = {s.joint: math.radians(float(s.model.degrees_of(p))) for s, p in zip(servos, steps)}
-        world = SimWorld(q0, floor_friction=floor_friction, torso_mass_scale=torso_mass_scale,
-                         robot_xml=robot_xml)
-        robot = cls(world, monitor_hz=monitor_hz, overload_after_s=overload_after_s)
+        opts = world if world is not None else WorldOptions(friction=floor_friction,
+                                                             torso_mass=torso_mass_scale)
+        sim_world = SimWorld(q0, floor_friction=opts.friction, torso_mass_scale=opts.torso_mass,
+                             slope_deg=opts.slope_deg, kp_scale=opts.kp_scale,
+                             robot_xml=robot_xml)
+        robot = cls(sim_world, monitor_hz=monitor_hz, overload_after_s=overload_after_s,
+                    latency_s=opts.latency_ms / 1000.0)
         emulated = []
         for spec, position in zip(servos, steps):
-            index = world.joint_names.index(spec.joint)
+            index = sim_world.joint_names.index(spec.joint)
             motion = PhysicsMotion.for_model(robot, index, spec.model)
             robot.motions[index] = motion
             robot.driven[index] = True
@@ -247,9 +257,13 @@ class SimRobot:
         held = self.undriven_joints
         rest = (f"; {len(held)} joint(s) without a servo held at 0: {', '.join(held)}"
                 if held else "")
+        w = self.world
+        world = WorldOptions(friction=w.floor_friction, torso_mass=w.torso_mass_scale,
+                             slope_deg=w.slope_deg, kp_scale=w.kp_scale,
+                             latency_ms=1000.0 * self.latency_s)
         return (f"simulated OP3: {int(self.driven.sum())} servo(s) on its joints, physics step "
-                f"{1000 * self.world.timestep:g} ms, floor friction "
-                f"{self.world.floor_friction:g}{rest}")
+                f"{1000 * w.timestep:g} ms, floor friction {w.floor_friction:g}, world "
+                f"{world}{rest}")
 
     # --- the servos' side -------------------------------------------------------------
 
@@ -267,8 +281,11 @@ class SimRobot:
             self.start = now  # the hand lets go: the world's time starts
         if now > self.now:
             self.advance(now)
-        self.goal[index] = goal
-        self.speed[index] = speed
+        if self.latency_s > 0 and self.start is not None:
+            self._pending.append((now + self.latency_s, index, goal, speed))
+        else:
+            self.goal[index] = goal
+            self.speed[index] = speed
         if torque != self._torque_l[index]:
             if torque:  # a servo's profile starts where the shaft is
                 self.setpoint[index] = self.position[index]
@@ -310,15 +327,23 @@ class SimRobot:
         self.now = now
         if self.start is None:
             return 0  # held in the start pose until the first torque on
+        taken = 0
+        while self._pending and self._pending[0][0] <= now:  # commands still on their way
+            t, index, goal, speed = self._pending.popleft()
+            taken += self._step_to(t)
+            self.goal[index], self.speed[index] = goal, speed
+        taken += self._step_to(now)
+        if taken:
+            self._overload(now)
+        return taken
+
+    def _step_to(self, now: float) -> int:
         w = self.world
         n = math.ceil((now - self.start - w.time) / w.timestep - 1e-6)
-        if n <= 0:
-            return 0
         taken = 0
         while taken < n:
             taken += self._step(min(n - taken, _CHUNK))
-        self._overload(now)
-        return n
+        return max(n, 0)
 
     def _step(self, n: int) -> int:
         """``n`` physics steps, the setpoints moving toward the goals at the profile speeds."""
@@ -387,13 +412,17 @@ class SimRobot:
         return t - (self.start if self.start is not None else 0.0)
 
     def report(self, walk_start_s: float, walk_end_s: float, planned_m: float,
-               clamped_frames: int) -> SimReport:
+               clamped_frames: int, steady: tuple[float, float] | None = None) -> SimReport:
         """The report of the walk that ran from ``walk_start_s`` to ``walk_end_s`` (times on
-        the chain's clock); the world is stepped to the walk's end first if it is behind."""
+        the chain's clock; ``steady``: its steady part, the same clock); the world is
+        stepped to the walk's end first if it is behind."""
         if isinstance(walk_end_s, (int, float)) and math.isfinite(walk_end_s):
             self.advance(walk_end_s)
+        sim_steady = None if steady is None else tuple(self.sim_time(t) for t in steady)
+        driven = [n for n, on in zip(self.joint_names, self.driven) if on]
         return self.monitor.report(self.sim_time(walk_start_s), self.sim_time(walk_end_s),
-                                   planned_m=planned_m, clamped_frames=clamped_frames)
+                                   planned_m=planned_m, clamped_frames=clamped_frames,
+                                   steady=sim_steady, joints=driven)
 
     def close(self) -> Path | None:
         """Finish the video, if one is recorded; returns its path (None: none was recorded,

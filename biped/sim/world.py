@@ -58,6 +58,9 @@ class SimWorld:
       floor_friction:   sliding friction coefficient of the floor (it is used for every
                         contact with the floor, whatever the robot's geoms say).
       torso_mass_scale: factor on the torso body's mass and inertia (a heavier battery...).
+      slope_deg:        the floor's slope along +x, uphill positive (gravity tilted by it:
+                        the robot walks up a ramp of that slope, or down one for < 0).
+      kp_scale:         factor on every servo's stiffness (softer, or worn, servos).
       timestep:         physics step in seconds.
       settle:           seconds of holding ``pose`` on the floor before time 0.
       robot_xml:        the robot file (default: biped's OP3).
@@ -69,6 +72,8 @@ class SimWorld:
         *,
         floor_friction: float = 1.0,
         torso_mass_scale: float = 1.0,
+        slope_deg: float = 0.0,
+        kp_scale: float = 1.0,
         timestep: float = 0.002,
         settle: float = 0.2,
         robot_xml: str | Path = OP3_XML,
@@ -76,13 +81,25 @@ class SimWorld:
         self.floor_friction = positive(floor_friction, "floor_friction")
         self.torso_mass_scale = positive(torso_mass_scale, "torso_mass_scale")
         self.timestep = positive(timestep, "timestep")
+        self.kp_scale = positive(kp_scale, "kp_scale")
+        if not (isinstance(slope_deg, (int, float)) and math.isfinite(slope_deg)
+                and abs(slope_deg) < 30):
+            raise UsageError(f"{slope_deg!r} must be a number of degrees between -30 and 30",
+                             key="slope_deg")
+        self.slope_deg = float(slope_deg)
         if not (isinstance(settle, (int, float)) and math.isfinite(settle) and settle >= 0):
             raise UsageError(f"{settle!r} must be a finite number >= 0", key="settle")
 
         self.model = _compile(Path(robot_xml), self.floor_friction, self.torso_mass_scale,
                               self.timestep)
-        self.data = mujoco.MjData(self.model)
         m = self.model
+        # a slope is the floor's gravity tilted: uphill along +x pulls the robot back
+        g = float(np.linalg.norm(m.opt.gravity))
+        a = math.radians(self.slope_deg)
+        m.opt.gravity[:] = (-g * math.sin(a), 0.0, -g * math.cos(a))
+        m.actuator_gainprm[:, 0] *= self.kp_scale
+        m.actuator_biasprm[:, 1] *= self.kp_scale
+        self.data = mujoco.MjData(self.model)
 
         self.joint_names: tuple[str, ...] = tuple(
             m.joint(int(m.actuator_trnid[i, 0])).name for i in range(m.nu))
