@@ -4,14 +4,19 @@
 Each walk is a whole ``biped play --sim --fast`` in-process (the real SDK, biped's bus, the
 emulated servos on the MuJoCo OP3): every shipped mood, the blend ``tired:0.5`` and the
 schedule ``normal=3,tired=3,brisk=3``, each for --cycles cycles (a schedule for its own
-count), on three worlds: the nominal one, a floor of friction 0.6 instead of 1.0, and a
-torso 15 % heavier (physics the gait was not tuned on).
+count), in seven worlds (``biped play --world``): the nominal one, a floor of friction 0.6
+instead of 1.0, a torso 15 % heavier, servos 30 % softer, a 3 deg slope up and one down,
+and 8 ms from each command to the servos (physics the gait was not tuned on).
 
 A walk passes when, in the simulation: it did not fall; it went forward at least 80 % of
 what the plan walks (``planned_m``); its sideways drift is at most 10 % of its forward
 distance; it turned at most 10 deg; no frame was clamped.  Then, per mood on the nominal
 world, what the simulation measured (speed, cadence, stride, swing-foot height, torso lean)
-beside the paper walk's own figures for the mood (the synthesis, human proportions).
+beside the paper walk's own figures for the mood (the synthesis, human proportions): the
+steady speed (the start and the stop left out), its ratio to the 0.33 m/s ROBOTIS's own
+walking engine reaches on the same model and to normal's, beside the human walk's ratio
+to normal; and the servos' effort: the worst joint's share of the walk at its drive's
+limit, and the knees' RMS torque.
 
     python3 tools/bench_gait.py [--cycles 30] [--walks 'normal;tired'] [--worlds nominal]
                                 [--json FILE]
@@ -41,11 +46,16 @@ from biped.play.session import PlayRequest, play  # noqa: E402
 
 MOODS = ("normal", "tired", "bored", "brisk", "sad")
 WALKS = MOODS + ("tired:0.5", "normal=3,tired=3,brisk=3")
-WORLDS = {  # name -> (floor friction, torso mass scale)
-    "nominal": (1.0, 1.0),
-    "friction 0.6": (0.6, 1.0),
-    "torso +15%": (1.0, 1.15),
+WORLDS = {  # name -> biped play --world
+    "nominal": "",
+    "friction 0.6": "friction=0.6",
+    "torso +15%": "torso_mass=1.15",
+    "servos -30%": "kp_scale=0.7",
+    "slope +3": "slope_deg=3",
+    "slope -3": "slope_deg=-3",
+    "latency 8ms": "latency_ms=8",
 }
+ROBOTIS_MPS = 0.33  # ROBOTIS's op3_walking_module on the same model, open loop
 
 
 @dataclass(frozen=True)
@@ -65,6 +75,8 @@ class Run:
     stride_m: float
     swing_height_m: float
     lean_deg: float
+    torque_limited_pct: float
+    knee_rms_nm: float
     wall_s: float
 
     @property
@@ -84,20 +96,21 @@ class Run:
 
 
 def run_walk(walk: str, world: str, cycles: float) -> Run:
-    friction, mass = WORLDS[world]
     schedule = "=" in walk
     request = PlayRequest(mood=None if schedule else walk, schedule=walk if schedule else None,
                           cycles=None if schedule else cycles, sim=True, fast=True,
-                          floor_friction=friction, torso_mass_scale=mass)
+                          world=WORLDS[world] or None)
     t0 = time.perf_counter()
     result = play(request, out=io.StringIO(), err=io.StringIO())
     wall = time.perf_counter() - t0
     if result.error is not None:
         raise SystemExit(f"{walk} on {world}: {result.error}")
-    r, m = result.sim_report, result.sim_measures
+    r = result.sim_report
+    knee = max((r.torque[k]["rms_nm"] for k in ("r_knee", "l_knee") if k in r.torque),
+               default=math.nan)
     return Run(walk, world, r.fell, r.fell_at_s, r.forward_m, r.planned_m, r.lateral_m,
-               r.yaw_deg, r.max_tilt_deg, r.clamped_frames, m.speed_mps, m.cadence_steps_min,
-               m.stride_m, m.swing_height_m, m.lean_deg, wall)
+               r.yaw_deg, r.max_tilt_deg, r.clamped_frames, r.speed_mps, r.cadence_spm,
+               r.stride_m, r.swing_height_m, r.lean_deg, r.torque_limited_pct, knee, wall)
 
 
 def paper_figures(mood: str) -> dict[str, float]:
@@ -155,16 +168,21 @@ def main(argv: list[str] | None = None) -> int:
                   f" drift {run.lateral_m:+.3f} m, turn {run.yaw_deg:+5.1f} deg, tilt "
                   f"{run.max_tilt_deg:4.1f} deg, {run.wall_s:5.1f} s wall: {verdict}", flush=True)
     print()
-    print("| mood | speed m/s | cadence steps/min | stride m | swing foot mm | torso lean deg |")
-    print("|---|---|---|---|---|---|")
-    for run in runs:
-        if run.world != "nominal" or run.walk not in MOODS:
-            continue
-        p = paper_figures(run.walk)
-        print(f"| {run.walk} | {run.speed_mps:.3f} ({p['speed_mps']:.2f}) | "
+    nominal = {r.walk: r for r in runs if r.world == "nominal" and r.walk in MOODS}
+    human = {m: paper_figures(m) for m in nominal}
+    print("| mood | steady speed m/s | of 0.33 | of normal (human) | cadence steps/min | "
+          "stride m | swing foot mm | torso lean deg | at the drive's limit | knee RMS N*m |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for name, run in nominal.items():
+        p = human[name]
+        of_normal = run.speed_mps / nominal["normal"].speed_mps if "normal" in nominal else math.nan
+        human_ratio = p["speed_mps"] / human["normal"]["speed_mps"] if "normal" in human else math.nan
+        print(f"| {name} | {run.speed_mps:.3f} ({p['speed_mps']:.2f}) | "
+              f"{run.speed_mps / ROBOTIS_MPS:.2f} | {of_normal:.2f} ({human_ratio:.2f}) | "
               f"{run.cadence_steps_min:.0f} ({p['cadence_steps_min']:.0f}) | "
               f"{run.stride_m:.3f} ({p['stride_m']:.2f}) | {1000 * run.swing_height_m:.0f} "
-              f"({1000 * p['swing_height_m']:.0f}) | {run.lean_deg:.1f} ({p['lean_deg']:.0f}) |")
+              f"({1000 * p['swing_height_m']:.0f}) | {run.lean_deg:.1f} ({p['lean_deg']:.0f}) | "
+              f"{run.torque_limited_pct:.1f} % | {run.knee_rms_nm:.2f} |")
     print("(in brackets: the paper walk's own figure for the mood, human proportions)")
     if args.json:
         Path(args.json).write_text(json.dumps([asdict(r) | {"failures": r.failures}

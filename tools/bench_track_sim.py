@@ -10,8 +10,9 @@ compensated for the robot file's servos), 125 Hz, held between frames, each serv
 change per frame limited to its config speed limit (240 deg/s on the OP3); the actuators
 are the robot file's (kp 21.1 N*m/rad, at most 4.1 N*m).  The robot starts standing in the
 track's start pose (torso turned as planned), held 0.5 s.  Worlds: nominal; floor
-friction 0.6 instead of 1.0; the torso 15 % heavier -- the gait was planned for none of
-them but the nominal one.
+friction 0.6 instead of 1.0; the torso 15 % heavier; servos 30 % softer (kp x 0.7); a 3 deg
+slope up and one down; 8 ms from each command to the servos -- the gait was planned for
+none of them but the nominal one.
 
 A walk passes when the robot does not fall (torso below 60 % of its height or tilted past
 45 deg), walks at least 80 % of the planned distance, drifts sideways at most 10 % of the
@@ -48,7 +49,9 @@ from biped.servo.mapping import ServoMap  # noqa: E402
 RATE_HZ = 125.0
 HOLD_S = 0.5
 WORLDS = {"nominal": {}, "friction0.6": {"floor_friction": 0.6},
-          "torso1.15": {"torso_mass_scale": 1.15}}
+          "torso1.15": {"torso_mass_scale": 1.15}, "kp0.7": {"kp_scale": 0.7},
+          "slope+3": {"slope_deg": 3.0}, "slope-3": {"slope_deg": -3.0},
+          "latency8ms": {"latency_ms": 8.0}}
 WALKS = ("normal", "tired", "bored", "brisk", "sad", "tired:0.5", "normal=3,tired=3,brisk=3")
 OP3_XML = ROOT / "biped" / "robots" / "op3.xml"
 OP3_YAML = ROOT / "biped" / "robots" / "op3.yaml"
@@ -125,8 +128,10 @@ def simulate(track: GaitTrack, walk: str, world: str, config) -> Result:
     cols = [smap.joints.index(j) for j in names]
     lo, hi = smap.lower_deg[cols], smap.upper_deg[cols]
     beyond = int(((fr.command_deg < lo - 1e-9) | (fr.command_deg > hi + 1e-9)).sum())
+    opts = dict(WORLDS[world])
+    latency = opts.pop("latency_ms", 0.0) / 1000.0  # from the command to the servo
     w = SimWorld(pose={j: math.radians(a) for j, a in zip(names, fr.command_deg[0])},
-                 settle=0.0, **WORLDS[world])
+                 settle=0.0, **opts)
     _place(w, fr.torso_rpy_deg[0])
     order = [names.index(j) for j in w.joint_names]
     target = np.radians(fr.command_deg[:, order])
@@ -143,6 +148,7 @@ def simulate(track: GaitTrack, walk: str, world: str, config) -> Result:
         delta = target[k] - sent
         slowed += int((np.abs(delta) > step + 1e-12).sum())
         sent = sent + np.clip(delta, -step, step)
+        w.step_to(k / RATE_HZ + latency)
         w.set_targets(sent)
         w.step_to((k + 1) / RATE_HZ)
         if w.fallen():
