@@ -334,7 +334,7 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
     history: list[tuple[float, float]] = []  # the smallest seen not to; (factor, room)
     duties: list[tuple[float, float]] = []  # (tempo, duty ratio)
     tempo_ok, tempo_bad = 0.0, math.inf  # the fastest seen within the duty, the slowest not
-    bracket_tempo = tempo
+    bracket_tempo, bracket_spatial = tempo, spatial
     for _ in range(_MAX_STEPS):
         arms = _arm_factor(figs, body, lam, tempo, spatial, servo)
         f = RobotFactors(lam, spatial, tempo, "", "", max(spatial, LIFT_FLOOR), arms)
@@ -354,6 +354,10 @@ def _derive(body: Body, config, figs: list[MoodFigures]) -> RobotFactors:
         # to break a limit, or less than 0.3 deg from the nearest limit
         spatial_done = tr.slack_deg >= -1e-6 and (spatial >= cap or bad - spatial < 0.02 * spatial
                                                   or tr.slack_deg < 0.3)
+        # the duty depends on the stride too: what was seen at a spatial factor more than
+        # 2 % away no longer brackets the tempo
+        if abs(spatial / bracket_spatial - 1.0) > 0.02:
+            tempo_ok, tempo_bad, duties, bracket_spatial = 0.0, math.inf, [], spatial
         if tr.duty_ratio <= 1.0:
             tempo_ok = max(tempo_ok, tempo)
         else:
