@@ -53,7 +53,7 @@ from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
 from biped.gait.table import tabulate
 
-__all__ = ["gait_params", "robot_factors", "mood_figures", "RobotFactors", "MoodFigures",
+__all__ = ["gait_params", "robot_factors", "derive_factors", "factors_key", "shipped_factors", "mood_figures", "RobotFactors", "MoodFigures",
            "leg_length_m", "STRIDE_LEGS", "DUTY_SHARE", "LIMIT_MARGIN_DEG"]
 
 STRIDE_LEGS = 0.8  # ROBOTIS's engine on the model: 0.05 m steps walk, 0.06 fall (a cycle)
@@ -428,25 +428,60 @@ def _arm_factor(figs: list[MoodFigures], body: Body, lam: float, tempo: float,
     return max(min(best, 1.0), spatial)
 
 
+def factors_key(body: Body, config) -> str:
+    """The factors' cache key: the robot file's bytes, the config's proportions and limits,
+    the shipped moods' bytes (and the code's source: :func:`biped.gait.cache.digest`)."""
+    return cache.digest(_body_bytes(body), _config_key(config), _shipped_key(), "factors")
+
+
+#: the factors of the packaged robots, derived ahead (``tools/ship_factors.py``), by key
+SHIPPED_FACTORS = Path(__file__).resolve().parents[1] / "robots" / "factors.json"
+
+
+def shipped_factors() -> dict[str, dict]:
+    """{key: the fields of a RobotFactors} shipped with biped ({} if unreadable: derived)."""
+    import json
+
+    try:
+        data = json.loads(SHIPPED_FACTORS.read_text())
+        return {k: v["factors"] for k, v in data["factors"].items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}
+
+
+def derive_factors(body: Body, config) -> RobotFactors:
+    """The factors derived afresh (no cache read; tens of seconds)."""
+    from biped.synthesis.mood import mood_names
+
+    return _derive(body, config, [figures(n, body, config) for n in mood_names()])
+
+
 def robot_factors(body: Body, config, *, on_derive=None) -> RobotFactors:
-    """The body's spatial, lift and tempo factors (see the module); cached.  ``on_derive``
-    (no arguments) is called before they are derived, when no cache has them (tens of
-    seconds: a caller can say so)."""
-    key = cache.digest(_body_bytes(body), _config_key(config), _shipped_key(), "factors")
+    """The body's spatial, lift and tempo factors (see the module); cached, and shipped for
+    the packaged robots (:data:`SHIPPED_FACTORS`, read when its key matches).
+    ``on_derive`` (no arguments) is called before they are derived, when no cache has them
+    (tens of seconds: a caller can say so)."""
+    key = factors_key(body, config)
     hit = cache.memo(key)
     if hit is not None:
         return hit
+    shipped = shipped_factors().get(key)
+    if shipped is not None:
+        try:
+            f = RobotFactors(**shipped)
+        except TypeError:  # a file from another version of the fields: derive
+            f = None
+        if f is not None:
+            cache.remember(key, f)
+            return f
     disk = cache.load(key, "factors")
     if disk is not None:
         f = RobotFactors(**disk[1])
         cache.remember(key, f)
         return f
-    from biped.synthesis.mood import mood_names
-
     if on_derive is not None:
         on_derive()
-    figs = [figures(n, body, config) for n in mood_names()]
-    f = _derive(body, config, figs)
+    f = derive_factors(body, config)
     cache.store(key, "factors", {}, f.__dict__, value=f)
     return f
 
