@@ -110,7 +110,8 @@ def test_the_fitted_file_says_how_well_each_joint_fits_and_passes_moods_check(tm
     assert "hip (thigh.x)" in captured.out
     assert cli.main(["moods", "--check", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()[1:]
-    assert lines and all(" walks: " in ln for ln in lines)
+    assert lines and all(" walks: " in ln or " walks at " in ln or " plays: " in ln
+                         for ln in lines)
 
 
 def test_a_partial_recording_keeps_the_base_for_what_it_lacks(tmp_path, capsys):

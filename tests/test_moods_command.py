@@ -21,12 +21,18 @@ def test_a_mood_for_the_human_walks_on_every_shipped_body(tmp_path, capsys):
           chest.x: -5
     """))
     assert cli.main(["moods", "--check", str(path)]) == 0
-    lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 1 + 1 + len(shipped_configs())  # the title, the human body, each robot
-    assert all(" walks: cycle " in line for line in lines[1:])
-    assert "fitted to the body" not in lines[1]  # the human values are the mood's own
-    assert all("fitted to the body" in line and "no servo clamped" in line for line in lines[2:])
-    assert "ROBOTIS OP3 (config op3)" in lines[2]
+    lines = capsys.readouterr().out.splitlines()[1:]
+    robots = [ln for ln in lines if "(config " in ln]
+    # each robot config: the robot gait where it has a body (the OP3), the paper's walk on
+    # each; then the human body
+    assert len(lines) == len(robots) + 1 and len(robots) == 1 + len(shipped_configs())
+    assert "ROBOTIS OP3 (config op3)" in lines[0] and "robot gait (play's)" in lines[0]
+    assert " plays: " in lines[0] and " m/s, " in lines[0] and " steps/min, " in lines[0]
+    paper = lines[1:-1]
+    assert all(" walks at --speed auto " in line for line in paper)
+    assert all("fitted to the body" in line and "no servo clamped" in line for line in paper)
+    assert lines[-1].lstrip().startswith("human body") and " walks: cycle " in lines[-1]
+    assert "fitted to the body" not in lines[-1]  # the human values are the mood's own
 
 
 def test_a_mood_refused_anywhere_exits_2_and_says_where_and_why(tmp_path, capsys):
@@ -35,7 +41,8 @@ def test_a_mood_refused_anywhere_exits_2_and_says_where_and_why(tmp_path, capsys
     assert cli.main(["moods", "--check", str(path)]) == 2
     lines = capsys.readouterr().out.splitlines()[1:]
     assert all("refused:" in line and "below the ground" in line for line in lines)
-    assert all("on the human body the mood is written for" in line for line in lines[1:])
+    assert all("on the human body the mood is written for" in line for line in lines
+               if "paper walk (--gait paper)" in line or "no body" in line)
 
 
 def test_a_mood_that_does_not_load_is_one_error_line(capsys):

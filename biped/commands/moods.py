@@ -1,9 +1,13 @@
-"""``biped moods``: list the shipped moods; ``--check FILE`` tries one mood on every shipped
-body (the human one it is written for, and every robot config shipped with biped)."""
+"""``biped moods``: list the shipped moods (``--details``: what each robot's gait plans for
+them, then the human walk they come from); ``--check FILE`` tries one mood on every shipped
+body as ``biped play`` would: the robot gait on each shipped robot config with a body (its
+refusal said in the mood file's keys: :mod:`biped.play.playable`), the paper's walk on each
+(the only walk of a config without a body), and the human body it is written for."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,13 +19,15 @@ RATE_HZ = 125.0
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--details", action="store_true",
-                        help="also build each walk (human proportions) and show its cycle, "
-                             "stride and speed")
+                        help="also show what each shipped robot's gait plans for each mood "
+                             "(speed, cadence, stride, cycle), then the human walk it comes "
+                             "from")
     parser.add_argument("--check", metavar="MOOD",
-                        help="build MOOD (a .yaml file, a name or NAME:W) on every shipped body "
-                             "-- the human one and each packaged robot config -- and say "
-                             "how it walks or why it is refused there (exit 2 if refused "
-                             "anywhere)")
+                        help="plan MOOD (a .yaml file, a name or NAME:W) on every shipped body "
+                             "as play would -- the robot gait on each packaged robot with a "
+                             "body, the paper's walk, the human body -- and say how it walks "
+                             "or which of its values to change (exit 2 if play would refuse "
+                             "it anywhere)")
 
 
 def shipped_configs() -> list[Path]:
@@ -40,14 +46,62 @@ class _Body:
 
 
 def _bodies() -> list[_Body]:
+    """Each shipped robot config (the OP3 first), then the human body the moods are for."""
     from biped.servo.config import load_config
     from biped.synthesis.proportions import load_proportions
 
-    out = [_Body("human body", load_proportions("human"), None)]
+    out = []
     for path in shipped_configs():
         config = load_config(path)
         out.append(_Body(f"{config.name} (config {path.stem})", config.proportions, config))
-    return out
+    return out + [_Body("human body", load_proportions("human"), None)]
+
+
+@dataclass(frozen=True)
+class _Gait:
+    """A robot config's body and its gait factors (a config with a ``body:``)."""
+
+    body: object
+    factors: object
+
+
+def _robot_gait(config) -> _Gait | None:
+    """The robot gait's body and factors of ``config`` (None without a body)."""
+    if config is None or config.body is None:
+        return None
+    from biped.gait import load_body
+    from biped.gait.cache import cache_dir
+    from biped.gait.moodgait import robot_factors
+
+    body = load_body(config.body)
+    factors = robot_factors(body, config, on_derive=lambda: print(
+        f"gait: deriving the walk's factors for {config.body.name} (once for this body and "
+        f"config, kept in {cache_dir() or 'this process'}; about half a minute)",
+        file=sys.stderr, flush=True))
+    return _Gait(body, factors)
+
+
+def robot_figures(params) -> str:
+    """What the robot gait plans (a GaitParams): its speed, cadence, stride and cycle."""
+    return (f"{params.stride_m / params.period_s:.3f} m/s, {120.0 / params.period_s:.0f} "
+            f"steps/min, stride {params.stride_m:.3f} m, cycle {params.period_s:.3f} s")
+
+
+def _robot_on(body: _Body, gait: _Gait, mood, spec: str) -> tuple[bool, str]:
+    """(plays, one line) for ``mood`` as ``biped play`` plans it on ``body``'s robot."""
+    from biped.errors import InputError
+    from biped.gait import GaitPlanError
+    from biped.play.playable import plan_mood, refusal
+
+    try:
+        track = plan_mood(mood, gait.body, body.config, gait.factors, label=spec)
+    except GaitPlanError as err:
+        why = refusal(mood, gait.body, body.config, gait.factors, err, robot=body.config.name,
+                      label=spec, say=lambda line: print(line, file=sys.stderr, flush=True))
+        return False, f"refused: {why}"
+    except InputError as err:
+        return False, f"refused: {err}"
+    return True, f"plays: {robot_figures(track.entries[0].params)}"
 
 
 def _on(body: _Body, mood) -> tuple[bool, str]:
@@ -63,8 +117,11 @@ def _on(body: _Body, mood) -> tuple[bool, str]:
         return False, f"refused: {err.message}"
     ks = walk.keyframes
     mid, _ = swing_clearance(ks.support, ks.airborne, walk.mood, walk.proportions)
-    text = (f"walks: cycle {walk.period_s:.3f} s, stride {walk.stride_m:.3f} m, "
-            f"{walk.speed_mps:.2f} m/s, swing foot {mid * walk.proportions.leg_length * 1000:.1f} "
+    # a robot plays the paper's walk at its own speed (play's --speed auto), slower
+    speed = 1.0 if body.config is None else _robot_speed(body.config)
+    played = "" if body.config is None else f" at --speed auto ({speed:.3f})"
+    text = (f"walks{played}: cycle {walk.period_s / speed:.3f} s, stride {walk.stride_m:.3f} m, "
+            f"{walk.speed_mps * speed:.2f} m/s, swing foot {mid * walk.proportions.leg_length * 1000:.1f} "
             "mm above the ground")
     if ks.fitted:
         text += (f"; fitted to the body ({len(ks.fitted)} leg values moved, at most "
@@ -86,14 +143,20 @@ def _largest_move(mood, ks) -> float:
     return max(moved, default=0.0)
 
 
+def _robot_speed(config) -> float:
+    """The factor the paper's walk is played at on ``config``'s robot (--speed auto)."""
+    from biped.gait.tempo import robot_speed
+
+    return float(robot_speed(config).factor)
+
+
 def _clamps(walk, config) -> list[str]:
     """The servo map's clamps over two cycles at the robot's own speed (play's default)."""
     import numpy as np
 
-    from biped.gait.tempo import robot_speed
     from biped.servo.mapping import ServoMap
 
-    speed = robot_speed(config).factor
+    speed = _robot_speed(config)
     smap = ServoMap(config)
     angles = walk.sample(np.arange(0.0, 2 * walk.period_s / speed, 1.0 / RATE_HZ) * speed).angles
     smap.map(angles, rate_hz=RATE_HZ, previous_deg=smap.joint_degrees(angles[:1])[0])
@@ -105,13 +168,26 @@ def check(spec: str) -> int:
 
     mood = load_mood(spec)  # a file that does not load is one error line (exit 2)
     print(f"mood {spec} on every shipped body:")  # the name as given, never re-cased
-    bodies = _bodies()
-    width = max(len(b.label) for b in bodies)
+    rows: list[tuple[str, str, bool, bool, str]] = []  # body, walk, counts, ok, line
+    for body in _bodies():
+        gait = _robot_gait(body.config)
+        if gait is not None:
+            ok, line = _robot_on(body, gait, mood, spec)
+            rows.append((body.label, "robot gait (play's)", True, ok, line))
+            ok, line = _on(body, mood)
+            rows.append((body.label, "paper walk (--gait paper)", False, ok, line))
+        elif body.config is not None:
+            ok, line = _on(body, mood)
+            rows.append((body.label, "paper walk (no body: --gait paper)", True, ok, line))
+        else:
+            ok, line = _on(body, mood)
+            rows.append((body.label, "paper walk (the mood's own values)", True, ok, line))
+    width = max(len(r[0]) for r in rows)
+    gw = max(len(r[1]) for r in rows)
     refused = 0
-    for body in bodies:
-        ok, line = _on(body, mood)
-        refused += not ok
-        print(f"  {body.label:<{width}}  {line}")
+    for label, walk, counts, ok, line in rows:
+        refused += counts and not ok
+        print(f"  {label:<{width}}  {walk:<{gw}}  {line}")
     return 2 if refused else 0
 
 
@@ -122,13 +198,24 @@ def run(args: argparse.Namespace) -> int:
 
     moods = list_moods()
     width = max(len(n) for n, _ in moods)
+    gaits = []
+    if args.details:
+        from biped.servo.config import load_config
+
+        gaits = [(c, g) for c in map(load_config, shipped_configs())
+                 if (g := _robot_gait(c)) is not None]
     for name, desc in moods:
-        line = f"{name:<{width}}  {desc}"
+        print(f"{name:<{width}}  {desc}")
         if args.details:
+            from biped.gait.moodgait import gait_params
             from biped.synthesis.walk import build_walk
 
+            pad = " " * (width + 2)
+            for config, gait in gaits:
+                p = gait_params(name, gait.body, config, gait.factors)
+                print(f"{pad}{config.name}, robot gait: {robot_figures(p)}")
             w = build_walk(name)
-            line += (f"  [cycle {w.period_s:.2f} s, stride {w.stride_m:.2f} m, "
-                     f"{w.speed_mps:.2f} m/s]")
-        print(line)
+            print(f"{pad}from the human walk (the mood file): {w.speed_mps:.2f} m/s, "
+                  f"{120.0 / w.period_s:.0f} steps/min, stride {w.stride_m:.2f} m, "
+                  f"cycle {w.period_s:.2f} s")
     return 0
