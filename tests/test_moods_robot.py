@@ -136,3 +136,18 @@ def test_a_changed_config_derives_its_own_factors(tmp_path, monkeypatch):
     with pytest.raises(Derived):
         robot_factors(body, changed, on_derive=derive)
     robot_factors(body, config, on_derive=derive)  # the shipped config's are shipped
+
+
+def test_a_posture_the_robot_gait_refuses_names_its_key_and_how_far_it_may_go(tmp_path,
+                                                                              capsys):
+    path = tmp_path / "bent.yaml"
+    path.write_text("base: normal\nposture:\n  chest.x: 30\n  abdomen.x: 25\n")
+    assert cli.main(["moods", "--check", str(path)]) == 2
+    line = _robot_line(capsys.readouterr().out)
+    found = re.search(r"refused: \S+:(\d+): (\S+): 30\.0 deg does not play on ROBOTIS OP3 "
+                      r"\(the robot gait: [^)]+\)+; valid: at most ([0-9.]+) deg \(from "
+                      r"normal's 0\.0 deg to there, it plays\)", line)
+    assert found, line
+    assert found[1] == "3" and found[2] == "posture.chest.x"
+    path.write_text(f"base: normal\nposture:\n  chest.x: {found[3]}\n  abdomen.x: 25\n")
+    assert cli.main(["moods", "--check", str(path)]) == 0

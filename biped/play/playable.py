@@ -98,7 +98,14 @@ class Change:
         return dataclasses.replace(mood, posture=MappingProxyType({**mood.posture, rest: v}))
 
     def text(self, w: float) -> str:
-        return _text(self.value(w), self.key)
+        return _show(self.value(w), self.key)
+
+
+def _show(v, key: str) -> str:
+    """A value as the file writes it, with its unit (degrees but for the cycle, the double
+    support's share and the hands' arm lengths)."""
+    plain = key in ("cycle_s", "double_support") or key.startswith("hands")
+    return _text(v, key) + ("" if plain else " deg")
 
 
 def _text(v, key: str) -> str:
@@ -172,8 +179,8 @@ def refusal(mood, body, config, factors, err: BaseException, *, robot: str,
         file, line = mood.where(ch.key)
         if isinstance(ch.own, float) and isinstance(ch.base, float):
             side = "at most" if ch.own > ch.base else "at least"
-            valid = (f"{side} {_text(_toward(ch.value(good), ch.base, ch.key), ch.key)} "
-                     f"(from {base.name}'s {_text(ch.base, ch.key)} to there, it plays)")
+            valid = (f"{side} {_show(_toward(ch.value(good), ch.base, ch.key), ch.key)} "
+                     f"(from {base.name}'s {_show(ch.base, ch.key)} to there, it plays)")
         else:
             valid = (f"nearer {base.name}'s {ch.text(0.0)}: {ch.text(good)} plays "
                      f"({good:.2f} of the way from {base.name}'s to these)")
