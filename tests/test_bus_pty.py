@@ -12,6 +12,8 @@ from biped.servo.config import load_config
 
 OP3 = load_config()
 
+pytestmark = pytest.mark.pty
+
 
 @pytest.fixture
 def pty_bus():

@@ -22,11 +22,6 @@ AX12 = str(ROOT / "config/examples/bioloid-ax12.yaml")
 RATE = 125.0
 
 
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
-
-
 def _read(path):
     with open(path) as fh:
         header = fh.readline().strip().split(",")

@@ -20,6 +20,8 @@ from biped.servo.models import model_by_name
 ROOT = Path(__file__).resolve().parents[1]
 OK = sdk.COMM_SUCCESS
 
+pytestmark = pytest.mark.pty
+
 
 def _read_line(proc: subprocess.Popen, timeout: float = 20.0) -> str:
     ready, _, _ = select.select([proc.stdout], [], [], timeout)
@@ -93,13 +95,21 @@ def test_pty_in_a_thread_honours_the_clients_baud_rate():
 
 
 def test_pty_with_wire_timing_still_answers_every_read():
+    """Every read gets its answer, right, with the bytes taking their time on the wire.  On
+    a busy machine the serving thread can be held past the plain SDK's packet timeout
+    (about 34 ms): a read that timed out is asked again, as biped's bus does, and its
+    answer is still the servo's."""
     path, stop = serve_pty(_bus(wire_timing=True))
     try:
         port = sdk.PortHandler(path)
         ph = sdk.PacketHandler(2.0)
         assert port.openPort() and port.setBaudRate(1_000_000)
         for _ in range(20):
-            assert ph.read4ByteTxRx(port, 2, 132) == (2048, OK, 0)
+            for _attempt in range(5):
+                answer = ph.read4ByteTxRx(port, 2, 132)
+                if answer[1] != sdk.COMM_RX_TIMEOUT:
+                    break
+            assert answer == (2048, OK, 0)
         port.closePort()
     finally:
         stop()

@@ -1,8 +1,6 @@
 """biped.gait.body / mjcf: the robot's model read by biped's own MJCF parser, checked
-against MuJoCo itself on the MuJoCo Menagerie OP3, and the parser's refusals."""
-
-import os
-from pathlib import Path
+against MuJoCo itself on biped's OP3 and on the MuJoCo Menagerie's, and the parser's
+refusals."""
 
 import numpy as np
 import pytest
@@ -13,27 +11,28 @@ from biped.gait.errors import ModelFileError
 from biped.gait.rotation import quat_to_matrix
 from biped.gait.servo import ServoModel
 
-# the MuJoCo Menagerie's OP3 sits next to the repository (its parent dir / shared / ...);
-# BIPED_REFERENCE_DIR points elsewhere (a git worktree one level deeper)
-REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
-                 / "mujoco_op3")
-OP3_XML = REFERENCE / "op3.xml"
+from conftest import OP3_XML, reference_xml
+
+
+@pytest.fixture(scope="module", params=["own", "reference"])
+def op3_file(request):
+    """biped's OP3, and the Menagerie's file as published (the parser on a third party's
+    MJCF, with its meshes and classes)."""
+    if request.param == "own":
+        return OP3_XML
+    return reference_xml("to check the parser on a third party's MJCF")
 
 
 @pytest.fixture(scope="module")
-def op3():
-    if not OP3_XML.exists():
-        pytest.skip(f"reference model absent: {OP3_XML}")
-    return load_body(OP3_XML)
+def op3(op3_file):
+    return load_body(op3_file)
 
 
 @pytest.fixture(scope="module")
-def mj():
-    mujoco = pytest.importorskip("mujoco")
-    if not OP3_XML.exists():
-        pytest.skip(f"reference model absent: {OP3_XML}")
-    return mujoco, mujoco.MjModel.from_xml_path(str(OP3_XML))
+def mj(op3_file):
+    mujoco = pytest.importorskip("mujoco", reason="the check against MuJoCo needs the sim "
+                                 "extra (mujoco)")
+    return mujoco, mujoco.MjModel.from_xml_path(str(op3_file))
 
 
 def _random_states(body, rng, n):

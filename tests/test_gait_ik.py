@@ -1,32 +1,16 @@
 """biped.gait.ik: the sole's pose relative to the torso -> the leg's six angles."""
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from biped.gait.body import Side, load_body
+from biped.gait.body import Side
 from biped.gait.ik import LegIK, crouch_angles
 from biped.gait.rotation import rotation_vector, rpy_matrix
 
-ROOT = Path(__file__).resolve().parent.parent
-REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 ROOT.parent / "shared" / "reference" / "mujoco_op3")
-
-
-def op3_path() -> Path:
-    """biped's own OP3 file when the package has it, else the MuJoCo Menagerie's."""
-    own = ROOT / "biped" / "robots" / "op3.xml"
-    return own if own.exists() else REFERENCE / "op3.xml"
-
 
 @pytest.fixture(scope="module")
-def op3():
-    path = op3_path()
-    if not path.exists():
-        pytest.skip(f"no OP3 model: {path}")
-    return load_body(path)
+def op3(op3_body):  # the body alone here (conftest's op3 is body and config)
+    return op3_body
 
 
 @pytest.mark.parametrize("side", list(Side))

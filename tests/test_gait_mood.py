@@ -19,29 +19,11 @@ from biped.gait import cache
 from biped.gait.body import load_body
 from biped.gait.moodgait import (DUTY_SHARE, LIFT_FLOOR, STRIDE_LEGS, SUPPORT_SHARE,
                                  figures, gait_params, leg_length_m, robot_factors)
-from biped.servo.config import load_config
 from biped.synthesis import skeleton
 from biped.synthesis.mood import default_double_support, load_mood, mood_names
 from biped.synthesis.walk import build_walk
 
-ROOT = Path(__file__).resolve().parent.parent
-OP3_XML = ROOT / "biped" / "robots" / "op3.xml"
-OP3_YAML = ROOT / "biped" / "robots" / "op3.yaml"
-
-
-@pytest.fixture(scope="module", autouse=True)
-def own_cache(tmp_path_factory):
-    """A disk cache of this test session's own (nothing read from or written to the
-    user's)."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("BIPED_CACHE_DIR", str(tmp_path_factory.mktemp("gait-cache")))
-    yield
-    mp.undo()
-
-
-@pytest.fixture(scope="module")
-def op3():
-    return load_body(OP3_XML), load_config(OP3_YAML)
+from conftest import OP3_XML
 
 
 @pytest.fixture(scope="module")

@@ -7,13 +7,10 @@ the margin in every frame, periodic, within the OP3's limits, starting and endin
 """
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from biped.gait.body import load_body
 from biped.gait.errors import GaitParamError, GaitPlanError
 from biped.gait.params import GaitParams, SwingShape
 from biped.gait.planner import plan_gait
@@ -21,16 +18,6 @@ from biped.gait.rig import SIDES
 from biped.gait.rotation import rpy_matrix
 from biped.gait.servo import ServoModel
 from biped.gait.sources import FD_STEP_S
-
-ROOT = Path(__file__).resolve().parent.parent
-REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 ROOT.parent / "shared" / "reference" / "mujoco_op3")
-
-
-def op3_path() -> Path:
-    """biped's own OP3 file when the package has it, else the MuJoCo Menagerie's."""
-    own = ROOT / "biped" / "robots" / "op3.xml"
-    return own if own.exists() else REFERENCE / "op3.xml"
 
 # The OP3's servo limits (degrees, servo angles; ROBOTIS OP3 e-Manual joint ranges, kept
 # conservative against self-collision) and the XM430-W350's speed held well under.
@@ -55,11 +42,8 @@ PARAMS = {
 
 
 @pytest.fixture(scope="module")
-def op3():
-    path = op3_path()
-    if not path.exists():
-        pytest.skip(f"no OP3 model: {path}")
-    return load_body(path)
+def op3(op3_body):  # the body alone here (conftest's op3 is body and config)
+    return op3_body
 
 
 @pytest.fixture(scope="module")

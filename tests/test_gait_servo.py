@@ -2,34 +2,27 @@
 and the commands that make a compliant position servo hold a plan."""
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from biped.gait.body import load_body
 from biped.gait.rig import SIDES
 from biped.gait.servo import ServoModel, double_support_share, joint_torques
 from biped.gait.zmp import multibody_zmp
 
-REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
-                 / "mujoco_op3")
+from conftest import OP3_XML
 
 
 @pytest.fixture(scope="module")
-def setup():
-    mujoco = pytest.importorskip("mujoco")
-    path = REFERENCE / "op3.xml"
-    if not path.exists():
-        pytest.skip(f"reference model absent: {path}")
-    m = mujoco.MjModel.from_xml_path(str(path))
+def setup(op3_body):
+    mujoco = pytest.importorskip("mujoco", reason="the check against MuJoCo needs the sim "
+                                 "extra (mujoco)")
+    m = mujoco.MjModel.from_xml_path(str(OP3_XML))
     m.dof_damping[:] = 0.0
     m.dof_armature[:] = 0.0
     m.dof_frictionloss[:] = 0.0
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-    return mujoco, m, load_body(path)
+    return mujoco, m, op3_body
 
 
 def _motion(body, seed):
@@ -146,10 +139,8 @@ def test_the_load_of_a_foot_is_zero_when_it_lifts_or_lands():
     assert a[:, 1] == pytest.approx([0.029] * 3) and b[:, 1] == pytest.approx([-0.029] * 3)
 
 
-def test_the_servo_model_comes_from_the_robot_file():
-    from biped.gait.body import load_body
-    root = Path(__file__).resolve().parent.parent
-    body = load_body(root / "biped" / "robots" / "op3.xml")
+def test_the_servo_model_comes_from_the_robot_file(op3_body):
+    body = op3_body
     s = ServoModel.from_body(body)
     n = body.n_joints
     # biped's OP3 file: kp 21.1 on every position servo, damping 0.851 (the XM430-W350's

@@ -13,25 +13,20 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
-def bench(tmp_path_factory):
-    pytest.importorskip("mujoco")
-    mp = pytest.MonkeyPatch()
-    mp.setenv("BIPED_CACHE_DIR", str(tmp_path_factory.mktemp("gait-cache")))
+def bench():
+    pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
     spec = importlib.util.spec_from_file_location("bench_track_sim", ROOT / "tools" / "bench_track_sim.py")
     mod = importlib.util.module_from_spec(spec)
     sys.modules["bench_track_sim"] = mod  # its dataclasses look their module up
     spec.loader.exec_module(mod)
-    yield mod
-    mp.undo()
+    return mod
 
 
 @pytest.mark.parametrize("mood", ["normal", "tired"])
-def test_a_few_cycles_walk_upright_and_straight(bench, mood):
-    from biped.gait.body import load_body
+def test_a_few_cycles_walk_upright_and_straight(bench, op3, mood):
     from biped.gait.track import GaitTrack
-    from biped.servo.config import load_config
 
-    body, config = load_body(bench.OP3_XML), load_config(bench.OP3_YAML)
+    body, config = op3
     track = GaitTrack(body, bench.entries(mood, 4), config=config)
     r = bench.simulate(track, mood, "nominal", config)
     assert r.fell_at_s is None

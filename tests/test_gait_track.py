@@ -7,12 +7,10 @@ standing; the multi-body ZMP inside the support polygon with the margin in every
 start, changes and stop included; commands within the joint and speed limits.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from biped.gait.body import Side, load_body
+from biped.gait.body import Side
 from biped.gait.errors import GaitPlanError
 from biped.gait.moodgait import DUTY_SHARE, gait_params
 from biped.gait.params import GaitParams
@@ -20,25 +18,8 @@ from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
 from biped.gait.track import STOP_NOTICE_S, GaitTrack, TrackEntry
 from biped.gait.transitions import plan_change, plan_start, plan_stop
-from biped.servo.config import load_config
 from biped.synthesis.mood import mood_names
 
-ROOT = Path(__file__).resolve().parent.parent
-OP3_XML = ROOT / "biped" / "robots" / "op3.xml"
-OP3_YAML = ROOT / "biped" / "robots" / "op3.yaml"
-
-
-@pytest.fixture(scope="module", autouse=True)
-def own_cache(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("BIPED_CACHE_DIR", str(tmp_path_factory.mktemp("gait-cache")))
-    yield
-    mp.undo()
-
-
-@pytest.fixture(scope="module")
-def op3():
-    return load_body(OP3_XML), load_config(OP3_YAML)
 
 
 @pytest.fixture(scope="module")

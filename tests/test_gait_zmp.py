@@ -1,28 +1,20 @@
 """biped.gait.zmp: the multi-body ZMP from every link's mass, acceleration and inertia."""
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from biped.gait.body import load_body
 from biped.gait.lipm import GRAVITY
 from biped.gait.rotation import axis_angle_matrix
 from biped.gait.zmp import multibody_zmp, polygon_margin, zmp_from_links
 
-REFERENCE = Path(os.environ.get("BIPED_REFERENCE_DIR") or
-                 Path(__file__).resolve().parent.parent.parent / "shared" / "reference"
-                 / "mujoco_op3")
+from conftest import OP3_XML
 
 
 @pytest.fixture(scope="module")
-def op3():
-    path = REFERENCE / "op3.xml"
-    if not path.exists():
-        pytest.skip(f"reference model absent: {path}")
-    return load_body(path)
+def op3(op3_body):  # the body alone here (conftest's op3 is body and config)
+    return op3_body
 
 
 def test_a_static_pose_has_its_zmp_under_the_com(op3):
@@ -68,8 +60,9 @@ def test_a_spinning_up_body_moves_the_zmp_by_its_angular_momentum_rate(axis, k, 
 def test_it_matches_the_zmp_from_mujocos_momentum(op3):
     """A smooth whole-body motion (every joint and the root moving): the ZMP from MuJoCo's
     total linear and angular momentum (mj_subtreeVel), differentiated, equals ours."""
-    mujoco = pytest.importorskip("mujoco")
-    m = mujoco.MjModel.from_xml_path(str(REFERENCE / "op3.xml"))
+    mujoco = pytest.importorskip("mujoco", reason="the check against MuJoCo needs the sim "
+                                 "extra (mujoco)")
+    m = mujoco.MjModel.from_xml_path(str(OP3_XML))
     d = mujoco.MjData(m)
     rng = np.random.default_rng(11)
     amp = rng.uniform(0.2, 0.6, op3.n_joints)

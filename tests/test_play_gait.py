@@ -19,16 +19,10 @@ from biped import cli
 from biped.emulator import EmulatedChain, EmulatedServo
 from biped.play.clock import VirtualClock
 from biped.play.session import PlayRequest, play
-from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap
 
 RATE = 125.0
 ROBOTS = Path(biped.__file__).parent / "robots"  # the packaged configs
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 def _play(config, tmp_path, *, on_frame=None, **kw):

@@ -21,11 +21,6 @@ from biped.servo.mapping import ServoMap
 RATE = 125.0
 
 
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
-
-
 def _emulated(config, clock, *, positions=None, faults=None):
     servos = [EmulatedServo(s.id, s.model, position=None if positions is None else int(positions[i]))
               for i, s in enumerate(config.servos)]

@@ -4,7 +4,6 @@ cross-check against the MuJoCo Menagerie's OP3 where that reference model is pre
 from __future__ import annotations
 
 import math
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -15,16 +14,17 @@ import yaml
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo is not installed (pip install 'biped[sim]')")
 
 from biped.sim import OP3_XML  # noqa: E402
+from conftest import REFERENCE_WHY, reference_dir  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 # The Menagerie's OP3 (Apache-2.0) is kept beside the repository, not in it; CI clones lack
-# it.  BIPED_OP3_REFERENCE points elsewhere (a git worktree sits one level deeper).
-REFERENCE_DIR = Path(os.environ.get("BIPED_OP3_REFERENCE",
-                                    REPO.parent / "shared" / "reference" / "mujoco_op3"))
-REFERENCE_XML = REFERENCE_DIR / "op3.xml"
+# it.  The cross-checks compare biped's file with it, so they need it.
+REFERENCE_DIR = reference_dir()
+REFERENCE_XML = None if REFERENCE_DIR is None else REFERENCE_DIR / "op3.xml"
 needs_reference = pytest.mark.skipif(
-    not REFERENCE_XML.is_file(),
-    reason=f"the Menagerie's OP3 reference model is not at {REFERENCE_DIR}")
+    REFERENCE_DIR is None,
+    reason=f"needs the reference model to cross-check biped's OP3 against it: {REFERENCE_WHY}; "
+           "not found")
 
 # Dynamixel ids 1..20 of the OP3, in order.
 SERVOS = ("r_sho_pitch", "l_sho_pitch", "r_sho_roll", "l_sho_roll", "r_el", "l_el",

@@ -20,22 +20,15 @@ from biped.backends import Backend, open_port  # noqa: E402
 from biped.bus import open_bus  # noqa: E402
 from biped.errors import ConfigError, HardwareError, UsageError  # noqa: E402
 from biped.play.clock import RealClock, VirtualClock  # noqa: E402
-from biped.servo.config import load_config  # noqa: E402
 from biped.servo.mapping import ServoMap  # noqa: E402
 from biped.servo.models import Item  # noqa: E402
 from biped.sim.report import REPORT_KEYS  # noqa: E402
 from biped.sim.robot import OVERLOAD_AFTER_S, SimRobot  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-CONFIG = REPO / "config" / "servos.yaml"
 RATE = 125.0  # frames per second, as biped play
 OVERLOAD_BIT = 0x20  # Hardware Error Status bit 5 (XM430 e-Manual)
 ALERT_BIT = 0x80  # the status packet's hardware error alert (Protocol 2.0)
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config(CONFIG)
 
 
 class Rig:

@@ -15,27 +15,18 @@ from biped.synthesis.kinematics import OBJECT_INDEX, foot_points, forward
 from biped.synthesis.mood import mood_names
 from biped.synthesis.walk import build_walk
 
-mujoco = pytest.importorskip("mujoco")
+from conftest import reference_xml
+
+mujoco = pytest.importorskip("mujoco", reason="the model needs the sim extra (mujoco)")
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = load_config(ROOT / "config" / "servos.yaml")
 P = CONFIG.proportions
 
 
-def _reference() -> Path | None:
-    for parent in ROOT.parents:  # the repository's parent, or a worktree's grandparent
-        path = parent / "shared" / "reference" / "mujoco_op3" / "op3.xml"
-        if path.is_file():
-            return path
-    return None
-
-
 @pytest.fixture(scope="module")
 def op3():
-    path = _reference()
-    if path is None:
-        pytest.skip("the reference model shared/reference/mujoco_op3/op3.xml is not beside "
-                    "the repository")
+    path = reference_xml("to compare biped's OP3 config with the ROBOTIS OP3 itself")
     return _Model(mujoco.MjModel.from_xml_path(str(path)))
 
 

@@ -13,16 +13,10 @@ pytest.importorskip("matplotlib", reason="the plot tests need the 'plot' extra: 
 
 from biped.cli import main  # noqa: E402
 from biped.play.robot_walk import build_robot_walk  # noqa: E402
-from biped.servo.config import load_config  # noqa: E402
 from biped.servo.mapping import ServoMap  # noqa: E402
 from biped.viz import gait_plot, plot  # noqa: E402
 
 RATE = 125.0
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 @pytest.fixture(scope="module")

@@ -18,6 +18,7 @@ import errno
 import logging
 import os
 import re
+import stat
 import time
 from pathlib import Path
 from typing import Protocol
@@ -98,6 +99,25 @@ class Port(Protocol):
     def readPort(self, length: int) -> bytes: ...  # noqa: N802, E704
     def set_read_wait(self, seconds: float) -> None: ...  # noqa: E704
     def setPacketTimeout(self, packet_length: int) -> None: ...  # noqa: N802, E704
+
+
+# --- what kind of device ------------------------------------------------------------------
+
+#: Linux's major device numbers of UNIX 98 pseudo-terminal slaves (/dev/pts/N)
+_PTY_SLAVE_MAJORS = range(136, 144)
+
+
+def is_pseudo_terminal(port_name: str) -> bool:
+    """Whether ``port_name`` (or the device a link of that name points to) is a
+    pseudo-terminal: a program on this machine (``biped virtual-bus``), not an adapter."""
+    try:
+        real = os.path.realpath(port_name)
+        st = os.stat(real)
+    except (OSError, ValueError):
+        return False
+    if real.startswith("/dev/pts/"):
+        return True
+    return stat.S_ISCHR(st.st_mode) and os.major(st.st_rdev) in _PTY_SLAVE_MAJORS
 
 
 # --- USB adapter latency timer (Linux) ---------------------------------------------------

@@ -19,7 +19,7 @@ from biped.commands._walk import (add_body_arguments, check_robot_options,
 from biped.commands.dump import speed_factor
 from biped.errors import MoodError, UsageError
 from biped.files.atomic import check_writable
-from biped.validate import positive
+from biped.validate import positive, speed as checked_speed
 
 NAME = "plot"
 HELP = ("draw a mood's joint curves, keyframe poses, servo commands or the robot gait's "
@@ -93,7 +93,6 @@ def check_gait(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     from biped.viz import plot
 
-    plot.require_matplotlib()  # first, so a missing extra is the one thing reported
     if Path(args.out).suffix.lower() != ".png":
         raise UsageError("must be a .png file", file=args.out, key="--out")
     out = check_writable(args.out)
@@ -104,6 +103,10 @@ def run(args: argparse.Namespace) -> int:
     paper_rate = defaults.Gait.PAPER.value == gait
     rate = positive(args.rate if args.rate is not None else
                     (50.0 if paper_rate else defaults.RATE_HZ), "--rate")
+    if args.speed is not None:
+        checked_speed(args.speed)  # the rule of play and dump, with or without matplotlib
+    # the options are refused in the same words with or without the extra; then the extra
+    plot.require_matplotlib()
     if gait == defaults.Gait.PAPER.value:
         fig = paper_figure(args, rate)
     else:

@@ -3,7 +3,9 @@
 Frame ``k`` is due at ``start + k / rate`` on the monotonic clock, so the schedule never
 drifts however long the walk runs.  The scheduler sleeps until shortly before a deadline
 and spins the last fraction of a millisecond, because ``time.sleep`` on Linux overshoots
-by tens to hundreds of microseconds.  A frame that is reached late is sent once, late;
+by tens to hundreds of microseconds; without real-time priority the spin yields the
+processor at every turn, so what shares the machine (an emulated bus on a
+pseudo-terminal, another program) runs in it.  A frame that is reached late is sent once, late;
 frames whose slot has entirely passed are skipped (counted as overruns), never sent as a
 burst of catch-up frames.
 
@@ -32,17 +34,24 @@ class Clock(Protocol):
         """Return at (not before) ``deadline``, or at once if it has passed."""
 
 
+_YIELD = getattr(os, "sched_yield", None)
+
+
 class RealClock:
     """``time.monotonic`` with a precise wait: sleep, then spin the last stretch.
 
     The spin is as long as ``time.sleep`` tends to oversleep here: an estimate of its high
     quantile, learnt as the clock is used (it jumps up on a long oversleep and decays
     slowly), kept within ``min_spin_s .. max_spin_s``.  A fixed ``spin_s`` disables it.
+    ``yielding`` (the default): the spin calls ``sched_yield`` at every turn, so anything
+    ready to run on this processor runs first; a real-time player (``SCHED_FIFO``, which
+    nothing ordinary can preempt) sets it off and spins alone.
     """
 
     def __init__(self, spin_s: float | None = None, *, min_spin_s: float = 0.00005,
-                 max_spin_s: float = 0.001) -> None:
+                 max_spin_s: float = 0.001, yielding: bool = True) -> None:
         self.fixed = spin_s is not None
+        self.yielding = yielding
         self.min_spin_s, self.max_spin_s = min_spin_s, max_spin_s
         self.spin_s = float(spin_s) if spin_s is not None else 0.0004
         self._oversleep = self.spin_s / 1.5
@@ -57,8 +66,12 @@ class RealClock:
             time.sleep(rest - self.spin_s)
             if not self.fixed:
                 self._learn(time.monotonic() - wake)
-        while time.monotonic() < deadline:
-            pass
+        if self.yielding and _YIELD is not None:
+            while time.monotonic() < deadline:
+                _YIELD()
+        else:
+            while time.monotonic() < deadline:
+                pass
 
     def _learn(self, oversleep: float) -> None:
         # a stochastic quantile estimate: it settles where 98 % of the oversleeps are below

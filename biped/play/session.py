@@ -113,8 +113,10 @@ def play(
         player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
                         on_frame=sim_hook(sim, on_frame, request), active=active, log=err)
-        with stop_signals(player.stop), realtime_priority(request.realtime
-                                                          and isinstance(clock, RealClock)):
+        with stop_signals(player.stop), realtime_priority(
+                wants_realtime(request, clock, bus, emulated=emulated is not None)) as granted:
+            if isinstance(clock, RealClock):
+                clock.yielding = not granted  # a real-time spin is alone; else it yields
             result = player.run()
         if sim is not None:
             result.sim_report, result.sim_measures = simulation_report(sim, result, swalk,
@@ -314,6 +316,20 @@ def warn_lagging_joints(swalk: ScheduledWalk, servomap, speed: float, warn: Warn
                  f"{fit.peak_dps * speed:.0f} deg/s, above its limit of "
                  f"{fit.limit_dps:.0f} deg/s, and will lag (slowed to its limit); "
                  f"--speed {fit.playback:.2f} or less keeps it within")
+
+
+def wants_realtime(request: PlayRequest, clock: Clock, bus, *, emulated: bool) -> bool:
+    """Whether to ask for real-time priority: on the real clock, unless ``--no-realtime``,
+    toward a serial adapter only.  The emulated or simulated robot (``--dry-run``, ``--sim``)
+    runs in this process and a pseudo-terminal's (``biped virtual-bus``) on this machine:
+    a ``SCHED_FIFO`` player would only take the processor from it and from the rest."""
+    from biped.bus.port import is_pseudo_terminal
+
+    if not request.realtime or not isinstance(clock, RealClock):
+        return False
+    if emulated or request.dry_run or request.sim:
+        return False
+    return not is_pseudo_terminal(bus.port_name)
 
 
 def open_play_bus(request: PlayRequest, config, clock: Clock, emulated=None):
