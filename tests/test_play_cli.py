@@ -249,9 +249,13 @@ def test_refused_before_anything_moves_in_one_line(capsys, monkeypatch, args, ke
     assert "frames:" not in captured.out
 
 
-def test_the_same_speed_rule_in_play_dump_and_plot(capsys):
+@pytest.mark.parametrize("matplotlib", ["as installed", "hidden"])
+def test_the_same_speed_rule_in_play_dump_and_plot(capsys, monkeypatch, matplotlib):
+    """The one rule, in the same words; `plot` says it without the plot extra too."""
     from biped.cli import main
 
+    if matplotlib == "hidden":
+        monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` fails
     said = set()
     for command in (["play", "--mood", "normal", "--dry-run"], ["dump", "--mood", "normal"],
                     ["plot", "--mood", "normal", "--out", "x.png"]):

@@ -35,7 +35,7 @@ def test_plot_writes_a_png(tmp_path, capsys, extra):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.png"]
 
 
-@needs_matplotlib
+@pytest.mark.parametrize("matplotlib", ["installed", "hidden"])
 @pytest.mark.parametrize("args, words", [
     (["--mood", "normal", "--out", "x.txt"], ".png"),
     (["--mood", "normal", "--keyframes", "--space", "servo", "--out", "x.png"], "--space servo"),
@@ -45,7 +45,12 @@ def test_plot_writes_a_png(tmp_path, capsys, extra):
     (["--mood", "normal", "--compare", "nrmal", "--out", "x.png"], "--compare: unknown mood 'nrmal'"),
     (["--mood", "normal", "--proportions", "giraffe", "--out", "x.png"], "giraffe"),
 ])
-def test_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, words):
+def test_bad_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, words,
+                                          matplotlib):
+    """Refused in the same words with or without the plot extra (hidden: `import
+    matplotlib` fails, as where it is not installed)."""
+    if matplotlib == "hidden":
+        monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.chdir(tmp_path)
     assert main(["plot", *args]) == 2
     err = capsys.readouterr().err

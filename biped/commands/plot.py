@@ -103,10 +103,8 @@ def run(args: argparse.Namespace) -> int:
     paper_rate = defaults.Gait.PAPER.value == gait
     rate = positive(args.rate if args.rate is not None else
                     (50.0 if paper_rate else defaults.RATE_HZ), "--rate")
-    if args.speed is not None:
-        checked_speed(args.speed)  # the rule of play and dump, with or without matplotlib
-    # the options are refused in the same words with or without the extra; then the extra
-    plot.require_matplotlib()
+    check_inputs(args, gait)
+    plot.require_matplotlib()  # after the input, refused in the same words with or without it
     if gait == defaults.Gait.PAPER.value:
         fig = paper_figure(args, rate)
     else:
@@ -114,6 +112,25 @@ def run(args: argparse.Namespace) -> int:
     plot.save_png(fig, out)
     print(f"wrote {out}")
     return 0
+
+
+def check_inputs(args: argparse.Namespace, gait: str) -> None:
+    """What the options name, checked as building the walk would (the speed's rule, the
+    config, the proportions, the moods), before anything is built: a bad input is refused
+    in the same words whether matplotlib is installed or not."""
+    from biped.synthesis.mood import load_mood
+
+    if args.speed is not None:
+        checked_speed(args.speed)  # the rule of play and dump
+    if gait != defaults.Gait.PAPER.value or args.space == "servo":
+        from biped.servo.config import load_config
+
+        load_config(args.config)
+    if gait != defaults.Gait.ROBOT.value:
+        resolve_proportions(args)
+    _walk_of(load_mood, args.mood, "mood")
+    if args.compare is not None:
+        _walk_of(load_mood, args.compare, "--compare")
 
 
 def _walk_of(build, mood: str, option: str):

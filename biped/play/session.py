@@ -90,6 +90,7 @@ def play(
     robot = defaults.Gait(request.gait) is defaults.Gait.ROBOT
     legs = robot_leg_joints(config) if robot else ()
     check_moods(schedule)
+    own_clock = clock is None  # a caller's clock (tests, benchmarks) waits as it was made to
     clock = clock if clock is not None else (
         VirtualClock(time.monotonic()) if request.fast else RealClock())
     sim = open_sim(request, config, clock) if request.sim and emulated is None else None
@@ -115,7 +116,7 @@ def play(
                         on_frame=sim_hook(sim, on_frame, request), active=active, log=err)
         with stop_signals(player.stop), realtime_priority(
                 wants_realtime(request, clock, bus, emulated=emulated is not None)) as granted:
-            if isinstance(clock, RealClock):
+            if own_clock and isinstance(clock, RealClock):
                 clock.yielding = not granted  # a real-time spin is alone; else it yields
             result = player.run()
         if sim is not None:
