@@ -45,6 +45,39 @@ def reference_xml(why: str) -> Path:
     return d / "op3.xml"
 
 
+# --- slow tests: left out of a bare `pytest` ----------------------------------------------
+
+
+_SLOW_LEFT_OUT = pytest.StashKey[int]()
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--slow", action="store_true",
+                     help="run the tests marked slow too (a bare `pytest` leaves them out; "
+                          "CI runs them: `pytest -m slow`)")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """A bare `pytest` (no path, no -m) leaves the slow tests out and says how many; named
+    files or tests, a marker expression or --slow run what they select."""
+    source = getattr(config, "args_source", None)
+    named = source is not None and source == pytest.Config.ArgsSource.ARGS
+    if config.getoption("--slow") or config.option.markexpr or named:
+        return
+    slow = [item for item in items if item.get_closest_marker("slow") is not None]
+    if slow:
+        config.hook.pytest_deselected(items=slow)
+        items[:] = [item for item in items if item.get_closest_marker("slow") is None]
+        config.stash[_SLOW_LEFT_OUT] = len(slow)
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config: pytest.Config) -> None:
+    n = config.stash.get(_SLOW_LEFT_OUT, 0)
+    if n:
+        terminalreporter.write_line(f"{n} tests marked slow left out: `pytest -m slow` (or "
+                                    "--slow) runs them; CI does")
+
+
 # --- one gait cache per session ------------------------------------------------------------
 
 _SESSION_CACHE: tempfile.TemporaryDirectory | None = None

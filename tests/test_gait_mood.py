@@ -196,6 +196,7 @@ def _scaled_op3(path: Path, k: float) -> Path:
     return out
 
 
+@pytest.mark.slow  # a second body's factors, derived cold
 def test_a_users_body_gets_its_own_factors(op3, tmp_path):
     body, config = op3
     big = load_body(_scaled_op3(tmp_path, 1.5))

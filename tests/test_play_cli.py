@@ -65,6 +65,8 @@ def test_fast_dry_run_command_exit_0_with_summary_and_telemetry(tmp_path):
     assert rows and rows[-1]["stage"] == "ramp_out"
 
 
+@pytest.mark.slow  # the robot gait in real time, to its stop after the signal
+@pytest.mark.realtime
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 0)])
 def test_signal_to_a_real_time_dry_run(tmp_path, signum, code):
     tel = tmp_path / "t.csv"
@@ -106,6 +108,7 @@ def virtual_bus():
             proc.wait()
 
 
+@pytest.mark.slow  # two cycles of the robot gait in real time, its start and stop
 @pytest.mark.realtime
 @pytest.mark.pty
 def test_pseudo_terminal_end_to_end(virtual_bus, tmp_path):
@@ -136,13 +139,16 @@ def test_pseudo_terminal_end_to_end(virtual_bus, tmp_path):
     assert "torque: off" in proc.stdout
 
 
+@pytest.mark.realtime
+@pytest.mark.pty
 def test_port_from_environment_and_command_line_wins(virtual_bus, tmp_path):
     cfg = tmp_path / "servos.yaml"
     text = default_config_path().read_text()
     cfg.write_text(text.replace("port: /dev/ttyUSB0", "port: /nonexistent/ttyCONFIG"))
-    # $BIPED_PORT over the config's port
+    # $BIPED_PORT over the config's port (a short walk: the paper's half cycle)
     proc = _biped("play", "--config", str(cfg), "--cycles", "0.5", "--mood", "normal",
-                  env=_env(BIPED_PORT=virtual_bus), timeout=90)
+                  "--gait", "paper", "--speed", "1", env=_env(BIPED_PORT=virtual_bus),
+                  timeout=90)
     assert proc.returncode == 0, proc.stderr
     # the command line over $BIPED_PORT
     proc = _biped("play", "--config", str(cfg), "--port", "/nonexistent/ttyARG", "--cycles", "0.5",

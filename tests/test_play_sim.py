@@ -111,6 +111,7 @@ def test_a_video_other_than_mp4_or_gif_is_refused(capsys, tmp_path):
     assert code == 2 and ".mp4 or .gif" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # a simulated walk rendered off-screen
 def test_video_of_a_walk_has_its_frames(tmp_path):
     from biped.sim.video import VideoUnavailable, offscreen_gl
 

@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from biped.emulator import EmulatedChain  # noqa: E402
-from biped.play.clock import RealClock  # noqa: E402
+from biped.play.clock import RealClock, realtime_priority  # noqa: E402
 from biped.play.session import PlayRequest, play  # noqa: E402
 from biped.servo.config import load_config  # noqa: E402
 
@@ -127,8 +127,13 @@ def run_once(config, *, rate_hz: float, seconds: float, mood: str, read_every: i
 
     req = PlayRequest(mood=mood, dry_run=device is None, port=device, rate_hz=rate_hz,
                       speed=1.0, gait="paper",  # the figures in the README: the paper walk at its tempo
-                      duration_s=seconds, read_every=read_every, realtime=REALTIME)
-    result = play(req, out=io.StringIO(), err=io.StringIO(), emulated=emu, clock=clock, on_frame=hook)
+                      duration_s=seconds, read_every=read_every)
+    # the loop as on a robot's adapter: `biped play` itself asks for SCHED_FIFO only there,
+    # not on the emulated robot nor toward a pseudo-terminal (tools/bench_pty_share.py)
+    with realtime_priority(REALTIME) as granted:
+        clock.yielding = not granted
+        result = play(req, out=io.StringIO(), err=io.StringIO(), emulated=emu, clock=clock,
+                      on_frame=hook)
     if result.error is not None:
         raise SystemExit(f"bench: the play failed: {result.error}")
     (w0, c0, e0, b0), (w1, c1, e1, b1) = marks["start"], marks["last"]
