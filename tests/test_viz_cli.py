@@ -176,5 +176,6 @@ def test_without_matplotlib_the_drawing_tests_skip_saying_why(tmp_path):
                           timeout=120, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     summary = [line for line in proc.stdout.splitlines() if " skipped" in line and " in " in line]
-    assert summary and "passed" not in summary[-1] and "failed" not in summary[-1], proc.stdout
+    # the bad input is refused without the extra as with it: those tests pass
+    assert summary and "failed" not in summary[-1] and "error" not in summary[-1], proc.stdout
     assert "needs the 'plot' extra: pip install -e '.[plot]'" in proc.stdout
