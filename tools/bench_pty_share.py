@@ -9,9 +9,11 @@ without ``--load N`` busy processes beside them (another job on the machine):
 - ``fifo-spin``: what the player did before: real-time priority (``SCHED_FIFO``, where
   permitted: root, CAP_SYS_NICE or an rtprio limit) and a spin before each deadline that
   gives nothing away;
+- ``spin``: no real-time priority, the same spin;
 - ``player``: what it does now: no real-time priority toward a pseudo-terminal, and a spin
   that yields the processor at every turn.
 
+A loaded machine is set up with ``--load N`` busy processes at this process's niceness.
 Per run: reads that failed after the bus's retries, transactions retried (each a read the
 emulator answered too late), overruns and the lateness of the frames (p50 / p99 / max).
 
@@ -74,6 +76,9 @@ def walk(device: str, mode: str, seconds: float, mood: str, load: int) -> Result
         with realtime_priority(True):
             result = play(req, out=io.StringIO(), err=io.StringIO(),
                           clock=RealClock(yielding=False), on_frame=hook)
+    elif mode == "spin":
+        result = play(req, out=io.StringIO(), err=io.StringIO(),
+                      clock=RealClock(yielding=False), on_frame=hook)
     else:
         result = play(req, out=io.StringIO(), err=io.StringIO(), on_frame=hook)
     if result.error is not None:
@@ -103,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
             hogs = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(load)]
             try:
                 time.sleep(0.5 if hogs else 0.0)
-                for mode in ("fifo-spin", "player"):
+                for mode in ("fifo-spin", "spin", "player"):
                     print(walk(device, mode, args.seconds, args.mood, load).line(), flush=True)
             finally:
                 for h in hogs:
