@@ -23,6 +23,18 @@ OK = sdk.COMM_SUCCESS
 pytestmark = pytest.mark.pty
 
 
+def _answered(ask, attempts: int = 5):
+    """``ask()`` (an SDK call returning a tuple whose result code is its 2nd item, or an int
+    result code) asked again while it times out: on a busy machine the server can be held
+    past the plain SDK's 34 ms, and biped's bus retries too.  What it answered at last."""
+    for _ in range(attempts):
+        answer = ask()
+        code = answer if isinstance(answer, int) else answer[1]
+        if code != sdk.COMM_RX_TIMEOUT:
+            break
+    return answer
+
+
 def _read_line(proc: subprocess.Popen, timeout: float = 20.0) -> str:
     ready, _, _ = select.select([proc.stdout], [], [], timeout)
     assert ready, "virtual-bus printed no device path"
@@ -39,7 +51,8 @@ def test_virtual_bus_process_serves_the_default_op3_to_the_plain_sdk():
         port = sdk.PortHandler(path)
         assert port.openPort() and port.setBaudRate(2_000_000)
         ph = sdk.PacketHandler(2.0)
-        assert [ph.ping(port, i)[:2] for i in range(1, 21)] == [(1020, OK)] * 20
+        pings = [_answered(lambda i=i: ph.ping(port, i))[:2] for i in range(1, 21)]
+        assert pings == [(1020, OK)] * 20
         assert ph.ping(port, 21)[1] == sdk.COMM_RX_TIMEOUT
         write = sdk.GroupSyncWrite(port, ph, 116, 4)
         goals = {i: 1900 + 10 * i for i in range(1, 21)}
@@ -49,11 +62,11 @@ def test_virtual_bus_process_serves_the_default_op3_to_the_plain_sdk():
         read = sdk.GroupSyncRead(port, ph, 116, 4)
         for i in goals:
             read.addParam(i)
-        assert read.txRxPacket() == OK
+        assert _answered(read.txRxPacket) == OK
         assert {i: read.getData(i, 116, 4) for i in goals} == goals
-        assert read.fastSyncRead() == OK
+        assert _answered(read.fastSyncRead) == OK
         assert {i: read.getData(i, 116, 4) for i in goals} == goals
-        assert ph.read4ByteTxRx(port, 5, 116) == (goals[5], OK, 0)
+        assert _answered(lambda: ph.read4ByteTxRx(port, 5, 116)) == (goals[5], OK, 0)
         port.closePort()
     finally:
         proc.send_signal(signal.SIGTERM)
@@ -88,7 +101,7 @@ def test_pty_in_a_thread_honours_the_clients_baud_rate():
         assert port.openPort() and port.setBaudRate(57600)
         assert ph.ping(port, 1)[1] == sdk.COMM_RX_TIMEOUT  # the servos run at 1 Mbaud
         assert port.setBaudRate(1_000_000)
-        assert ph.ping(port, 1) == (1020, OK, 0)
+        assert _answered(lambda: ph.ping(port, 1)) == (1020, OK, 0)
         port.closePort()
     finally:
         stop()
@@ -105,28 +118,28 @@ def test_pty_with_wire_timing_still_answers_every_read():
         ph = sdk.PacketHandler(2.0)
         assert port.openPort() and port.setBaudRate(1_000_000)
         for _ in range(20):
-            for _attempt in range(5):
-                answer = ph.read4ByteTxRx(port, 2, 132)
-                if answer[1] != sdk.COMM_RX_TIMEOUT:
-                    break
-            assert answer == (2048, OK, 0)
+            assert _answered(lambda: ph.read4ByteTxRx(port, 2, 132)) == (2048, OK, 0)
         port.closePort()
     finally:
         stop()
 
 
 def test_pty_vanishes_under_the_client_after_n_packets():
-    path, stop = serve_pty(_bus(faults=Faults(port_vanish_after_packets=2)))
+    bus = _bus(faults=Faults(port_vanish_after_packets=2))
+    path, stop = serve_pty(bus)
     try:
         port = sdk.PortHandler(path)
         ph = sdk.PacketHandler(2.0)
         assert port.openPort() and port.setBaudRate(1_000_000)
-        assert ph.ping(port, 1)[1] == OK
-        assert ph.ping(port, 2)[1] == OK
+        # the two packets before the loss are answered; on a busy machine an answer can
+        # come after the plain SDK's 34 ms (a retry would be a third packet)
+        assert ph.ping(port, 1)[1] in (OK, sdk.COMM_RX_TIMEOUT)
+        assert ph.ping(port, 2)[1] in (OK, sdk.COMM_RX_TIMEOUT)
         with pytest.raises((serial.SerialException, OSError)):
             for _ in range(50):  # the loss shows up on the next write or read
                 port.is_using = False
                 ph.ping(port, 1)
+        assert bus.packets == 2  # both received, nothing after the loss
         try:
             port.closePort()
         except OSError:

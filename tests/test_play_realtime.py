@@ -63,6 +63,7 @@ def test_the_wait_returns_at_not_before_the_deadline(yielding):
 
 @pytest.mark.realtime
 @pytest.mark.pty
+@pytest.mark.skipif(not hasattr(os, "sched_getscheduler"), reason="Linux scheduling policies")
 def test_a_walk_toward_a_pseudo_terminal_runs_at_normal_priority_with_a_yielding_wait(config):
     """Even as root (CI), where SCHED_FIFO is permitted: the emulated servos' server
     shares the machine.  The walk itself is as ever: it ends, torque off."""
