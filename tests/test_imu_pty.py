@@ -18,6 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 OK = sdk.COMM_SUCCESS
 ONE_G = (16384).to_bytes(2, "little")  # 2 g over 32768 counts
 
+pytestmark = pytest.mark.pty
+
 
 def serve(*args: str) -> tuple[subprocess.Popen, str]:
     env = {k: v for k, v in os.environ.items() if k != "BIPED_CONFIG"}

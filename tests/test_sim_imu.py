@@ -3,8 +3,6 @@ velocity, and specific force in the board's axes), read through the bus as on th
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -14,18 +12,11 @@ from biped.backends import Backend, open_port  # noqa: E402
 from biped.bus import open_bus  # noqa: E402
 from biped.imu.reading import raw_from_si  # noqa: E402
 from biped.play.clock import VirtualClock  # noqa: E402
-from biped.servo.config import load_config  # noqa: E402
 from biped.servo.mapping import ServoMap  # noqa: E402
 from biped.sim.robot import SimRobot  # noqa: E402
 
-CONFIG = Path(__file__).resolve().parents[1] / "config" / "servos.yaml"
 RATE = 125.0
 ACC_COUNT = 9.80665 * 2 / 32768  # m/s^2 per count
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config(CONFIG)
 
 
 def rig(config):
