@@ -136,6 +136,7 @@ def test_a_config_without_a_body_is_refused_for_the_robot_gait_with_one_line(cap
     assert "--gait" in err[0] and "body" in err[0] and "--gait paper" in err[0]
 
 
+@pytest.mark.slow  # the walk's tables at a second tempo, derived cold
 def test_speed_replaces_the_robot_tempo_factor(config, tmp_path):
     auto, _, _, out_auto = _play(config, tmp_path, cycles=2)
     slower, _, _, out_slower = _play(config, tmp_path, cycles=2, speed=0.3)
