@@ -25,7 +25,9 @@ def pty_bus():
 
 def test_bus_over_a_pseudo_terminal(pty_bus):
     path, emu = pty_bus
-    with open_bus(OP3, path) as bus:
+    # the server is a thread of this process: on a busy machine it can be held past the
+    # pty's margin several times running, so the bus asks again more often than on a robot
+    with open_bus(OP3, path, retries=8) as bus:
         assert isinstance(bus.port, SerialPortHandler) and bus.port.latency_ms == 0.0
         bus.check()
         bus.prepare()
