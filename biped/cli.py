@@ -22,7 +22,7 @@ from biped.errors import BipedError
 from biped.files.atomic import Terminated
 
 # The order sub-commands are listed in --help; any other module found comes after.
-ORDER = ("play", "dump", "moods", "fit-mood", "plot", "check-config", "scan", "virtual-bus", "calibrate")
+ORDER = ("play", "drive", "dump", "moods", "fit-mood", "plot", "check-config", "scan", "virtual-bus", "calibrate")
 
 
 def _command_modules() -> list[ModuleType]:

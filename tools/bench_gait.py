@@ -21,7 +21,8 @@ limit, and the knees' RMS torque.
     python3 tools/bench_gait.py [--cycles 30] [--walks 'normal;tired'] [--worlds nominal]
                                 [--json FILE]
 
-Exit status 1 if any walk fails.
+Exit status 1 if any walk fails.  ``--steer``: the steering goals instead (turning 90 deg
+in every mood, a 1 m square, marking time: ``tools/bench_steer.py``).
 """
 
 from __future__ import annotations
@@ -154,7 +155,15 @@ def main(argv: list[str] | None = None) -> int:
                          "schedule normal=3,tired=3,brisk=3)")
     ap.add_argument("--worlds", default=";".join(WORLDS), help="worlds, separated by ';'")
     ap.add_argument("--json", metavar="FILE", help="also write every run as JSON")
+    ap.add_argument("--steer", action="store_true",
+                    help="the steering goals instead (tools/bench_steer.py: turn, square, "
+                         "mark time)")
     args = ap.parse_args(argv)
+    if args.steer:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import bench_steer
+
+        return bench_steer.main(["--json", args.json] if args.json else [])
     walks = args.walks.split(";")
     worlds = args.worlds.split(";")
     print(f"machine: {machine()}")

@@ -36,6 +36,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"(at most {defaults.MAX_SPEED:g}); auto (default): as fast as the "
                              "servos' speed limits let every shipped mood walk without a joint "
                              "lagging")
+    steer = parser.add_argument_group("steering (the robot gait)")
+    steer.add_argument("--turn", metavar="DEG", type=float, default=None,
+                       help="turn DEG degrees every cycle, + to the left (at most 30; the start "
+                            "and the stop count as cycles: --cycles 4 --turn 22.5 turns 90); a "
+                            "schedule entry's own: MOOD=CYCLES@TURN, TURN in all over its cycles")
+    steer.add_argument("--stride", metavar="SCALE", type=float, default=None,
+                       help="step SCALE (0 to 1) of the mood's stride; 0 marks time on the spot "
+                            "with the mood's cadence and posture (an entry's own: MOOD*SCALE)")
     parser.add_argument("--gait", choices=[g.value for g in defaults.Gait],
                         default=defaults.GAIT.value,
                         help="robot: the walk planned to balance the config's body (flat "
@@ -114,6 +122,8 @@ def run(args: argparse.Namespace) -> int:
         floor_friction=args.floor_friction,
         torso_mass_scale=args.torso_mass,
         world=args.world,
+        turn_deg=args.turn,
+        stride=args.stride,
     )
     result = play(request, out=sys.stdout, err=sys.stderr)  # checks the rest of the request
     if result.error is not None:

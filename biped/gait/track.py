@@ -52,6 +52,7 @@ from biped.gait.params import GaitParams
 from biped.gait.planner import RobotGait, plan_gait
 from biped.gait.rig import SIDES
 from biped.gait.servo import ServoModel
+from biped.gait.steer import MAX_TURN_DEG, Steering
 from biped.gait.table import FIELDS, STEP_S, Table, tabulate
 from biped.gait.transitions import FadePosture, Window, plan_change, plan_start, plan_stop
 from biped.gait.zmp import polygon_margin
@@ -67,12 +68,23 @@ _MARGIN_RATE_HZ = 250.0  # the ZMP's margin
 
 @dataclass(frozen=True)
 class TrackEntry:
-    """One entry of the schedule: its walk, its whole cycles (None: until stopped) and
-    the label shown for it (the mood's name)."""
+    """One entry of the schedule: its walk, its whole cycles (None: until stopped), the
+    label shown for it (the mood's name) and its turn (degrees per cycle, + to the left;
+    :mod:`biped.gait.steer`).  Its stride is its params' (a shorter step: a walk with a
+    shorter ``stride_m``, 0 marks time)."""
 
     params: GaitParams
     cycles: int | None
     label: str
+    turn_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        t = self.turn_deg
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) \
+                or abs(t) > MAX_TURN_DEG + 1e-9:
+            raise InputError(f"{self.label}: a turn of {t!r} deg per cycle; valid: a number "
+                             f"from -{MAX_TURN_DEG:g} to {MAX_TURN_DEG:g} (+ to the left)",
+                             key="turn")
 
 
 @dataclass(frozen=True)
@@ -103,6 +115,10 @@ class TrackFrames:
     torso_pos: np.ndarray
     torso_rpy_deg: np.ndarray
     polygons: tuple[np.ndarray, np.ndarray]  # each sole's hull (K, 2) about its centre
+    #: (N, 2) each sole's heading (deg, + to the left); None: straight (all 0)
+    foot_yaw_deg: np.ndarray | None = None
+    #: (N,) the body's heading (deg, the turn walked so far); None: straight (all 0)
+    heading_deg: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -111,11 +127,14 @@ class TrackFrames:
     def support(self) -> tuple[np.ndarray, ...]:
         """The support polygon of each frame (K_i, 2), counter-clockwise."""
         out, seen = [], {}
+        yaw = self._yaw()
         for i in range(len(self)):
             down = tuple(k for k in range(2) if self.contact[i, k])
-            key = (down,) + tuple(np.round(self.foot_pos[i, list(down), :2], 9).ravel())
+            key = (down,) + tuple(np.round(self.foot_pos[i, list(down), :2], 9).ravel()) \
+                + tuple(np.round(yaw[i, list(down)], 9))
             if key not in seen:
-                pts = [self.polygons[k] + self.foot_pos[i, k, :2] for k in down]
+                pts = [_turned(self.polygons[k], yaw[i, k]) + self.foot_pos[i, k, :2]
+                       for k in down]
                 seen[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else \
                     (pts[0] if pts else np.zeros((0, 2)))
             out.append(seen[key])
@@ -125,24 +144,53 @@ class TrackFrames:
     def zmp_margin_m(self) -> np.ndarray:
         """(N,) how far the multi-body ZMP is inside the support polygon (negative:
         outside)."""
-        return _margins(self.zmp, self.foot_pos, self.contact, self.polygons)
+        return _margins(self.zmp, self.foot_pos, self.contact, self.polygons, self._yaw())
+
+    def _yaw(self) -> np.ndarray:
+        """(N, 2) the soles' headings in radians."""
+        if self.foot_yaw_deg is None:
+            return np.zeros((len(self), 2))
+        return np.radians(self.foot_yaw_deg)
+
+
+def _turned(polygon: np.ndarray, yaw: float) -> np.ndarray:
+    if yaw == 0.0:
+        return polygon
+    c, s = math.cos(yaw), math.sin(yaw)
+    return polygon @ np.array([[c, s], [-s, c]])
 
 
 def _margins(zmp: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-             polygons: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    """(N,) the signed distance of ``zmp`` inside each frame's support polygon."""
+             polygons: tuple[np.ndarray, np.ndarray], yaw: np.ndarray | None = None
+             ) -> np.ndarray:
+    """(N,) the signed distance of ``zmp`` inside each frame's support polygon (the soles
+    turned by ``yaw`` (N, 2) radians, default 0)."""
     out = np.full(len(zmp), -np.inf)
     hulls: dict = {}
+    yaw = np.zeros((len(zmp), 2)) if yaw is None else yaw
     for i in range(len(zmp)):
         down = tuple(k for k in range(2) if contact[i, k])
         if not down:
             continue
-        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel())
+        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel()) \
+            + tuple(np.round(yaw[i, list(down)], 9))
         if key not in hulls:
-            pts = [polygons[k] + feet[i, k, :2] for k in down]
+            pts = [_turned(polygons[k], yaw[i, k]) + feet[i, k, :2] for k in down]
             hulls[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else pts[0]
         out[i] = polygon_margin(zmp[i:i + 1], hulls[key])[0]
     return out
+
+
+@dataclass(frozen=True)
+class PreparedChange:
+    """A live change planned (:meth:`GaitTrack.prepare_change`), not yet in the timeline:
+    the entry, its walk's index, the walk it changes from and the change window (None:
+    the same walk, nothing to blend)."""
+
+    entry: TrackEntry
+    walk: int
+    source: int
+    change: Any
 
 
 @dataclass(frozen=True)
@@ -334,7 +382,9 @@ class GaitTrack:
     ``entries``: a sequence of (walk, cycles): walk a :class:`GaitParams` or a mood (a
     name, ``name:weight``, a path or a :class:`~biped.synthesis.mood.Mood`; needs
     ``config``), cycles a number (rounded to whole cycles, >= 1) or None (until stopped;
-    only the last).  ``config``: the robot config (joint limits and speed limits for
+    only the last); optionally two more: the turn (deg per cycle, + left; None: straight)
+    and the stride (0 to 1 of the walk's; None: 1); or a :class:`TrackEntry`.
+    ``config``: the robot config (joint limits and speed limits for
     :attr:`checks`, and what turns a mood into parameters:
     :func:`biped.gait.moodgait.gait_params`).
     ``servo``: the servo model the commands are for (default: the robot file's).
@@ -354,7 +404,7 @@ class GaitTrack:
         self._body_key = cache.digest(Path(body.file).read_bytes() if Path(body.file).is_file()
                                       else body.file)
         self.entries = tuple(e if isinstance(e, TrackEntry) else
-                             self._entry(i, e[0], e[1], len(entries))
+                             self._entry(i, e[0], e[1], len(entries), *e[2:])
                              for i, e in enumerate(entries))
         self.limits_deg, self.speed_limits_dps = _limits(body, config)
         self._walks: list[_Walk] = []
@@ -372,13 +422,29 @@ class GaitTrack:
         self._segments = self._timeline()
         self._stopped = self._segments[-1].kind == "stop"  # the timeline ends standing
         self._stop_asked = False
+        self._steering: Steering | None = (Steering(self) if any(e.turn_deg for e in self.entries)
+                                           else None)
         self.checks = self._checks()
         if strict:
             self._refuse_if_unsafe()
 
     # ---------------------------------------------------------------- building
 
-    def _entry(self, i: int, walk: Any, cycles: float | None, n: int) -> TrackEntry:
+    def _entry(self, i: int, walk: Any, cycles: float | None, n: int,
+               turn_deg: float | None = None, stride: float | None = None) -> TrackEntry:
+        e = self._entry_walk(i, walk, cycles, n)
+        if stride is not None:
+            s = float(stride)
+            if not 0.0 <= s <= 1.0:
+                raise InputError(f"entry {i + 1}: stride {stride!r}; valid: 0 to 1 of the "
+                                 "walk's (0 marks time)", key="stride")
+            e = dataclasses.replace(e, params=dataclasses.replace(
+                e.params, stride_m=e.params.stride_m * s))
+        if turn_deg is not None:
+            e = dataclasses.replace(e, turn_deg=float(turn_deg))
+        return e
+
+    def _entry_walk(self, i: int, walk: Any, cycles: float | None, n: int) -> TrackEntry:
         if cycles is None:
             if i < n - 1:
                 raise InputError(f"entry {i + 1} needs a number of cycles (only the last may "
@@ -572,6 +638,8 @@ class GaitTrack:
             segs[k] = dataclasses.replace(seg, t1=math.inf)
             self._segments = self._with_stop(segs, k, s, x, seg.cycles0 + 0.5 * j, side)
             self._stopped = True
+            if self._steering is not None:
+                self._steering.invalidate(notice)
             return self._segments[-1].t1
         if self._stopped:  # too late to stop before the schedule's own end
             return self._segments[-1].t1
@@ -586,6 +654,103 @@ class GaitTrack:
         stops = [g.t0 for g in segs if g.kind == "stop"]
         t1 = stops[0] if stops else segs[-1].t1
         return float(t0), float(max(t0, t1))
+
+    # ---------------------------------------------------------------- live changes
+
+    def prepare_change(self, entry: TrackEntry) -> "PreparedChange":
+        """Plan what a change into ``entry``'s walk needs (its cycle and stops, the change
+        window from the walk the track ends in): the slow part of a live change, safe to
+        run beside :meth:`sample` (it only adds tables).  :meth:`commit_change` splices it
+        in.  Refused (GaitPlanError) when the track is stopping or the tables go beyond
+        the joints' limits."""
+        if self._stopped or self._segments[-1].kind != "cycle":
+            raise GaitPlanError("the walk is stopping: no change is left to make", key="change")
+        a = self._segments[-1].walk
+        b = next((i for i, w in enumerate(self._walks) if w.params == entry.params), None)
+        if b is None:
+            walk = self._walk(entry)
+            self._walks.append(walk)
+            b = len(self._walks) - 1
+        change = None
+        if a != b:
+            if (a, b) in self._changes:
+                change = self._changes[(a, b)]
+            else:
+                pa, pb = self._walks[a].params, self._walks[b].params
+                key = _table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
+
+                def build() -> _Part:
+                    try:
+                        win = plan_change(self._gait_of(a), self._gait_of(b, entry))
+                    except GaitPlanError as err:
+                        raise GaitPlanError(f"-> {entry.label}: {err.message}",
+                                            key=err.key) from None
+                    return _window_part(win, self.servo, self.step_s)
+                change = _cached_part(key, "change", build)
+        prepared = PreparedChange(entry=entry, walk=b, source=a, change=change)
+        self._check_parts(prepared)
+        return prepared
+
+    def _gait_of(self, w: int, entry: TrackEntry | None = None) -> RobotGait:
+        walk = self._walks[w]
+        if walk.gait is None:
+            e = entry if entry is not None and entry.params == walk.params else \
+                next(e for e in self.entries if e.params == walk.params)
+            self._walks[w] = dataclasses.replace(walk, gait=self._plan(e))
+        return self._walks[w].gait  # type: ignore[return-value]
+
+    def _check_parts(self, prepared: "PreparedChange") -> None:
+        lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in self.joint_names])
+        hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in self.joint_names])
+        walk = self._walks[prepared.walk]
+        parts = [walk.cycle, *walk.stops.values()] + ([prepared.change] if prepared.change
+                                                       else [])
+        for part in parts:
+            tab = part.table
+            vals, _ = tab.sample(np.arange(tab.start_s, tab.end_s, 1.0 / _CHECK_RATE_HZ),
+                                 ("command_deg",))
+            arr = vals["command_deg"]
+            over = np.maximum(arr.max(axis=0) - hi, lo - arr.min(axis=0))
+            j = int(np.argmax(over))
+            if over[j] > 0:
+                raise GaitPlanError(f"{prepared.entry.label}: {self.joint_names[j]} would go "
+                                    f"{over[j]:.2f} deg beyond its limits; a shorter stride",
+                                    key="stride_m")
+
+    def commit_change(self, t_s: float, prepared: "PreparedChange") -> float:
+        """Splice ``prepared`` in: its change window begins at the first right strike of
+        the periodic walk the track ends in that is at or after ``t_s + STOP_NOTICE_S``
+        (nothing planned before that changes), and its walk goes on until stopped.
+        Returns the strike's time (the change is complete one cycle later)."""
+        seg = self._segments[-1]
+        if self._stopped or seg.kind != "cycle" or seg.walk != prepared.source:
+            raise GaitPlanError("the walk changed since this change was prepared",
+                                key="change")
+        notice = float(t_s) + STOP_NOTICE_S
+        j = max(0, math.ceil((notice - seg.t0) / seg.period - 1e-9))
+        s = seg.t0 + j * seg.period
+        x, c = seg.x0 + j * seg.stride, seg.cycles0 + j
+        i = len(self.entries)
+        self.entries = self.entries + (prepared.entry,)
+        self._walk_of.append(prepared.walk)
+        walk = self._walks[prepared.walk]
+        p = walk.params
+        segs = self._segments[:-1] + [dataclasses.replace(seg, t1=s)]
+        if prepared.change is not None:
+            ch = prepared.change
+            self._changes[(prepared.source, prepared.walk)] = ch
+            segs.append(_Segment("change", s, s + ch.duration, ch, 0.0, x, i, c,
+                                 blend_s=ch.duration))
+            s, x, c = s + ch.duration, x + ch.advance_m, c + 1.0
+        segs.append(_Segment("cycle", s, math.inf, walk.cycle, 0.0, x, i, c,
+                             period=p.period_s, stride=p.stride_m, walk=prepared.walk))
+        if segs[-3 if prepared.change is not None else -2].t1 <= \
+                segs[-3 if prepared.change is not None else -2].t0:
+            segs.pop(-3 if prepared.change is not None else -2)  # an empty stretch
+        self._segments = segs
+        if self._steering is not None:
+            self._steering.invalidate(notice)
+        return float(seg.t0 + j * seg.period)
 
     @property
     def start_pose_deg(self) -> np.ndarray:
@@ -615,7 +780,29 @@ class GaitTrack:
 
     def sample(self, times_s: Iterable[float] | np.ndarray | float) -> TrackFrames:
         """Frames at track times ``times_s`` (seconds from the start; any rate, any
-        order; before 0 the start pose, after the end the end pose)."""
+        order; before 0 the start pose, after the end the end pose), turned where the
+        walk turns (:mod:`biped.gait.steer`)."""
+        fr = self._sample_straight(times_s)
+        return fr if self._steering is None else self._steering.apply(fr)
+
+    @property
+    def steering(self) -> Steering:
+        """The walk's steering (made when first asked: a walk that never turns is sampled
+        straight, as planned)."""
+        if self._steering is None:
+            self._steering = Steering(self)
+        return self._steering
+
+    def set_turn(self, t_s: float, deg_per_cycle: float) -> float:
+        """Turn ``deg_per_cycle`` (+ left) from the first step lifting off after
+        ``t_s + STOP_NOTICE_S`` on (nothing planned before that changes); returns that
+        time."""
+        TrackEntry(self.entries[0].params, None, "--turn", float(deg_per_cycle))  # checks it
+        notice = float(t_s) + STOP_NOTICE_S
+        self.steering.set_rate(notice, float(deg_per_cycle))
+        return notice
+
+    def _sample_straight(self, times_s: Iterable[float] | np.ndarray | float) -> TrackFrames:
         t = np.atleast_1d(np.asarray(times_s, dtype=float))
         n = len(t)
         j = len(self.joint_names)
@@ -714,6 +901,22 @@ class GaitTrack:
         c = self.checks
         bad = [(n, max(a, b)) for n, a, b in zip(c.joints, c.command_excess_deg,
                                                   c.angle_excess_deg) if max(a, b) > 0]
+        if not bad and self._steering is not None and self._stopped:
+            # the turned legs too, over the whole walk
+            fr = self.sample(np.arange(0.0, self.duration_s + 0.01, 0.01))  # type: ignore[operator]
+            lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in c.joints])
+            hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in c.joints])
+            over = np.maximum(np.maximum(fr.command_deg.max(axis=0) - hi,
+                                         lo - fr.command_deg.min(axis=0)),
+                              np.maximum(fr.angles_deg.max(axis=0) - hi,
+                                         lo - fr.angles_deg.min(axis=0)))
+            bad = [(n, float(x)) for n, x in zip(c.joints, over) if x > 0]
+            if bad:
+                n, ex = max(bad, key=lambda x: x[1])
+                labels = ", ".join(e.label for e in self.entries)
+                raise GaitPlanError(f"{labels}: turning, {n} would go {ex:.2f} deg beyond its "
+                                    f"limits {self.limits_deg[n][0]:g}..{self.limits_deg[n][1]:g}"
+                                    "; a smaller turn a cycle", key="turn")
         if bad:
             n, ex = max(bad, key=lambda x: x[1])
             labels = ", ".join(e.label for e in self.entries)

@@ -42,16 +42,20 @@ def require_body(config) -> None:
                          key="--gait")
 
 
-def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
+def build_robot_walk(config, entries: Sequence[tuple], *,
                      speed: defaults.Speed = defaults.SPEED,
                      check: Callable[[list], None] | None = None,
-                     say: Callable[[str], None] | None = None) -> "RobotWalk":
+                     say: Callable[[str], None] | None = None,
+                     key: str = "--schedule") -> "RobotWalk":
     """The robot gait of ``config``'s body for ``entries`` (mood spec, whole cycles or None:
     until stopped; only the last may be None): balanced walks from standing still to
     standing still, at the body's :func:`~biped.gait.moodgait.robot_factors`, the tempo
     factor replaced by ``speed`` unless it is "auto".  ``check`` is given the entries'
     :class:`~biped.gait.params.GaitParams` before the (longer) planning of the track;
-    ``say`` is given a line before a long first derivation."""
+    ``say`` is given a line before a long first derivation.  An entry may carry two more
+    items, its turn (degrees in all over its cycles, per cycle without a count; None:
+    straight) and its stride (0 to 1 of the mood's; None: 1); a turn beyond
+    :data:`~biped.gait.steer.MAX_TURN_DEG` a cycle is refused (UsageError ``key``)."""
     from biped.gait import GaitPlanError, GaitTrack, TrackEntry, load_body
     from biped.gait.cache import cache_dir
     from biped.gait.moodgait import DUTY_SHARE, mood_figures, params_from, robot_factors
@@ -64,18 +68,19 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
         f"config, kept in {cache_dir() or 'this process'}; about half a minute)"))
     if speed != defaults.AUTO:
         factors = dataclasses.replace(factors, tempo=float(speed), tempo_by="--speed")
-    figs = [mood_figures(load_mood(spec), body, config) for spec, _ in entries]
-    params = [params_from(fig, body, factors) for fig in figs]
+    full = [tuple(e) + (None,) * (4 - len(e)) for e in entries]
+    figs = [mood_figures(load_mood(e[0]), body, config) for e in full]
+    params = [scaled_stride(params_from(fig, body, factors), e[3]) for fig, e in zip(figs, full)]
     # the arm and head curves the plan moved into the joints' limits (a head tilt beyond the
     # OP3's range): said, since nothing is clamped when the frames are sent
-    limit_notes = [f"{spec}: {note}" for (spec, _), fig in zip(entries, figs)
-                   for note in fig.notes]
+    limit_notes = [f"{e[0]}: {note}" for e, fig in zip(full, figs) for note in fig.notes]
     if check is not None:
         check(params)
-    counts, notes = whole_cycles(entries)
+    counts, notes = whole_cycles([e[:2] for e in full])
+    turns = turn_rates(full, counts, key=key)
     try:
-        track = GaitTrack(body, [TrackEntry(p, n, spec) for p, (spec, _), n
-                                 in zip(params, entries, counts)], config=config)
+        track = GaitTrack(body, [TrackEntry(p, n, e[0], r) for p, e, n, r
+                                 in zip(params, full, counts, turns)], config=config)
     except GaitPlanError as err:
         if speed == defaults.AUTO:  # said in the mood file's keys, as `biped moods --check`
             from biped.play.playable import refuse_schedule
@@ -96,6 +101,32 @@ def build_robot_walk(config, entries: Sequence[tuple[str, float | None]], *,
                          f"balance it plans; valid: auto ({robot_factors(body, config).tempo:.3f}"
                          " on this body) or a slower factor", key="--speed")
     return RobotWalk(track, config, factors=factors, notes=notes, limit_notes=limit_notes)
+
+
+def scaled_stride(params, stride: float | None):
+    """``params`` stepping ``stride`` (0 to 1) of their stride (None: as they are)."""
+    if stride is None or stride == 1.0:
+        return params
+    return dataclasses.replace(params, stride_m=params.stride_m * float(stride))
+
+
+def turn_rates(entries: Sequence[tuple], counts: Sequence[int | None], *,
+               key: str) -> list[float]:
+    """Each entry's turn in degrees per cycle: its turn over its whole cycles (as walked),
+    or per cycle without a count; one line naming the entry when beyond the most."""
+    from biped.gait.steer import MAX_TURN_DEG
+
+    out = []
+    for e, n in zip(entries, counts):
+        turn = e[2]
+        rate = 0.0 if turn is None else float(turn) / (1 if n is None else n)
+        if abs(rate) > MAX_TURN_DEG + 1e-9:
+            per = "" if n is None else f" over {n} cycles"
+            raise UsageError(f"{e[0]}: a turn of {float(turn):g} deg{per} is {rate:g} deg a "
+                             f"cycle; valid: at most {MAX_TURN_DEG:g} deg a cycle (+ left, "
+                             "- right)", key=key)
+        out.append(rate)
+    return out
 
 
 def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int | None], list[str]]:
@@ -223,8 +254,22 @@ class RobotWalk:
                                entry=int(fr.entry[i]), weight=float(fr.weight[i]),
                                angles=angles[i]) for i in range(len(t))]
 
+    #: the status line's mood instead of the track's label (``biped drive`` shows the steering)
+    live_label: Callable[[], str] | None = None
+
     def mood_label(self, entry: int, weight: float) -> str:
+        if self.live_label is not None:
+            return self.live_label()
         return self.track.label(entry, weight)
+
+    def params_for(self, spec: str, stride: float = 1.0):
+        """The walk's :class:`~biped.gait.params.GaitParams` for mood ``spec`` at ``stride``
+        (0 to 1) of its stride, at this walk's factors (what a live change plans)."""
+        from biped.gait.moodgait import gait_params
+        from biped.synthesis.mood import load_mood
+
+        return scaled_stride(gait_params(load_mood(spec), self.track.body, self.track.config,
+                                         self.factors), stride)
 
     def end(self, stop: StopControl, rate_hz: float, *, cycles: float | None,
             duration_s: float | None) -> "TrackEnd":

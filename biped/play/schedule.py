@@ -1,8 +1,12 @@
 """Mood schedules: ``--schedule normal=2,tired:0.5=3,bored`` and the crossfade between moods.
 
-A schedule is a list of entries ``MOOD[=CYCLES]``; ``MOOD`` is anything ``load_mood``
-takes (a name, a blend ``tired:0.5``, a path).  Every entry but the last needs its number
-of cycles; the last one without a count walks on until the play ends.
+A schedule is a list of entries ``MOOD[=CYCLES][@TURN][*STRIDE]``; ``MOOD`` is anything
+``load_mood`` takes (a name, a blend ``tired:0.5``, a path).  Every entry but the last
+needs its number of cycles; the last one without a count walks on until the play ends.
+The robot gait also steers: ``@TURN`` turns the entry TURN degrees in all over its cycles
+(+ to the left; an entry without a count turns TURN degrees per cycle), ``*STRIDE``
+steps STRIDE (0 to 1) of the mood's stride (0: marking time), e.g. ``normal=4@90`` (a
+quarter turn left in four cycles), ``normal=4*0.5@-45``, ``happy*0``.
 
 Time is counted in *cycles walked* (continuous: 1.5 is half-way through the second cycle),
 one count for the whole schedule; each walk is sampled at its fraction ``cycles mod 1``.
@@ -36,6 +40,12 @@ class ScheduleEntry:
 
     spec: str
     cycles: float | None = None
+    turn_deg: float | None = None  # @TURN: in all over the cycles (per cycle without a count)
+    stride: float | None = None  # *STRIDE: the share of the mood's stride
+
+    @property
+    def steered(self) -> bool:
+        return self.turn_deg is not None or self.stride is not None
 
 
 @dataclass(frozen=True)
@@ -53,20 +63,38 @@ class Schedule:
 
     @property
     def label(self) -> str:
-        return ",".join(e.spec + ("" if e.cycles is None else f"={e.cycles:g}") for e in self.entries)
+        return ",".join(e.spec + ("" if e.cycles is None else f"={e.cycles:g}")
+                        + ("" if e.turn_deg is None else f"@{e.turn_deg:g}")
+                        + ("" if e.stride is None else f"*{e.stride:g}") for e in self.entries)
+
+
+_MARKS = {"=": "cycles", "@": "turn", "*": "stride"}
+
+
+def _suffixes(item: str) -> tuple[str, dict[str, str]]:
+    """``normal=4@90*0.5`` -> ("normal", {"=": "4", "@": "90", "*": "0.5"}): the marks
+    taken from the right, each at most once (what is left is the mood)."""
+    found: dict[str, str] = {}
+    rest = item
+    while True:
+        i = max(rest.rfind(m) for m in _MARKS)
+        if i < 0 or rest[i] in found:
+            return rest, found
+        found[rest[i]] = rest[i + 1:].strip()
+        rest = rest[:i]
 
 
 def parse_schedule(text: str, *, key: str = "--schedule") -> Schedule:
     """Parse ``normal=2,tired:0.5=3,bored`` into a :class:`Schedule` (UsageError on bad text)."""
-    valid = "valid: MOOD[=CYCLES],MOOD[=CYCLES],... e.g. normal=2,tired:0.5=3,bored"
+    valid = ("valid: MOOD[=CYCLES][@TURN][*STRIDE],... e.g. normal=2,tired:0.5=3,bored or "
+             "normal=4@90")
     items = [s.strip() for s in str(text).split(",")]
     if not text or not text.strip() or any(not s for s in items):
         raise UsageError(f"{text!r} has an empty entry; {valid}", key=key)
     entries = []
     for n, item in enumerate(items):
-        spec, eq, count = item.rpartition("=")
-        if not eq:
-            spec, count = item, ""
+        spec, marks = _suffixes(item)
+        eq, count = "=" in marks, marks.get("=", "")
         spec = spec.strip()
         if not spec:
             raise UsageError(f"entry {n + 1} {item!r} has no mood; {valid}", key=key)
@@ -88,8 +116,27 @@ def parse_schedule(text: str, *, key: str = "--schedule") -> Schedule:
                 f"until the end); {valid}",
                 key=key,
             )
-        entries.append(ScheduleEntry(spec, cycles))
+        turn = _number(marks, "@", n, item, key, "turn (degrees, + to the left)")
+        stride = _number(marks, "*", n, item, key, "stride (0 to 1 of the mood's)")
+        if stride is not None and not 0.0 <= stride <= 1.0:
+            raise UsageError(f"entry {n + 1} {item!r}: stride {stride:g}; valid: 0 to 1 of "
+                             "the mood's stride (0 marks time)", key=key)
+        entries.append(ScheduleEntry(spec, cycles, turn, stride))
     return Schedule(tuple(entries))
+
+
+def _number(marks: dict[str, str], mark: str, n: int, item: str, key: str,
+            what: str) -> float | None:
+    if mark not in marks:
+        return None
+    try:
+        value = float(marks[mark])
+    except ValueError:
+        raise UsageError(f"entry {n + 1} {item!r}: {mark}{marks[mark]}: the {what} is not a "
+                         "number", key=key) from None
+    if not math.isfinite(value):
+        raise UsageError(f"entry {n + 1} {item!r}: the {what} must be finite", key=key)
+    return value
 
 
 def single_mood(spec: str) -> Schedule:

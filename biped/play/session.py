@@ -55,6 +55,8 @@ class PlayRequest:
     torso_mass_scale: float = 1.0  # --sim: the torso's mass and inertia, scaled
     world: str | None = None  # --sim: KEY=VALUE,... (biped.sim.worlds.WorldOptions)
     gait: defaults.Gait | str = defaults.GAIT  # the balanced robot walk, or the paper's
+    turn_deg: float | None = None  # --turn: degrees per cycle (+ left) for every entry
+    stride: float | None = None  # --stride: 0 to 1 of each mood's stride
 
 
 def play(
@@ -67,10 +69,12 @@ def play(
     on_frame: FrameHook | None = None,
     stop: StopControl | None = None,
     status: StatusLine | None = None,
+    on_walk: Callable[[object], None] | None = None,
 ) -> PlayResult:
     """Run one play; BipedErrors of the setup (request, config, moods, servo check) are
     raised, those of the walk come back in ``PlayResult.error`` after the summary was
-    printed to ``out``.  ``emulated``: an :class:`biped.emulator.EmulatedChain` to play on."""
+    printed to ``out``.  ``emulated``: an :class:`biped.emulator.EmulatedChain` to play on.
+    ``on_walk``: given the built walk before the bus opens (``biped drive`` steers it)."""
     from biped.servo.config import load_config
     from biped.servo.mapping import ServoMap
 
@@ -110,6 +114,8 @@ def play(
                 check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s),
                                 cycles)
             warn_lagging_joints(swalk, servomap, speed, warn)
+        if on_walk is not None:
+            on_walk(swalk)
         bus.prepare()
         player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
@@ -175,10 +181,36 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
         raise UsageError("shapes the paper's walk between keyframes; the robot gait plans "
                          "curves of its own; valid: --interp with --gait paper", key="--interp")
     check_sim_options(request)
+    check_steering(request)
     if request.telemetry is not None:
         from biped.files.atomic import check_writable
 
         check_writable(request.telemetry, key="--telemetry", probe=True)
+
+
+def check_steering(request: PlayRequest) -> None:
+    """``--turn`` a number within the most a cycle turns, ``--stride`` 0 to 1, both (and a
+    schedule's @TURN / *STRIDE) only with the robot gait."""
+    from biped.gait.steer import MAX_TURN_DEG
+
+    if request.turn_deg is not None:
+        t = request.turn_deg
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not abs(t) <= MAX_TURN_DEG:
+            raise UsageError(f"{t!r} deg a cycle; valid: -{MAX_TURN_DEG:g} to {MAX_TURN_DEG:g} "
+                             "(+ to the left)", key="--turn")
+    if request.stride is not None:
+        s = request.stride
+        if isinstance(s, bool) or not isinstance(s, (int, float)) or not 0.0 <= s <= 1.0:
+            raise UsageError(f"{s!r}; valid: 0 to 1 of the mood's stride (0 marks time)",
+                             key="--stride")
+    if defaults.Gait(request.gait) is not defaults.Gait.ROBOT:
+        steered = request.schedule is not None and parse_schedule(request.schedule).entries \
+            and any(e.steered for e in parse_schedule(request.schedule).entries)
+        for given, key in ((request.turn_deg is not None, "--turn"),
+                           (request.stride is not None, "--stride"), (steered, "--schedule")):
+            if given:
+                raise UsageError("steers the robot gait (its footsteps turn and shorten); the "
+                                 "paper's walk goes straight; valid: with --gait robot", key=key)
 
 
 def check_sim_options(request: PlayRequest) -> None:
@@ -247,6 +279,19 @@ def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: f
         entries[-1] = (entries[-1][0], None)
     elif request.cycles is not None:
         entries[-1] = (entries[-1][0], request.cycles)
+    # --turn is per cycle; an entry's own @TURN is over its cycles (per cycle without a count)
+    from biped.play.robot_walk import whole_cycles
+
+    def turn(e, walked: int | None) -> float | None:
+        if e.turn_deg is not None:
+            return e.turn_deg
+        if request.turn_deg is None:
+            return None
+        return request.turn_deg * (1 if walked is None else walked)
+
+    counts = whole_cycles(entries)[0]
+    entries = [(spec, n, turn(e, c), e.stride if e.stride is not None else request.stride)
+               for (spec, n), e, c in zip(entries, schedule.entries, counts)]
 
     def bound(params) -> None:  # with --fast, bounded before the track is planned
         slowest = max(p.period_s for p in params)
@@ -256,7 +301,9 @@ def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: f
 
     walk = robot_walk(config, entries, speed=request.speed,
                       check=bound if request.fast else None,
-                      say=lambda line: print(line, file=out, flush=True))
+                      say=lambda line: print(line, file=out, flush=True),
+                      key="--turn" if request.turn_deg is not None and not any(
+                          e.turn_deg is not None for e in schedule.entries) else "--schedule")
     print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
     for note in walk.notes:
         print(f"gait: {note}", file=out)

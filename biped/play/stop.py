@@ -22,6 +22,8 @@ ENDINGS = {
     "duration": "--duration reached: walked to the end of the step, rested",
     "SIGTERM": "SIGTERM: walked to the end of the step, rested",
     "Ctrl-C": "Ctrl-C: walked to the end of the step, rested",
+    "q": "q: walked to the end of the step, rested",
+    "standing": "space: stepped to standing, rested",
 }
 
 

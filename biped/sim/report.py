@@ -29,6 +29,10 @@ torso sank below 60 % of its standing height or tilted more than 45 deg from upr
     torque        per servo joint: ``limited_pct`` (its share of the walk at the limit),
                   ``peak_nm`` and ``rms_nm`` of its motor torque (the drive less the
                   back-EMF: what heats the motor), over the walk
+    heading_deg   the total turn of the heading from the walk's start to its end (or the
+                  fall), deg, left positive: what a steered walk (--turn) turned
+    path          the torso's place [forward_m, left_m] in the walk's starting frame at
+                  the walk's start, at each foot strike, and at its end (or the fall)
 """
 
 from __future__ import annotations
@@ -56,7 +60,7 @@ LIFT_M = 0.004
 REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m",
                "yaw_deg", "max_tilt_deg", "planned_m", "clamped_frames", "speed_mps",
                "cadence_spm", "stride_m", "swing_height_m", "lean_deg", "torque_limited_pct",
-               "torque")
+               "torque", "heading_deg", "path")
 #: An output counts as at its drive's limit above this share of it.
 AT_LIMIT = 0.98
 
@@ -151,20 +155,7 @@ class TorsoMonitor:
         during = (t >= walk_start) & (t <= walk_end)
         feet = tr["feet"][during]
         tt = t[during]
-        strikes: list[list[tuple[float, float]]] = [[], []]  # per foot: (time, x) of a strike
-        heights: list[float] = []
-        for side in range(2):
-            z = feet[:, side, 2]
-            lifted, top = False, 0.0
-            for k in range(len(z)):
-                if not lifted and z[k] > LIFT_M:
-                    lifted, top = True, z[k]
-                elif lifted:
-                    top = max(top, z[k])
-                    if z[k] <= CONTACT_M:
-                        strikes[side].append((float(tt[k]), float(feet[k, side, 0])))
-                        heights.append(float(top))
-                        lifted = False
+        strikes, heights = _strikes(feet, tt)
         duration = max(walk_end - walk_start, 1e-9)
         pos = tr["position"][during]
         heading = float(tr["yaw"][during][0]) if during.any() else 0.0
@@ -239,6 +230,12 @@ class TorsoMonitor:
         gait = self.measures(max(s0, walk_start), min(s1, up_end))
         torque = self.torque(walk_start, up_end, joints)
         worst = max((v["limited_pct"] for v in torque.values()), default=0.0)
+        upright = (t >= t[i0]) & (t <= t[i1])
+        strikes, _ = _strikes(tr["feet"][upright], t[upright])
+        at = sorted({i0, i1, *(_nearest(t, s[0]) for side in strikes for s in side)})
+        c, s_ = math.cos(heading), math.sin(heading)
+        rel = tr["position"][at, :2] - tr["position"][i0, :2]
+        path = tuple((_r(dx * c + dy * s_), _r(-dx * s_ + dy * c)) for dx, dy in rel)
         return SimReport(
             fell=fell,
             fell_at_s=_r(self.fell_at - walk_start) if fell else None,
@@ -257,7 +254,30 @@ class TorsoMonitor:
             lean_deg=round(gait.lean_deg, 2),
             torque_limited_pct=worst,
             torque=torque,
+            heading_deg=_r(math.degrees(tr["yaw"][i1] - heading)),
+            path=path,
         )
+
+
+def _strikes(feet: np.ndarray, tt: np.ndarray
+             ) -> tuple[list[list[tuple[float, float]]], list[float]]:
+    """Per foot the (time, x) of each strike (a sole rising ``LIFT_M`` and coming down to
+    ``CONTACT_M``), and each swing's highest lowest corner."""
+    strikes: list[list[tuple[float, float]]] = [[], []]
+    heights: list[float] = []
+    for side in range(2):
+        z = feet[:, side, 2]
+        lifted, top = False, 0.0
+        for k in range(len(z)):
+            if not lifted and z[k] > LIFT_M:
+                lifted, top = True, z[k]
+            elif lifted:
+                top = max(top, z[k])
+                if z[k] <= CONTACT_M:
+                    strikes[side].append((float(tt[k]), float(feet[k, side, 0])))
+                    heights.append(float(top))
+                    lifted = False
+    return strikes, heights
 
 
 def _side(value: float, shown: float) -> str:
@@ -327,10 +347,13 @@ class SimReport:
     lean_deg: float = 0.0
     torque_limited_pct: float = 0.0
     torque: dict = field(default_factory=dict)
+    heading_deg: float = 0.0
+    path: tuple[tuple[float, float], ...] = ()
 
     def to_dict(self) -> dict:
         """Exactly :data:`REPORT_KEYS`, JSON-ready."""
         d = asdict(self)
+        d["path"] = [list(p) for p in self.path]
         return {k: d[k] for k in REPORT_KEYS}
 
     @property
