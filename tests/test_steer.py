@@ -213,9 +213,11 @@ def test_a_schedule_turns_each_entry_its_own_turn_and_closes_a_square(config):
                                       for e in sched.entries]).track
     fr = frames(track, rate=50.0)
     assert fr.heading_deg[-1] == pytest.approx(360.0, abs=1e-6)
-    # four identical legs and corners close the loop but for the start and the stop
+    # four identical legs and corners close the loop but for the start and the stop (the
+    # stop's last step is half a stride: the last leg comes that much short)
     mid = fr.foot_pos[:, :, :2].mean(axis=1)
-    assert np.linalg.norm(mid[-1] - mid[0]) < 0.06
+    half = 0.5 * track.entries[0].params.stride_m
+    assert np.linalg.norm(mid[-1] - mid[0]) < half + 0.01
     assert np.ptp(mid[:, 0]) > 0.3 and np.ptp(mid[:, 1]) > 0.3  # it went round
 
 

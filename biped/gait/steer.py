@@ -14,9 +14,10 @@ ground never moves:
   its footprint (it does not move), a swinging foot goes from its last footprint's frame
   to its next one's (a minimum-jerk blend over the swing, the same profile as its
   straight swing), and the body (torso, centre of mass, ZMP) blends from the old
-  support's frame to the new one over each double support and the first half of the next
-  single support (the torso turns at a third of the rate it would over the double support
-  alone);
+  support's frame to the new one over each double support and the first quarter of the next
+  single support (the torso turns slower than over the double support alone, and the
+  soles far ahead and behind it on a long stride need less hip roll than over the whole
+  single support);
 - a footprint is set outward, across its heading, as far as it takes to keep
   ``CLEARANCE_M`` from the other sole on the ground (turned soles side by side come
   closer at a corner: at 30 deg a cycle the OP3's would touch); the body takes the support
@@ -29,15 +30,15 @@ ground never moves:
 - the legs are solved again (:class:`~biped.gait.ik.LegIK`, from the straight angles)
   for each sole's place and heading relative to the torso, whose heading is its frame's;
   the difference is added to the straight angles, and to the servo commands with the
-  servo's lag and inertia for its motion (:class:`~biped.gait.servo.ServoModel`); hip yaw
+  servo's lag for its motion (:class:`~biped.gait.servo.ServoModel`); hip yaw
   mostly: the swing hip turns by its step's turn, the support hip back over the double
   support).
 
-From the middle of each single support on, the ZMP, the centre of mass and the support
-sole are placed by the same rigid frame, so the ZMP keeps its place in the support sole;
-before, the rest of the body's turn moves it by a millimetre or so (the shipped moods keep
-14 mm of the plan's 10 mm margin at 30 deg a cycle); in a double support the blend keeps it
-between the two soles.  The plan's
+From the first quarter of each single support on, the ZMP, the centre of mass and the
+support sole are placed by the same rigid frame, so the ZMP keeps its place in the support
+sole; before, the rest of the body's turn moves it by a millimetre or so (the shipped moods
+keep 12 mm or more of the plan's 10 mm margin at 30 deg a cycle); in a double support the
+blend keeps it between the two soles.  The plan's
 whole-body centre of mass is the straight one's (the legs' small turn about their hips is
 not balanced again).
 """
@@ -67,7 +68,7 @@ _SCAN_S = 0.01  # the contact scan's grid (a double support is longer); each cha
 #: the least gap kept between two soles on the ground (m)
 CLEARANCE_M = 0.005
 _SETTLE_S = 0.4  # the last double support's blend when the walk has no end yet
-_BODY_SPREAD = 0.5  # the body turns over the double support and half the single support
+_BODY_SPREAD = 0.25  # the body turns over the double support and a quarter of the single support
 _FD_S = 0.004
 _LOOKAHEAD_S = 6.0  # footprints are found this far beyond the latest time asked  # the central differences of the legs' change (the servos' lag for it)
 
@@ -431,12 +432,13 @@ class Steering:
             d_lo = self._turned(tr._sample_straight(t - h), warm=fr.angles_deg + delta)[1]
             d_hi = self._turned(tr._sample_straight(t + h), warm=fr.angles_deg + delta)[1]
         angles = fr.angles_deg + delta
-        # the legs' change moves: the servos' lag and inertia for it, as the plan's own
-        # commands have theirs (u = q + (b q' + J q'') / k, the load's part left as planned)
+        # the legs' change moves: the servos' lag for it, as the plan's own commands have
+        # theirs (u = q + b q' / k; the load's part is left as planned, and the rotor's
+        # inertia, J q'' / k, a quarter of the lag at the cycle's rate, is left out: a
+        # second difference of the change picks up the table's kinks at each strike)
         rad = np.radians
         extra = np.degrees(tr.servo.command(rad(delta), rad((d_hi - d_lo) / (2 * h)),
-                                            rad((d_hi - 2 * delta + d_lo) / h ** 2),
-                                            np.zeros_like(delta)))
+                                            np.zeros_like(delta), np.zeros_like(delta)))
         return dataclasses.replace(fr, angles_deg=angles, command_deg=fr.command_deg + extra,
                                    **placed)
 
@@ -446,7 +448,7 @@ class Steering:
         degrees."""
         t = fr.time_s
         ba, bb, bw = self._body_weights(t)
-        # the body turns over the double support and half the single support, and moves
+        # the body turns over the double support and a quarter of the single support, and moves
         # from one footprint's outward offset to the next's over the double support
         wd = self._w_ds[:, None]
         shift = (1.0 - wd) * self._outward(ba) + wd * self._outward(bb)
