@@ -85,7 +85,8 @@ def build_robot_walk(config, entries: Sequence[tuple], *,
         if speed == defaults.AUTO:  # said in the mood file's keys, as `biped moods --check`
             from biped.play.playable import refuse_schedule
 
-            raise refuse_schedule(entries, body, config, factors, err, say=say) from None
+            raise refuse_schedule([e[:2] for e in full], body, config, factors, err,
+                                  say=say) from None
         # the tempo the user asked for is what broke the plan: say so, with the one that works
         auto = robot_factors(body, config).tempo
         raise UsageError(f"{speed}: the robot gait at this tempo cannot be played ({err}); "
