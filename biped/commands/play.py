@@ -78,10 +78,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      help="the floor's sliding friction (default 1.0)")
     sim.add_argument("--torso-mass", metavar="SCALE", type=float, default=1.0,
                      help="scale the torso's mass and inertia (default 1.0)")
+    sim.add_argument("--push", metavar="T:FX:FY", action="append", default=[],
+                     help="push the torso with FX, FY newtons (x forward, y left) for 0.1 s, "
+                          "T s after the walk's first frame (repeatable)")
     sim.add_argument("--world", metavar="KEY=VALUE[,...]",
                      help="the world to walk in: friction, torso_mass (scale), slope_deg (+ "
                           "uphill), kp_scale (servo stiffness), latency_ms (command to servo); "
                           "e.g. slope_deg=-3,latency_ms=8 (default: the nominal world)")
+    parser.add_argument("--balance", choices=("on", "off"), default=None,
+                        help="correct the robot gait's legs from the IMU (default: on when "
+                             "the config has an IMU); a fall told by the IMU ends the walk "
+                             "limp either way (exit 6)")
     parser.add_argument("--read-every", metavar="N", type=int, default=1,
                         help="read present positions every N-th frame (default 1: every frame)")
     parser.add_argument("--ignore-missing", action="store_true",
@@ -124,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
         world=args.world,
         turn_deg=args.turn,
         stride=args.stride,
+        balance=args.balance,
+        pushes=tuple(args.push),
     )
     result = play(request, out=sys.stdout, err=sys.stderr)  # checks the rest of the request
     if result.error is not None:

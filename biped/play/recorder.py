@@ -35,6 +35,8 @@ class Recorder:
         self.servos = servos
         self.stats = stats
         self.telemetry = telemetry
+        #: the telemetry's extra cells of each frame (the balance's), when it has columns
+        self.extra = None
         self.tally = LimitTally(servos.joints, servos.speed_limit_dps_all[servos.active])
 
     def frame(self, stage: str, slot: Slot, time_s: float, commanded: np.ndarray,
@@ -71,7 +73,8 @@ class Recorder:
                 cycles=None if walk is None else walk.cycles,
                 commanded=commanded, present=reading.present, clamped=clamped, slewed=slewed,
                 read_errors=int(reading.failed), error=reading.message, imu=reading.imu,
-                imu_errors=int(reading.imu_failed))
+                imu_errors=int(reading.imu_failed),
+                extra=None if self.extra is None else self.extra())
 
     def _walk_frame(self, slot: Slot, walk: WalkInfo, reading: Reading) -> None:
         st = self.stats

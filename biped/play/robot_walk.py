@@ -190,6 +190,30 @@ class RobotWalk:
         self.labels = [e.label for e in track.entries]
         self.periods = [e.params.period_s for e in track.entries]
         self._end: tuple[tuple, int] | None = None  # (the request, the frames) once known
+        #: the balance feedback (None: the track's commands as planned), see attach_balance
+        self.balance = None
+        #: walking time the player samples and maps ahead (None: its own default); with
+        #: balance, one frame, so that each frame carries the latest correction
+        self.lookahead_s: float | None = None
+        self._planned_rpy: list[np.ndarray] = []  # the last two frames' planned torso
+        self._walking = False
+
+    def attach_balance(self, balance) -> None:
+        """Feed the IMU's readings to ``balance`` (a :class:`~biped.play.balance.Balance`) and
+        add its corrections to every frame from then on."""
+        self.balance = balance
+        self.lookahead_s = 0.0
+
+    def observe_imu(self, reading) -> None:
+        """The player's hook: one IMU reading, the frame after the one it was read in was
+        prepared (so the frame read in is the older of the last two sampled)."""
+        bal = self.balance
+        if bal is None:
+            return
+        if self._walking and not bal.filter.moving:
+            bal.start_walk(reading.t)
+        planned = self._planned_rpy[0] if self._planned_rpy else np.zeros(3)
+        bal.observe(reading, planned)
 
     @property
     def period_s(self) -> float:
@@ -251,6 +275,13 @@ class RobotWalk:
         t = np.asarray(list(times), dtype=float)
         fr = self.track.sample(t)
         angles = fr.command_deg[:, self.columns]
+        if self.balance is not None:
+            # frame 1 is sampled while frame 0 is on the wire: from its reading on, walking
+            self._walking = self._walking or bool(np.any(t > 0))
+            self._planned_rpy = (self._planned_rpy + [fr.torso_rpy_deg[-1]])[-2:]
+            if self.balance.filter.moving:
+                stance = np.asarray(fr.contact, dtype=np.float64)
+                angles = angles + np.stack([self.balance.corrections(c) for c in stance])
         return [ScheduledFrame(time_s=float(t[i]), cycles=float(fr.cycles[i]),
                                entry=int(fr.entry[i]), weight=float(fr.weight[i]),
                                angles=angles[i]) for i in range(len(t))]

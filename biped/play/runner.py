@@ -30,6 +30,7 @@ import numpy as np
 
 from biped import defaults
 from biped.errors import BipedError, HardwareError, PortError, ServoTimeoutError
+from biped.play.balance import BALANCE_COLUMNS
 from biped.play.clock import Clock
 from biped.play.frames import WalkFrames
 from biped.play.loop import FrameLoop, TemperatureWatch
@@ -112,7 +113,9 @@ class Player:
         self.stats = PlayStats(self.servos.joints, options.rate_hz)
         self.warnings: list[str] = []
         self.torque = TorqueControl(bus)
-        self.frames = WalkFrames(walk, servomap, options.rate_hz)
+        ahead = getattr(walk, "lookahead_s", None)
+        self.frames = WalkFrames(walk, servomap, options.rate_hz,
+                                 **({} if ahead is None else {"lookahead_s": ahead}))
         self.recorder = Recorder(self.servos, self.stats)
         hook = None if on_frame is None else (lambda stage, index: on_frame(self, stage, index))
         self.loop = FrameLoop(
@@ -153,9 +156,12 @@ class Player:
         ending, error = "done", None
         try:
             if self.opts.telemetry is not None:
+                balance = getattr(self.walk, "balance", None)
                 self.recorder.telemetry = Telemetry(
                     self.opts.telemetry, self.servos.joints,
-                    imu=getattr(self.bus, "imu", None) is not None)
+                    imu=getattr(self.bus, "imu", None) is not None,
+                    extra=() if balance is None else BALANCE_COLUMNS)
+                self.recorder.extra = None if balance is None else balance.row
             ending = ENDINGS.get(reason := self._play(), reason)
         except Aborted:
             ending = "second Ctrl-C: torque off at once"

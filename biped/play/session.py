@@ -7,11 +7,14 @@ request, build the walks, open the bus, find the servos to drive, play, report.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, TextIO
+
+import numpy as np
 
 from biped import defaults, validate
 from biped.errors import ServoMismatchError, UsageError
@@ -57,6 +60,8 @@ class PlayRequest:
     gait: defaults.Gait | str = defaults.GAIT  # the balanced robot walk, or the paper's
     turn_deg: float | None = None  # --turn: degrees per cycle (+ left) for every entry
     stride: float | None = None  # --stride: 0 to 1 of each mood's stride
+    balance: str | None = None  # "on", "off"; None: on when the config has an IMU
+    pushes: tuple[str, ...] = ()  # --sim: T:FX:FY each (biped.sim.worlds.parse_push)
 
 
 def play(
@@ -114,6 +119,8 @@ def play(
                 check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s),
                                 cycles)
             warn_lagging_joints(swalk, servomap, speed, warn)
+        if robot:
+            attach_balance(request, swalk, config, bus)
         if on_walk is not None:
             on_walk(swalk)
         bus.prepare()
@@ -128,6 +135,7 @@ def play(
         if sim is not None:
             result.sim_report, result.sim_measures = simulation_report(sim, result, swalk,
                                                                        request.rate_hz)
+            balance_report(result, swalk, sim)
             fell(result)
     finally:
         bus.close()
@@ -182,6 +190,7 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
                          "curves of its own; valid: --interp with --gait paper", key="--interp")
     check_sim_options(request)
     check_steering(request)
+    check_balance(request)
     if request.telemetry is not None:
         from biped.files.atomic import check_writable
 
@@ -220,7 +229,7 @@ def check_sim_options(request: PlayRequest) -> None:
     asked = [(request.sim_report is not None, "--sim-report"), (request.video is not None,
              "--video"), (request.viewer, "--viewer"), (request.floor_friction != 1.0,
              "--floor-friction"), (request.torso_mass_scale != 1.0, "--torso-mass"),
-             (request.world is not None, "--world")]
+             (request.world is not None, "--world"), (bool(request.pushes), "--push")]
     if not request.sim:
         for given, key in asked:
             if given:
@@ -232,6 +241,7 @@ def check_sim_options(request: PlayRequest) -> None:
     validate.positive(request.floor_friction, "--floor-friction")
     validate.positive(request.torso_mass_scale, "--torso-mass")
     sim_world(request)
+    sim_pushes(request)
     from biped.files.atomic import check_writable
 
     if request.sim_report is not None:
@@ -410,6 +420,70 @@ def sim_world(request: PlayRequest):
     return world
 
 
+def sim_pushes(request: PlayRequest) -> list:
+    """The pushes of ``--push`` (each T:FX:FY), in the order given."""
+    from biped.sim.worlds import parse_push
+
+    return [parse_push(p) for p in request.pushes]
+
+
+def check_balance(request: PlayRequest) -> None:
+    """``--balance`` is on or off, and about the robot gait."""
+    if request.balance is None:
+        return
+    if request.balance not in ("on", "off"):
+        raise UsageError(f"{request.balance!r}; valid: on, off", key="--balance")
+    if request.balance == "on" and defaults.Gait(request.gait) is not defaults.Gait.ROBOT:
+        raise UsageError("corrects the robot gait's legs from the IMU; the paper's walk has "
+                         "no balance to keep; valid: --balance on with --gait robot",
+                         key="--balance")
+
+
+def attach_balance(request: PlayRequest, walk, config, bus) -> None:
+    """With an IMU on the bus the walk watches for a fall, and (``--balance on``, the
+    default) corrects its legs; ``--balance on`` without an IMU is refused."""
+    from biped.play.balance import Balance, BalanceGains
+
+    if getattr(bus, "imu", None) is None:
+        if request.balance == "on":
+            where = "" if config.path is None else f"{config.path}: "
+            raise UsageError(f"needs the robot's IMU, and {where}the config has none (its key "
+                             "imu:) or it does not answer; valid: --balance off",
+                             key="--balance")
+        return
+    track = walk.track
+    com_z = float(track.sample(np.zeros(1)).com[0, 2])
+    walk.attach_balance(Balance.for_config(config, enabled=request.balance != "off",
+                                           gains=BalanceGains(com_height_m=com_z)))
+
+
+def balance_report(result: PlayResult, walk, sim) -> None:
+    """The sim report's ``fall_detected_s`` (the IMU's, seconds into the walk) and its
+    ``pushes``, each with whether the robot stayed up after it."""
+    from biped.errors import FallError
+
+    report = result.sim_report
+    if isinstance(result.error, FallError) and getattr(walk, "balance", None) is not None \
+            and walk.balance.detector.detected_t is not None:
+        report = dataclasses.replace(report, fall_detected_s=result.error.fell_at_s)
+    st = result.stats
+    start = None if st.first_walk_due is None else sim.sim_time(st.first_walk_due)
+    down = [t for t in (report.fell_at_s if report.fell else None,
+                        report.fall_detected_s) if t is not None]
+    fell_at = min(down) if down else None
+    ats = [None if t0 is None or start is None else t0 - start
+           for t0 in (sim.push_starts or [None] * len(sim.pushes))]
+    pushes = []
+    for i, (p, at) in enumerate(zip(sim.pushes, ats)):
+        applied = at is not None and at <= report.duration_s
+        later = [a for a in ats[i + 1:] if a is not None]
+        until = min(later) if later else float("inf")  # the next push's: its own outcome
+        pushes.append({"t_s": p.t_s, "fx_n": p.fx, "fy_n": p.fy, "duration_s": p.duration_s,
+                       "applied": applied,
+                       "survived": applied and (fell_at is None or fell_at >= until)})
+    result.sim_report = dataclasses.replace(report, pushes=pushes)
+
+
 def open_sim(request: PlayRequest, config, clock: Clock):
     """The simulated robot of ``config`` standing on its floor in the rest pose, on
     ``clock``, with the video attached if one is asked for."""
@@ -417,6 +491,7 @@ def open_sim(request: PlayRequest, config, clock: Clock):
 
     sim = SimRobot.from_config(config, clock=clock, world=sim_world(request),
                                wire_timing=request.wire_timing)
+    sim.pushes = sim_pushes(request)
     if request.video is not None:
         from biped.sim.video import video_settings
 
@@ -450,7 +525,7 @@ def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook
     """The per-frame hook: the caller's; with ``--video``, a recording that stopped said at
     once (as a warning above the status line); with ``--viewer`` the viewer brought up to
     date (at most 60 times a second of wall time)."""
-    if sim is None or not (request.viewer or request.video is not None):
+    if sim is None or not (request.viewer or request.video is not None or sim.pushes):
         return on_frame
     viewer = None
     if request.viewer:
@@ -461,6 +536,8 @@ def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook
     video = sim.video
 
     def hook(player, stage: str, index: int) -> None:
+        if sim.pushes and not sim.push_starts and player.stats.first_walk_due is not None:
+            sim.schedule_pushes(sim.pushes, player.stats.first_walk_due)
         if video is not None and video.failure is not None and not sim.video_said:
             sim.video_said = True
             player._warn(video_stopped(request.video, video.failure, video.failed_at_s))

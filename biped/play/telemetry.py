@@ -25,6 +25,11 @@ Columns (a name's last part is its unit where it has one):
   ``imu.acc_x.m_s2``, ``imu.acc_y.m_s2``, ``imu.acc_z.m_s2``: its reading in this frame
   (ROBOTIS's conversion and axes: x forward, y left, z up; the accelerometer's +9.81 along
   z is gravity's reaction, standing still; empty when not read);
+- with balance feedback (``--balance``, the robot gait with an IMU), the columns of
+  :data:`biped.play.balance.BALANCE_COLUMNS`: the torso's estimated roll and pitch and
+  their rates (deg, deg/s), the capture point ahead of / left of the support (mm), and the
+  ankle and hip strategies' corrections (deg), as they stand after this frame's reading
+  (they reach the servos in the frame after next: the next one was prepared already);
 - ``read_errors``: failed reads of the positions in this frame (0 or 1); with an IMU,
   ``imu_errors``: failed reads of it (0 or 1); ``error``: what went wrong (empty: nothing).
 """
@@ -49,12 +54,13 @@ class Telemetry:
     """Writer of the per-frame CSV; use as a context manager or call :meth:`close`."""
 
     def __init__(self, path: str | Path, joints: Sequence[str], *, flush_every: int = 25,
-                 imu: bool = False) -> None:
+                 imu: bool = False, extra: Sequence[str] = ()) -> None:
         from biped.files.atomic import resolve_target
 
         target = resolve_target(path, key="--telemetry")
         self.path = Path(path)
         self.imu = bool(imu)
+        self.extra = tuple(extra)
         self._real = target.path
         #: where the rows go until the end (None: written straight, a device or a pipe)
         self.partial = (None if target.straight
@@ -63,18 +69,20 @@ class Telemetry:
         self.flush_every = max(1, int(flush_every))
         self._file = open(self.partial or self._real, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
-        self._writer.writerow(self.header(self.joints, imu=self.imu))
+        self._writer.writerow(self.header(self.joints, imu=self.imu, extra=self.extra))
         self._rows = 0
         self.closed = False
 
     @staticmethod
-    def header(joints: Sequence[str], *, imu: bool = False) -> list[str]:
+    def header(joints: Sequence[str], *, imu: bool = False,
+               extra: Sequence[str] = ()) -> list[str]:
         cols = ["frame", "stage", "time_s", "lateness_ms", "mood", "cycles"]
         for j in joints:
             cols += [f"{j}.cmd.steps", f"{j}.present.steps"]
         cols += ["clamped_joints", "slowed_joints"]
         if imu:
             cols += list(IMU_COLUMNS)
+        cols += list(extra)
         return cols + ["read_errors"] + (["imu_errors"] if imu else []) + ["error"]
 
     def row(
@@ -93,6 +101,7 @@ class Telemetry:
         error: str = "",
         imu: ImuReading | None = None,
         imu_errors: int = 0,
+        extra: Sequence[str] | None = None,
     ) -> None:
         cells: list[object] = [
             self._rows,
@@ -110,6 +119,8 @@ class Telemetry:
         cells += [clamped, slewed]
         if self.imu:
             cells += ([""] * 6 if imu is None else [f"{v:.6g}" for v in imu.gyro + imu.acc])
+        if self.extra:
+            cells += list(extra) if extra is not None else [""] * len(self.extra)
         cells.append(int(read_errors))
         if self.imu:
             cells.append(int(imu_errors))

@@ -60,7 +60,7 @@ LIFT_M = 0.004
 REPORT_KEYS = ("fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m",
                "yaw_deg", "max_tilt_deg", "planned_m", "clamped_frames", "speed_mps",
                "cadence_spm", "stride_m", "swing_height_m", "lean_deg", "torque_limited_pct",
-               "torque", "heading_deg", "path")
+               "torque", "heading_deg", "path", "pushes", "fall_detected_s")
 #: An output counts as at its drive's limit above this share of it.
 AT_LIMIT = 0.98
 
@@ -349,6 +349,11 @@ class SimReport:
     torque: dict = field(default_factory=dict)
     heading_deg: float = 0.0
     path: tuple[tuple[float, float], ...] = ()
+    #: each ``--push`` (t_s, fx_n, fy_n, duration_s, applied, survived: up until the next
+    #: push, or the walk's end)
+    pushes: list = field(default_factory=list)
+    #: seconds into the walk the IMU told the fall (None: it told none)
+    fall_detected_s: float | None = None
 
     def to_dict(self) -> dict:
         """Exactly :data:`REPORT_KEYS`, JSON-ready."""
@@ -384,7 +389,20 @@ class SimReport:
             f"sim: largest torso tilt {self.max_tilt_deg:.1f} deg",
             f"sim: mean speed {self.mean_speed_m_s:.3f} m/s while upright; steady "
             f"{self.speed_mps:.3f} m/s (the start and the stop left out)",
-        ] + ([self.torque_line()] if self.torque else [])
+        ] + ([self.torque_line()] if self.torque else []) + self.balance_lines()
+
+    def balance_lines(self) -> list[str]:
+        out = []
+        if self.pushes:
+            done = [p for p in self.pushes if p["applied"]]
+            kept = sum(bool(p["survived"]) for p in done)
+            each = ", ".join(f"{p['t_s']:g} s {p['fx_n']:+g},{p['fy_n']:+g} N "
+                             f"{'up' if p['survived'] else 'fell' if p['applied'] else 'not reached'}"
+                             for p in self.pushes)
+            out.append(f"sim: pushes: stayed up after {kept} of {len(self.pushes)} ({each})")
+        if self.fall_detected_s is not None:
+            out.append(f"sim: the IMU told the fall at {self.fall_detected_s:.2f} s")
+        return out
 
     def torque_line(self) -> str:
         """The servos' effort in one line: the joint longest at its drive's limit, and the

@@ -186,6 +186,17 @@ class SimRobot:
         #: (sim time, joint) of every Overload raised
         self.overloads: list[tuple[float, str]] = []
         self.steps = 0
+        #: the world asked for (with from_config), and the IMU's gyro noise (RMS) and bias,
+        #: rad/s; the noise's generator is seeded, so a walk is repeatable
+        self.options: WorldOptions | None = None
+        self.gyro_noise = self.gyro_bias = 0.0
+        self._rng = np.random.default_rng(18)
+        #: the pushes asked for (:meth:`schedule_pushes`) and, once scheduled, the world
+        #: times at which the force on the torso changes, with its change
+        self.pushes: list = []
+        self.push_starts: list[float] = []
+        self._forces: deque[tuple[float, float, float]] = deque()
+        self._force = np.zeros(2)
 
     # --- construction --------------------------------------------------------------------
 
@@ -229,9 +240,12 @@ class SimRobot:
                                                              torso_mass=torso_mass_scale)
         sim_world = SimWorld(q0, floor_friction=opts.friction, torso_mass_scale=opts.torso_mass,
                              slope_deg=opts.slope_deg, kp_scale=opts.kp_scale,
-                             robot_xml=robot_xml)
+                             board_mm=opts.board_mm, robot_xml=robot_xml)
         robot = cls(sim_world, monitor_hz=monitor_hz, overload_after_s=overload_after_s,
                     latency_s=opts.latency_ms / 1000.0)
+        robot.options = opts
+        robot.gyro_noise = math.radians(opts.gyro_noise_dps)
+        robot.gyro_bias = math.radians(opts.gyro_bias_dps)
         emulated = []
         for spec, position in zip(servos, steps):
             index = sim_world.joint_names.index(spec.joint)
@@ -258,9 +272,10 @@ class SimRobot:
         rest = (f"; {len(held)} joint(s) without a servo held at 0: {', '.join(held)}"
                 if held else "")
         w = self.world
-        world = WorldOptions(friction=w.floor_friction, torso_mass=w.torso_mass_scale,
-                             slope_deg=w.slope_deg, kp_scale=w.kp_scale,
-                             latency_ms=1000.0 * self.latency_s)
+        world = self.options or WorldOptions(friction=w.floor_friction,
+                                             torso_mass=w.torso_mass_scale,
+                                             slope_deg=w.slope_deg, kp_scale=w.kp_scale,
+                                             latency_ms=1000.0 * self.latency_s)
         return (f"simulated OP3: {int(self.driven.sum())} servo(s) on its joints, physics step "
                 f"{1000 * w.timestep:g} ms, floor friction {w.floor_friction:g}, world "
                 f"{world}{rest}")
@@ -315,7 +330,24 @@ class SimRobot:
         w = self.world
         if self.start is None:
             return np.zeros(3), w.torso_rotation().T @ -w.model.opt.gravity
-        return w.torso_angular_velocity(), w.torso_specific_force()
+        gyro = w.torso_angular_velocity()
+        if self.gyro_noise or self.gyro_bias:
+            gyro = gyro + self.gyro_bias + self.gyro_noise * self._rng.standard_normal(3)
+        return gyro, w.torso_specific_force()
+
+    # --- pushes -----------------------------------------------------------------------
+
+    def schedule_pushes(self, pushes, walk_start: float) -> None:
+        """Each :class:`~biped.sim.worlds.Push` ``t_s`` after ``walk_start`` (the chain's
+        clock: the walk's first frame), not before now."""
+        self.pushes = list(pushes)
+        self.push_starts = []
+        events = []
+        for p in self.pushes:
+            t0 = max(self.sim_time(walk_start) + p.t_s, self.world.time)
+            self.push_starts.append(t0)
+            events += [(t0, p.fx, p.fy), (t0 + p.duration_s, -p.fx, -p.fy)]
+        self._forces = deque(sorted(events))
 
     # --- time -------------------------------------------------------------------------
 
@@ -338,6 +370,17 @@ class SimRobot:
         return taken
 
     def _step_to(self, now: float) -> int:
+        taken = 0
+        while self._forces and self._forces[0][0] <= now - self.start:
+            t, fx, fy = self._forces.popleft()
+            taken += self._step_world_to(t + self.start)
+            self._force += (fx, fy)
+            if np.all(np.abs(self._force) < 1e-9):
+                self._force[:] = 0.0
+            self.world.set_push(*self._force)
+        return taken + self._step_world_to(now)
+
+    def _step_world_to(self, now: float) -> int:
         w = self.world
         n = math.ceil((now - self.start - w.time) / w.timestep - 1e-6)
         taken = 0

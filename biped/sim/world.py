@@ -41,6 +41,9 @@ CAMERA = "side"
 
 # Off-screen frame buffer, large enough for 1280 x 720 video.
 _OFFSCREEN = (1280, 720)
+#: the board of ``board_mm``: its near edge this far ahead of the torso, this deep
+BOARD_AHEAD_M = 0.15
+BOARD_DEPTH_M = 0.3
 # Floor contacts as stiff as the robot's own (time constant 4 ms = 2 time steps).
 _FLOOR_SOLREF = (0.004, 1.0)
 # The side camera: 0.8 m to the robot's right, looking at it level with the torso, tilted
@@ -61,6 +64,8 @@ class SimWorld:
       slope_deg:        the floor's slope along +x, uphill positive (gravity tilted by it:
                         the robot walks up a ramp of that slope, or down one for < 0).
       kp_scale:         factor on every servo's stiffness (softer, or worn, servos).
+      board_mm:         a board this high lying across the floor, its near edge
+                        :data:`BOARD_AHEAD_M` ahead of the torso (0: none).
       timestep:         physics step in seconds.
       settle:           seconds of holding ``pose`` on the floor before time 0.
       robot_xml:        the robot file (default: biped's OP3).
@@ -74,6 +79,7 @@ class SimWorld:
         torso_mass_scale: float = 1.0,
         slope_deg: float = 0.0,
         kp_scale: float = 1.0,
+        board_mm: float = 0.0,
         timestep: float = 0.002,
         settle: float = 0.2,
         robot_xml: str | Path = OP3_XML,
@@ -90,8 +96,11 @@ class SimWorld:
         if not (isinstance(settle, (int, float)) and math.isfinite(settle) and settle >= 0):
             raise UsageError(f"{settle!r} must be a finite number >= 0", key="settle")
 
+        if not (isinstance(board_mm, (int, float)) and 0 <= board_mm <= 30):
+            raise UsageError(f"{board_mm!r} must be a height of 0 to 30 mm", key="board_mm")
+        self.board_mm = float(board_mm)
         self.model = _compile(Path(robot_xml), self.floor_friction, self.torso_mass_scale,
-                              self.timestep)
+                              self.timestep, self.board_mm)
         m = self.model
         # a slope is the floor's gravity tilted: uphill along +x pulls the robot back
         g = float(np.linalg.norm(m.opt.gravity))
@@ -112,6 +121,7 @@ class SimWorld:
         self._torque = np.ones(m.nu, dtype=bool)
         self._sole_geoms = np.array([m.geom(n).id for n in SOLE_GEOMS])
         self._floor_geom = m.geom("floor").id
+        self._torso_body = m.body(ROOT_BODY).id
 
         q0 = self._pose_vector(pose or {})
         self._place(q0)
@@ -232,6 +242,16 @@ class SimWorld:
                 out.add(self.model.geom(int(other)).name)
         return out
 
+    def set_push(self, fx: float, fy: float) -> None:
+        """A force of ``fx``, ``fy`` newtons (along the floor's x forward and y left) on the
+        torso's centre of mass from now on, until set again (0, 0: none)."""
+        f = self.data.xfrc_applied[self._torso_body]
+        f[:] = 0.0
+        f[0], f[1] = float(fx), float(fy)
+
+    def push_force(self) -> np.ndarray:
+        return self.data.xfrc_applied[self._torso_body, :3].copy()
+
     # --- internals ----------------------------------------------------------------------
 
     def _pose_vector(self, pose: Mapping[str, float]) -> np.ndarray:
@@ -289,7 +309,7 @@ class SimWorld:
 
 
 def _compile(robot_xml: Path, floor_friction: float, torso_mass_scale: float,
-             timestep: float):
+             timestep: float, board_mm: float = 0.0):
     """The robot file plus floor, light and side camera, compiled."""
     try:
         spec = mujoco.MjSpec.from_file(str(robot_xml))
@@ -327,6 +347,13 @@ def _compile(robot_xml: Path, floor_friction: float, torso_mass_scale: float,
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
                             material="floor", priority=1,
                             friction=[floor_friction, 0.005, 0.0001], solref=_FLOOR_SOLREF)
+    if board_mm > 0:  # a board across the path, as hard and rough as the floor
+        h = board_mm / 2000.0
+        spec.worldbody.add_geom(name="board", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                size=[BOARD_DEPTH_M / 2, 1.0, h],
+                                pos=[BOARD_AHEAD_M + BOARD_DEPTH_M / 2, 0, h], priority=1,
+                                friction=[floor_friction, 0.005, 0.0001], solref=_FLOOR_SOLREF,
+                                rgba=[0.6, 0.45, 0.3, 1])
     spec.worldbody.add_light(name="sun", type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
                              pos=[0, 0, 2], dir=[0, 0.3, -1],
                              # software GL (llvmpipe, OSMesa) spends 2/3 of a frame on shadows

@@ -15,7 +15,10 @@ from dataclasses import dataclass, fields, replace
 
 from biped.errors import UsageError
 
-__all__ = ["WorldOptions", "WORLD_KEYS"]
+__all__ = ["Push", "WorldOptions", "WORLD_KEYS", "PUSH_S", "parse_push"]
+
+#: how long a push of ``--push`` lasts, s
+PUSH_S = 0.1
 
 
 @dataclass(frozen=True)
@@ -23,13 +26,19 @@ class WorldOptions:
     """``friction``: the floor's sliding friction; ``torso_mass``: the torso's mass and
     inertia scaled; ``slope_deg``: the floor's slope along the walk, uphill positive;
     ``kp_scale``: every servo's stiffness scaled (softer or worn servos); ``latency_ms``:
-    from a command leaving the bus to the servo acting on it."""
+    from a command leaving the bus to the servo acting on it; ``board_mm``: a board that
+    high across the floor, 0.15 m ahead of the feet (0: none); ``gyro_noise_dps``,
+    ``gyro_bias_dps``: the IMU's gyro noise (its RMS, every reading) and a bias on each of
+    its axes (the noise repeatable: its seed is fixed)."""
 
     friction: float = 1.0
     torso_mass: float = 1.0
     slope_deg: float = 0.0
     kp_scale: float = 1.0
     latency_ms: float = 0.0
+    board_mm: float = 0.0
+    gyro_noise_dps: float = 0.0
+    gyro_bias_dps: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -81,5 +90,38 @@ _RULES = {
     "slope_deg": (lambda v: -20 <= v <= 20, "-20 .. 20 degrees (+ uphill)"),
     "kp_scale": (lambda v: 0 < v <= 5, "a number > 0 and <= 5 (a scale)"),
     "latency_ms": (lambda v: 0 <= v <= 100, "0 .. 100 milliseconds"),
+    "board_mm": (lambda v: 0 <= v <= 30, "0 .. 30 millimetres"),
+    "gyro_noise_dps": (lambda v: 0 <= v <= 50, "0 .. 50 deg/s"),
+    "gyro_bias_dps": (lambda v: -50 <= v <= 50, "-50 .. 50 deg/s"),
 }
 WORLD_KEYS: tuple[str, ...] = tuple(f.name for f in fields(WorldOptions))
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force of ``fx``, ``fy`` newtons (x forward, y left, level) on the torso for
+    ``duration_s``, ``t_s`` seconds after the walk's first frame."""
+
+    t_s: float
+    fx: float
+    fy: float
+    duration_s: float = PUSH_S
+
+    def __str__(self) -> str:
+        return f"{self.t_s:g}:{self.fx:g}:{self.fy:g}"
+
+
+def parse_push(text: str) -> Push:
+    """``T:FX:FY`` (``--push``): T >= 0 seconds, forces within +-200 N."""
+    parts = str(text).split(":")
+    rule = "T:FX:FY (seconds after the walk's first frame >= 0, newtons within +-200)"
+    if len(parts) != 3:
+        raise UsageError(f"{text!r} is not T:FX:FY; valid: {rule}", key="--push")
+    try:
+        t, fx, fy = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{text!r} is not three numbers; valid: {rule}", key="--push") from None
+    if not all(math.isfinite(v) for v in (t, fx, fy)) or t < 0 \
+            or max(abs(fx), abs(fy)) > 200:
+        raise UsageError(f"{text!r} is out of range; valid: {rule}", key="--push")
+    return Push(t, fx, fy)
