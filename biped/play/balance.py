@@ -14,6 +14,10 @@ legs' joints on top of the track's commands, and a fall told from the IMU.
 - the hip strategy: PD on the same error into the hips' pitch and roll, keeping the torso
   (most of the mass above the hips) upright against a push, and growing with the capture
   point's distance (x + v / omega, omega = sqrt(g / z_com)) once it leaves the sole.
+- the stepping strategy: while a foot swings, its landing moves toward the capture point
+  (hip pitch and roll of the swing leg, its ankle keeping the sole level; sideways only
+  outward, never across the other leg), held through its stance, eased back while it next
+  swings once the capture point is back;
 - :class:`FallDetector`: a fall is a tilt beyond :data:`FALL_TILT_DEG`, or a tilt beyond
   :data:`FALL_EARLY_DEG` that grows fast enough to get there within
   :data:`FALL_HORIZON_S`.
@@ -49,7 +53,8 @@ FALL_HORIZON_S = 0.1
 BALANCE_COLUMNS = ("balance.roll.deg", "balance.pitch.deg", "balance.roll_rate.deg_s",
                    "balance.pitch_rate.deg_s", "balance.capture_x.mm", "balance.capture_y.mm",
                    "balance.ankle_pitch.deg", "balance.ankle_roll.deg", "balance.hip_pitch.deg",
-                   "balance.hip_roll.deg")
+                   "balance.hip_roll.deg", "balance.l_step_x.mm", "balance.l_step_y.mm",
+                   "balance.r_step_x.mm", "balance.r_step_y.mm")
 
 
 @dataclass(frozen=True)
@@ -61,14 +66,22 @@ class BalanceGains:
 
     ankle_kp: float = 0.6
     ankle_kd: float = 0.03
-    hip_kp: float = 0.3
-    hip_kd: float = 0.02
+    # the hip and stepping strategies are off by default: measured on the simulated OP3
+    # (normal, pushes at 2 s) each made more pushes fell than the ankles alone
+    hip_kp: float = 0.0
+    hip_kd: float = 0.0
     max_deg: float = 12.0
     max_rate_dps: float = 300.0
     tau_s: float = 2.0
     com_height_m: float = 0.23
     sole_half_m: tuple[float, float] = (0.06, 0.07)
     capture_gain: float = 20.0
+    step_gain: float = 0.0
+    step_max_m: float = 0.05
+    step_rate_m_s: float = 0.5
+    step_decay_m_s: float = 0.05
+    step_from_m: float = 0.015
+    leg_length_m: float = 0.2
 
 
 class TiltFilter:
@@ -208,6 +221,11 @@ class Balance:
         self.capture_m = np.zeros(2)
         self.walk_start_t: float | None = None
         self._last_t: float | None = None
+        #: per leg (left, right), the landing moved (x forward, y left, m)
+        self.placement = np.zeros((2, 2))
+        self._place_t: float | None = None
+        self._dt = 0.0
+        self._placed = {j: i for i, j in enumerate(self.joints)}
 
     @classmethod
     def for_config(cls, config, *, enabled: bool = True,
@@ -233,8 +251,9 @@ class Balance:
         rate = np.degrees([f.roll_rate, f.pitch_rate])
         # the capture point's lead over the torso, from its tilt about the feet
         omega = math.sqrt(GRAVITY / g.com_height_m)
-        x = g.com_height_m * np.radians([-err[1], err[0]])  # forward, left of the support
-        v = g.com_height_m * np.radians([-rate[1], rate[0]])
+        # (a pitch forward leans the torso forward, a roll about x leans it right)
+        x = g.com_height_m * np.radians([err[1], -err[0]])  # forward, left of the support
+        v = g.com_height_m * np.radians([rate[1], -rate[0]])
         self.capture_m = x + v / omega
         out = np.abs(self.capture_m) - np.asarray(g.sole_half_m)
         boost = 1.0 + g.capture_gain * float(np.max(np.maximum(out, 0.0)))
@@ -243,6 +262,7 @@ class Balance:
         target = np.clip(target, -g.max_deg, g.max_deg) if self.enabled else 0.0 * target
         dt = 0.0 if self._last_t is None else max(0.0, reading.t - self._last_t)
         self._last_t = reading.t
+        self._dt = dt
         step = g.max_rate_dps * dt
         self.strategy = self.strategy + np.clip(target - self.strategy, -step, step)
 
@@ -256,7 +276,34 @@ class Balance:
         amount = self.strategy[self._hip.astype(np.intp), self._axis]
         weight = np.where(self._hip, 1.0, s[self._leg])
         out[self._idx] = self._sign * amount * weight
+        self._place(s)
+        g = self.gains
+        for leg, side in enumerate("lr"):
+            dx, dy = self.placement[leg] / g.leg_length_m  # rad of the leg about y and x
+            for joint, about, rot in ((f"{side}_hip_pitch", 1, -dx), (f"{side}_ank_pitch", 1, dx),
+                                      (f"{side}_hip_roll", 0, dy), (f"{side}_ank_roll", 0, -dy)):
+                i = self._placed.get(joint)
+                if i is not None:
+                    out[i] += math.degrees(rot) * float(self.axes[joint][about])
         return out
+
+    def _place(self, stance: np.ndarray) -> None:
+        """Move the swinging feet's landings toward the capture point (see the module)."""
+        g = self.gains
+        if not self.enabled or not self.filter.moving:
+            return
+        dt = self._dt
+        cp = self.capture_m
+        big = np.abs(cp) > g.step_from_m
+        for leg in range(2):
+            if stance[leg] >= 0.5:
+                continue  # on the floor: its landing holds
+            target = np.where(big, np.clip(g.step_gain * cp, -g.step_max_m, g.step_max_m), 0.0)
+            out = 1.0 if leg == 0 else -1.0  # a foot steps outward only
+            target[1] = out * max(0.0, out * target[1])
+            rate = np.where(big, g.step_rate_m_s, g.step_decay_m_s) * dt
+            p = self.placement[leg]
+            self.placement[leg] = p + np.clip(target - p, -rate, rate)
 
     def row(self) -> list[str]:
         """The telemetry's :data:`BALANCE_COLUMNS` now."""
@@ -264,5 +311,5 @@ class Balance:
         vals = [math.degrees(f.roll), math.degrees(f.pitch), math.degrees(f.roll_rate),
                 math.degrees(f.pitch_rate), 1000 * self.capture_m[0], 1000 * self.capture_m[1],
                 self.strategy[0, 1], self.strategy[0, 0], self.strategy[1, 1],
-                self.strategy[1, 0]]
+                self.strategy[1, 0], *(1000 * self.placement.reshape(-1))]
         return [f"{v:.4g}" for v in vals]
