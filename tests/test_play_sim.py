@@ -15,7 +15,7 @@ from biped.sim.report import REPORT_KEYS  # noqa: E402
 KEYS = {"fell", "fell_at_s", "upright_s", "duration_s", "forward_m", "lateral_m", "yaw_deg",
         "max_tilt_deg", "planned_m", "clamped_frames", "speed_mps", "cadence_spm", "stride_m",
         "swing_height_m", "lean_deg", "torque_limited_pct", "torque",
-        "heading_deg", "path"}
+        "heading_deg", "path", "pushes", "fall_detected_s"}
 
 
 def test_the_report_keys_are_exactly_the_documented_ones():

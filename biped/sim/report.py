@@ -26,6 +26,9 @@ torso sank below 60 % of its standing height or tilted more than 45 deg from upr
     swing_height_m  median of each swing's highest lowest-sole-corner, steady part, m
     lean_deg      mean forward pitch of the torso, steady part, deg
     torque_limited_pct  the worst joint's share of the walk at its drive's limit, %
+    pushes        each ``--push``: t_s, fx_n, fy_n, duration_s, applied (reached before
+                  the walk ended), survived (up until the next push, or the walk's end)
+    fall_detected_s  null, or when the IMU told a fall, seconds into the walk
     torque        per servo joint: ``limited_pct`` (its share of the walk at the limit),
                   ``peak_nm`` and ``rms_nm`` of its motor torque (the drive less the
                   back-EMF: what heats the motor), over the walk
@@ -101,6 +104,11 @@ class TorsoMonitor:
         #: sim time of the next sample
         self.next_due = world.time
         self.sample()
+
+    def tilt_trace(self) -> tuple[np.ndarray, np.ndarray]:
+        """The samples' sim times (s) and the torso's tilt from upright at each (deg)."""
+        rows = self._rows[:self._n]
+        return rows[:, 0].copy(), np.degrees(rows[:, 5])
 
     def sample(self) -> None:
         """Record the torso as it is now; note the fall the first time it has fallen (the
