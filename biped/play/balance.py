@@ -7,15 +7,16 @@ legs' joints on top of the track's commands, and a fall told from the IMU.
 
 - :class:`TiltFilter`: a complementary filter, the gyro integrated for the short term and
   the accelerometer's gravity for the long term (``tau_s``), gives roll and pitch (rad);
-  a gyro bias is learnt while the robot stands still before the walk.
-- the ankle strategy: PD on the tilt error (measured minus the track's planned torso
+  the gyro's bias is learnt from the same difference (a PI filter).
+- the ankle strategy (on by default): PD on the tilt error (measured minus the track's planned torso
   orientation) into the stance ankles' pitch and roll, which moves the centre of pressure
   under the sole toward the side the body falls to;
-- the hip strategy: PD on the same error into the hips' pitch and roll, keeping the torso
-  (most of the mass above the hips) upright against a push, and growing with the capture
-  point's distance (x + v / omega, omega = sqrt(g / z_com)) once it leaves the sole.
-- the stepping strategy: while a foot swings, its landing moves toward the capture point
-  (hip pitch and roll of the swing leg, its ankle keeping the sole level; sideways only
+- the hip strategy (gain 0 by default: measured, it fells more pushes than it saves): PD
+  on the same error into the hips' pitch and roll, keeping the torso (most of the mass
+  above the hips) upright against a push, and growing with the capture point's distance
+  (x + v / omega, omega = sqrt(g / z_com)) once it leaves the sole.
+- the stepping strategy (gain 0 by default, as the hips'): while a foot swings, its landing
+  moves toward the capture point (hip pitch and roll of the swing leg, its ankle keeping the sole level; sideways only
   outward, never across the other leg), held through its stance, eased back while it next
   swings once the capture point is back;
 - :class:`FallDetector`: a fall is a tilt beyond :data:`FALL_TILT_DEG`, or a tilt beyond
@@ -231,8 +232,7 @@ class Balance:
     def for_config(cls, config, *, enabled: bool = True,
                    gains: BalanceGains | None = None) -> "Balance":
         joints = [s.joint for s in config.servos]
-        return cls(joints, joint_axes(config.body.path if hasattr(config.body, "path")
-                                      else config.body), gains or BalanceGains(), enabled)
+        return cls(joints, joint_axes(config.body), gains or BalanceGains(), enabled)
 
     def start_walk(self, t: float) -> None:
         self.walk_start_t = t

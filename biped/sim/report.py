@@ -334,6 +334,10 @@ class GaitMeasures:
                 f"{self.lean_deg:.1f} deg ({self.steps} steps)")
 
 
+def _outcome(push: dict) -> str:
+    return "up" if push["survived"] else "fell" if push["applied"] else "not reached"
+
+
 @dataclass(frozen=True)
 class SimReport:
     """One walk on the simulated robot (see the module's docstring for each field)."""
@@ -405,8 +409,7 @@ class SimReport:
             done = [p for p in self.pushes if p["applied"]]
             kept = sum(bool(p["survived"]) for p in done)
             each = ", ".join(f"{p['t_s']:g} s {p['fx_n']:+g},{p['fy_n']:+g} N "
-                             f"{'up' if p['survived'] else 'fell' if p['applied'] else 'not reached'}"
-                             for p in self.pushes)
+                             f"{_outcome(p)}" for p in self.pushes)
             out.append(f"sim: pushes: stayed up after {kept} of {len(self.pushes)} ({each})")
         if self.fall_detected_s is not None:
             out.append(f"sim: the IMU told the fall at {self.fall_detected_s:.2f} s")
