@@ -99,22 +99,22 @@ def main() -> int:
                 cells.append(f"{100 * n['off'] / total:5.0f} % {100 * n['on'] / total:5.0f} %")
             print(f"{mood:8} {wname:8} " + " ".join(cells), flush=True)
     if not a.no_terrain:
-        print(f"\nterrain ({a.cycles:g} cycles): up (walked without falling), off -> on")
+        print(f"\nterrain ({a.cycles:g} cycles): up or fell, and the metres walked; off -> on")
         terr = {"slope +5": "slope_deg=5", "slope -5": "slope_deg=-5", "board 5 mm": "board_mm=5"}
         for mood in moods:
             for wname, world in worlds.items():
                 cells = []
                 for tname, t in terr.items():
                     w = ",".join(x for x in (world, t) if x)
-                    up = {}
+                    up, fwd = {}, {}
                     for bal in ("off", "on"):
                         r = walk(mood, bal, cycles=a.cycles, world=w)
-                        up[bal] = not r["fell"]
+                        up[bal], fwd[bal] = not r["fell"], r["forward"]
                         results["terrain"].append({"mood": mood, "world": wname, "terrain": tname,
                                                    "balance": bal, "up": up[bal],
                                                    "forward_m": r["forward"]})
-                    cells.append(f"{tname}: {'up' if up['off'] else 'fell'} -> "
-                                 f"{'up' if up['on'] else 'fell'}")
+                    cells.append(f"{tname}: " + " -> ".join(
+                        f"{'up' if up[b] else 'fell'} {fwd[b]:.2f} m" for b in ("off", "on")))
                 print(f"{mood:8} {wname:8} " + "; ".join(cells), flush=True)
     print("\nflat, no push (10 cycles): steady speed m/s, sideways drift m, turn deg; off -> on")
     for mood in moods:
