@@ -66,7 +66,7 @@ class BalanceGains:
     point turns up the hip strategy by ``capture_gain`` per metre outside it."""
 
     ankle_kp: float = 0.6
-    ankle_kd: float = 0.03
+    ankle_kd: float = 0.08
     # the hip and stepping strategies are off by default: measured on the simulated OP3
     # (normal, pushes at 2 s) each made more pushes fell than the ankles alone
     hip_kp: float = 0.0
