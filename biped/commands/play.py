@@ -87,8 +87,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                           "e.g. slope_deg=-3,latency_ms=8 (default: the nominal world)")
     parser.add_argument("--balance", choices=("on", "off"), default=None,
                         help="correct the robot gait's legs from the IMU (default: on when "
-                             "the config has an IMU); a fall told by the IMU ends the walk "
-                             "limp either way (exit 6)")
+                             "the config has an IMU, off with --dry-run, whose emulated IMU "
+                             "stands still); a fall told by the IMU ends the walk limp either "
+                             "way (exit 6)")
     parser.add_argument("--read-every", metavar="N", type=int, default=1,
                         help="read present positions every N-th frame (default 1: every frame)")
     parser.add_argument("--ignore-missing", action="store_true",

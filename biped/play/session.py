@@ -453,7 +453,12 @@ def attach_balance(request: PlayRequest, walk, config, bus) -> None:
         return
     track = walk.track
     com_z = float(track.sample(np.zeros(1)).com[0, 2])
-    walk.attach_balance(Balance.for_config(config, enabled=request.balance != "off",
+    # the emulated board of a dry run stands still whatever the walk does: correcting
+    # against it would steer the rehearsal away from the plan (tired's 16 deg lean read as
+    # a fall forward), so there the default is off
+    rehearsal = request.dry_run and not request.sim
+    on = request.balance == "on" or (request.balance is None and not rehearsal)
+    walk.attach_balance(Balance.for_config(config, enabled=on,
                                            gains=BalanceGains(com_height_m=com_z)))
 
 
