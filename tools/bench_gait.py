@@ -96,11 +96,11 @@ class Run:
         return out
 
 
-def run_walk(walk: str, world: str, cycles: float) -> Run:
+def run_walk(walk: str, world: str, cycles: float, balance: str = "off") -> Run:
     schedule = "=" in walk
     request = PlayRequest(mood=None if schedule else walk, schedule=walk if schedule else None,
                           cycles=None if schedule else cycles, sim=True, fast=True,
-                          world=WORLDS[world] or None)
+                          world=WORLDS[world] or None, balance=balance)
     t0 = time.perf_counter()
     result = play(request, out=io.StringIO(), err=io.StringIO())
     wall = time.perf_counter() - t0
@@ -155,6 +155,9 @@ def main(argv: list[str] | None = None) -> int:
                          "schedule normal=3,tired=3,brisk=3)")
     ap.add_argument("--worlds", default=";".join(WORLDS), help="worlds, separated by ';'")
     ap.add_argument("--json", metavar="FILE", help="also write every run as JSON")
+    ap.add_argument("--balance", choices=("on", "off"), default="off",
+                    help="the IMU's balance feedback (default off: the walk open loop, what "
+                         "the plan alone does; tools/bench_balance.py measures it on)")
     ap.add_argument("--steer", action="store_true",
                     help="the steering goals instead (tools/bench_steer.py: turn, square, "
                          "mark time)")
@@ -170,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     runs: list[Run] = []
     for world in worlds:
         for walk in walks:
-            run = run_walk(walk, world, args.cycles)
+            run = run_walk(walk, world, args.cycles, args.balance)
             runs.append(run)
             verdict = "pass" if not run.failures else "FAIL: " + "; ".join(run.failures)
             print(f"{world:13s} {walk:26s} forward {run.forward_m:6.2f} of {run.planned_m:5.2f} m,"
