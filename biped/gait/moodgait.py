@@ -62,10 +62,10 @@ ARM_SPEED_SHARE = 0.6  # of the servo's no-load speed, for the arm and head swin
 LIMIT_MARGIN_DEG = 1.0
 CROUCH_LEGS = 0.12  # 30 mm on the OP3: a deeper crouch loads the stance knee more
 SUPPORT_SHARE = 0.5  # the robot's double support: this share of the mood's
-LIFT_FLOOR = 0.6  # the swing clearance's least share of Froude's (see the module)
+LIFT_FLOOR = 0.6  # the swing clearance's least share of Froude's (softer servos scuff below it)
 MARGIN_SOLE = 0.08
 INSET_SOLE = 0.30
-SWING_PITCH_DEG = 0.0  # level: a toe-down sole lifts the ankle higher (see the module)
+SWING_PITCH_DEG = 0.0  # level: a toe-down sole turns about its toe and lifts the ankle higher
 _SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
 _MAX_STEPS = 12
 
