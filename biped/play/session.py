@@ -235,13 +235,14 @@ def check_sim_options(request: PlayRequest) -> None:
             if given:
                 raise UsageError("is about the simulated robot; valid: with --sim", key=key)
         return
-    from biped.sim import require_mujoco
-
-    require_mujoco()
+    # the input first, in the same words with or without the extra; then MuJoCo
     validate.positive(request.floor_friction, "--floor-friction")
     validate.positive(request.torso_mass_scale, "--torso-mass")
     sim_world(request)
     sim_pushes(request)
+    from biped.sim import require_mujoco
+
+    require_mujoco()
     from biped.files.atomic import check_writable
 
     if request.sim_report is not None:
