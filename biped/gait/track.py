@@ -899,6 +899,14 @@ class GaitTrack:
         """A track whose commands go beyond a joint's limit is refused (one line naming
         the joint; every mood that walks at the default factors passes)."""
         c = self.checks
+
+        def refuse(bad: list[tuple[str, float]], what: str, advice: str, key: str) -> None:
+            n, ex = max(bad, key=lambda x: x[1])
+            labels = ", ".join(e.label for e in self.entries)
+            raise GaitPlanError(f"{labels}: {what}{n} would go {ex:.2f} deg beyond its limits "
+                                f"{self.limits_deg[n][0]:g}..{self.limits_deg[n][1]:g}; {advice}",
+                                key=key)
+
         bad = [(n, max(a, b)) for n, a, b in zip(c.joints, c.command_excess_deg,
                                                   c.angle_excess_deg) if max(a, b) > 0]
         if not bad and self._steering is not None and self._stopped:
@@ -910,19 +918,11 @@ class GaitTrack:
                                          lo - fr.command_deg.min(axis=0)),
                               np.maximum(fr.angles_deg.max(axis=0) - hi,
                                          lo - fr.angles_deg.min(axis=0)))
-            bad = [(n, float(x)) for n, x in zip(c.joints, over) if x > 0]
-            if bad:
-                n, ex = max(bad, key=lambda x: x[1])
-                labels = ", ".join(e.label for e in self.entries)
-                raise GaitPlanError(f"{labels}: turning, {n} would go {ex:.2f} deg beyond its "
-                                    f"limits {self.limits_deg[n][0]:g}..{self.limits_deg[n][1]:g}"
-                                    "; a smaller turn a cycle", key="turn")
+            turned = [(n, float(x)) for n, x in zip(c.joints, over) if x > 0]
+            if turned:
+                refuse(turned, "turning, ", "a smaller turn a cycle", "turn")
         if bad:
-            n, ex = max(bad, key=lambda x: x[1])
-            labels = ", ".join(e.label for e in self.entries)
-            raise GaitPlanError(f"{labels}: {n} would go {ex:.2f} deg beyond its limits "
-                                f"{self.limits_deg[n][0]:g}..{self.limits_deg[n][1]:g}; "
-                                "a shorter stride or a smaller swing", key="stride_m")
+            refuse(bad, "", "a shorter stride or a smaller swing", "stride_m")
 
 
 def _limits(body: Body, config) -> tuple[dict[str, tuple[float, float]], np.ndarray | None]:
