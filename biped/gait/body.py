@@ -205,17 +205,34 @@ class Body:
         rot[:, 0] = np.eye(3) if root_rot is None else root_rot
         for i in range(1, self.n_links):
             p = self.parent[i]
-            r_off = rot[:, p] @ self.offset_rot[i]
-            o = pos[:, p] + rot[:, p] @ self.offset_pos[i]
             j = self.link_joint[i]
-            if j < 0:
-                pos[:, i], rot[:, i] = o, r_off
-                continue
-            rj = self.joint_rotation(j, q[:, j])
-            a = self.anchor_local[j]
-            rot[:, i] = r_off @ rj
-            pos[:, i] = o + r_off @ (a - rj @ a) if np.any(a) else o
+            pos[:, i], rot[:, i] = self._link_frame(pos[:, p], rot[:, p], i,
+                                                    None if j < 0 else q[:, j])
         return Frames(pos=pos, rot=rot)
+
+    def _link_frame(self, base_pos: np.ndarray, base_rot: np.ndarray, link: int,
+                    angle: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """The frame (N, 3), (N, 3, 3) of ``link`` on its parent's frame at ``base``, its
+        joint (if any) at ``angle`` (N,) radians.  Every product with a constant matrix is
+        one (3N, 3) @ (3, 3) product, and the joint's rotation is Rodrigues' formula
+        multiplied out (R = I + sin K + (1 - cos) K^2): no stack of small matrix products,
+        which numpy does one by one."""
+        n = len(base_rot)
+        r_off = (base_rot.reshape(-1, 3) @ self.offset_rot[link]).reshape(n, 3, 3)
+        o = base_pos + (base_rot.reshape(-1, 3) @ self.offset_pos[link]).reshape(n, 3)
+        if angle is None:
+            return o, r_off
+        j = self.link_joint[link]
+        s = np.sin(angle)[:, None, None]
+        c1 = (1.0 - np.cos(angle))[:, None, None]
+        k1 = (r_off.reshape(-1, 3) @ self._k1[j]).reshape(n, 3, 3)
+        k2 = (r_off.reshape(-1, 3) @ self._k2[j]).reshape(n, 3, 3)
+        rot = r_off + s * k1 + c1 * k2
+        a = self.anchor_local[j]
+        if np.any(a):  # the anchor a moves by R_off (a - R a) = -R_off (sin K a + (1-cos) K^2 a)
+            o = o - s[:, :, 0] * (k1.reshape(-1, 3) @ a).reshape(n, 3) \
+                - c1[:, :, 0] * (k2.reshape(-1, 3) @ a).reshape(n, 3)
+        return o, rot
 
     def joint_rotation(self, j: int, angle: np.ndarray) -> np.ndarray:
         """(N, 3, 3) rotations of joint ``j`` by ``angle`` (N,) radians about its axis."""
@@ -237,17 +254,10 @@ class Body:
         br = np.broadcast_to(np.eye(3), (n, 3, 3)) if base_rot is None else base_rot
         k = 0
         for c, i in enumerate(links):
-            r_off = br @ self.offset_rot[i]
-            o = bp + br @ self.offset_pos[i]
-            j = self.link_joint[i]
-            if j < 0:
-                pos[:, c], rot[:, c] = o, r_off
-            else:
-                rj = self.joint_rotation(j, q_chain[:, k])
-                a = self.anchor_local[j]
-                rot[:, c] = r_off @ rj
-                pos[:, c] = o + r_off @ (a - rj @ a) if np.any(a) else o
-                k += 1
+            angle = None
+            if self.link_joint[i] >= 0:
+                angle, k = q_chain[:, k], k + 1
+            pos[:, c], rot[:, c] = self._link_frame(bp, br, i, angle)
             bp, br = pos[:, c], rot[:, c]
         return pos, rot
 
