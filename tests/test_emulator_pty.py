@@ -156,7 +156,7 @@ def test_virtual_bus_stops_on_a_signal_with_plays_exit_codes(sig, rc):
     path = _read_line(proc)
     port = sdk.PortHandler(path)  # a client still connected does not hold it up
     assert port.openPort() and port.setBaudRate(2_000_000)
-    assert sdk.PacketHandler(2.0).ping(port, 1)[1] == OK
+    assert _answered(lambda: sdk.PacketHandler(2.0).ping(port, 1))[1] == OK
     proc.send_signal(sig)
     assert proc.wait(timeout=5) == rc
     port.closePort()

@@ -341,12 +341,18 @@ def test_the_key_reader_reads_arrows_space_q_and_digits_from_a_terminal():
 def _read_until(fd, proc, want: bytes, timeout: float) -> bytes:
     out = b""
     end = time.monotonic() + timeout
-    while want not in out and time.monotonic() < end and proc.poll() is None:
-        if select.select([fd], [], [], 0.2)[0]:
+    while want not in out and time.monotonic() < end:
+        running = proc.poll() is None
+        if select.select([fd], [], [], 0.2 if running else 0.0)[0]:
             try:
-                out += os.read(fd, 4096)
-            except OSError:
+                chunk = os.read(fd, 4096)
+            except OSError:  # the other end closed
                 break
+            if not chunk:
+                break
+            out += chunk
+        elif not running:  # ended, and what it wrote before it ended is read
+            break
     return out
 
 
