@@ -6,7 +6,9 @@ directory of this session's own (``$BIPED_CACHE_DIR``), so the gait's factors fo
 (tens of seconds to derive cold) are derived at most once per session.  It starts as a copy
 of the user's cache (``$XDG_CACHE_HOME/biped/gait``: what the README's ``biped play`` of
 the first line derived), which the tests never write; the cache's keys hash the code they
-come from, so a copied entry of other code is never read.
+come from, so a copied entry of other code is never read.  Under pytest-xdist (the
+suite's default, ``-n auto``) the workers share the controller's directory; the cache
+writes each entry whole (a temporary file renamed), so two workers never read half of one.
 """
 
 from __future__ import annotations
@@ -57,12 +59,17 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                           "CI runs them: `pytest -m slow`)")
 
 
+def _bare(config: pytest.Config) -> bool:
+    """No path, no -m, no --slow: the run that leaves the slow tests out."""
+    source = getattr(config, "args_source", None)
+    named = source is not None and source == pytest.Config.ArgsSource.ARGS
+    return not (config.getoption("--slow") or config.option.markexpr or named)
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """A bare `pytest` (no path, no -m) leaves the slow tests out and says how many; named
     files or tests, a marker expression or --slow run what they select."""
-    source = getattr(config, "args_source", None)
-    named = source is not None and source == pytest.Config.ArgsSource.ARGS
-    if config.getoption("--slow") or config.option.markexpr or named:
+    if not _bare(config):
         return
     slow = [item for item in items if item.get_closest_marker("slow") is not None]
     if slow:
@@ -73,20 +80,26 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config: pytest.Config) -> None:
     n = config.stash.get(_SLOW_LEFT_OUT, 0)
-    if n:
-        terminalreporter.write_line(f"{n} tests marked slow left out: `pytest -m slow` (or "
-                                    "--slow) runs them; CI does")
+    # under pytest-xdist the workers collect, and the count stays with them
+    if n or (_bare(config) and config.pluginmanager.hasplugin("dsession")):
+        terminalreporter.write_line(f"{n or 'the'} tests marked slow left out: `pytest -m "
+                                    "slow` (or --slow) runs them; CI does")
 
 
 # --- one gait cache per session ------------------------------------------------------------
 
 _SESSION_CACHE: tempfile.TemporaryDirectory | None = None
+_SHARED = "BIPED_TEST_SESSION_CACHE"
 
 
 def pytest_configure(config: pytest.Config) -> None:
     global _SESSION_CACHE
     from biped.gait import cache
 
+    if hasattr(config, "workerinput") and os.environ.get(_SHARED):
+        # a pytest-xdist worker: the controller's cache, so each part is planned once
+        os.environ["BIPED_CACHE_DIR"] = os.environ[_SHARED]
+        return
     user = cache.cache_dir()
     _SESSION_CACHE = tempfile.TemporaryDirectory(prefix="biped-test-gait-cache-")
     session = Path(_SESSION_CACHE.name) / "gait"
@@ -94,6 +107,7 @@ def pytest_configure(config: pytest.Config) -> None:
         shutil.copytree(user, session, ignore=shutil.ignore_patterns("*.tmp"),
                         dirs_exist_ok=True)
     os.environ["BIPED_CACHE_DIR"] = str(session)  # inherited by every `biped` started here
+    os.environ[_SHARED] = str(session)  # ... and by the workers pytest-xdist starts
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

@@ -31,7 +31,9 @@ def _robot_line(out: str) -> str:
     return next(ln for ln in out.splitlines() if "ROBOTIS OP3" in ln and "robot gait" in ln)
 
 
-@pytest.mark.parametrize("cycle, side", [("3.0", "at most"), ("0.2", "at least")])
+# the long cycle plans slowly (each of the refusal's plans walks 3 s cycles): slow
+@pytest.mark.parametrize("cycle, side", [pytest.param("3.0", "at most", marks=pytest.mark.slow),
+                                         ("0.2", "at least")])
 def test_a_cycle_the_robot_gait_refuses_is_said_with_its_line_and_the_range_that_plays(
         tmp_path, capsys, cycle, side):
     path = tmp_path / "cycle.yaml"

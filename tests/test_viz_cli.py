@@ -169,7 +169,8 @@ def test_without_matplotlib_the_drawing_tests_skip_saying_why(tmp_path):
     here = Path(__file__).resolve().parent
     code = ("import sys; sys.modules['matplotlib'] = None\n"  # `import matplotlib` fails
             "import pytest\n"
-            "sys.exit(pytest.main(['-rs', '-p', 'no:cacheprovider', '-k', "
+            # -n 0: in this process, where matplotlib is hidden (not in xdist's workers)
+            "sys.exit(pytest.main(['-rs', '-n', '0', '-p', 'no:cacheprovider', '-k', "
             "'not without_matplotlib and not importing_the_package', "
             f"{str(here / 'test_viz_plot.py')!r}, {str(here / 'test_viz_cli.py')!r}]))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
