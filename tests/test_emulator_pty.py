@@ -16,23 +16,12 @@ import serial
 
 from biped.emulator import EmulatedChain, EmulatedServo, Faults, serve_pty
 from biped.servo.models import model_by_name
+from sdk_calls import answered
 
 ROOT = Path(__file__).resolve().parents[1]
 OK = sdk.COMM_SUCCESS
 
 pytestmark = pytest.mark.pty
-
-
-def _answered(ask, attempts: int = 5):
-    """``ask()`` (an SDK call returning a tuple whose result code is its 2nd item, or an int
-    result code) asked again while it times out: on a busy machine the server can be held
-    past the plain SDK's 34 ms, and biped's bus retries too.  What it answered at last."""
-    for _ in range(attempts):
-        answer = ask()
-        code = answer if isinstance(answer, int) else answer[1]
-        if code != sdk.COMM_RX_TIMEOUT:
-            break
-    return answer
 
 
 def _read_line(proc: subprocess.Popen, timeout: float = 20.0) -> str:
@@ -51,7 +40,7 @@ def test_virtual_bus_process_serves_the_default_op3_to_the_plain_sdk():
         port = sdk.PortHandler(path)
         assert port.openPort() and port.setBaudRate(2_000_000)
         ph = sdk.PacketHandler(2.0)
-        pings = [_answered(lambda i=i: ph.ping(port, i))[:2] for i in range(1, 21)]
+        pings = [answered(lambda i=i: ph.ping(port, i))[:2] for i in range(1, 21)]
         assert pings == [(1020, OK)] * 20
         assert ph.ping(port, 21)[1] == sdk.COMM_RX_TIMEOUT
         write = sdk.GroupSyncWrite(port, ph, 116, 4)
@@ -62,11 +51,11 @@ def test_virtual_bus_process_serves_the_default_op3_to_the_plain_sdk():
         read = sdk.GroupSyncRead(port, ph, 116, 4)
         for i in goals:
             read.addParam(i)
-        assert _answered(read.txRxPacket) == OK
+        assert answered(read.txRxPacket) == OK
         assert {i: read.getData(i, 116, 4) for i in goals} == goals
-        assert _answered(read.fastSyncRead) == OK
+        assert answered(read.fastSyncRead) == OK
         assert {i: read.getData(i, 116, 4) for i in goals} == goals
-        assert _answered(lambda: ph.read4ByteTxRx(port, 5, 116)) == (goals[5], OK, 0)
+        assert answered(lambda: ph.read4ByteTxRx(port, 5, 116)) == (goals[5], OK, 0)
         port.closePort()
     finally:
         proc.send_signal(signal.SIGTERM)
@@ -101,7 +90,7 @@ def test_pty_in_a_thread_honours_the_clients_baud_rate():
         assert port.openPort() and port.setBaudRate(57600)
         assert ph.ping(port, 1)[1] == sdk.COMM_RX_TIMEOUT  # the servos run at 1 Mbaud
         assert port.setBaudRate(1_000_000)
-        assert _answered(lambda: ph.ping(port, 1)) == (1020, OK, 0)
+        assert answered(lambda: ph.ping(port, 1)) == (1020, OK, 0)
         port.closePort()
     finally:
         stop()
@@ -118,7 +107,7 @@ def test_pty_with_wire_timing_still_answers_every_read():
         ph = sdk.PacketHandler(2.0)
         assert port.openPort() and port.setBaudRate(1_000_000)
         for _ in range(20):
-            assert _answered(lambda: ph.read4ByteTxRx(port, 2, 132)) == (2048, OK, 0)
+            assert answered(lambda: ph.read4ByteTxRx(port, 2, 132)) == (2048, OK, 0)
         port.closePort()
     finally:
         stop()
@@ -156,7 +145,7 @@ def test_virtual_bus_stops_on_a_signal_with_plays_exit_codes(sig, rc):
     path = _read_line(proc)
     port = sdk.PortHandler(path)  # a client still connected does not hold it up
     assert port.openPort() and port.setBaudRate(2_000_000)
-    assert _answered(lambda: sdk.PacketHandler(2.0).ping(port, 1))[1] == OK
+    assert answered(lambda: sdk.PacketHandler(2.0).ping(port, 1))[1] == OK
     proc.send_signal(sig)
     assert proc.wait(timeout=5) == rc
     port.closePort()

@@ -14,6 +14,8 @@ from pathlib import Path
 import dynamixel_sdk as sdk
 import pytest
 
+from sdk_calls import answered
+
 ROOT = Path(__file__).resolve().parents[1]
 OK = sdk.COMM_SUCCESS
 ONE_G = (16384).to_bytes(2, "little")  # 2 g over 32768 counts
@@ -49,11 +51,11 @@ def test_power_off_the_servos_answer_once_address_24_is_1():
     try:
         port, ph = open_sdk(path)
         assert ph.ping(port, 1)[1] == sdk.COMM_RX_TIMEOUT
-        assert ph.ping(port, 200)[:2] == (29696, OK)
-        data, result, error = ph.readTxRx(port, 200, 32, 12)
+        assert answered(lambda: ph.ping(port, 200))[:2] == (29696, OK)
+        data, result, error = answered(lambda: ph.readTxRx(port, 200, 32, 12))
         assert (result, error) == (OK, 0) and bytes(data) == bytes(10) + ONE_G
-        assert ph.write1ByteTxRx(port, 200, 24, 1) == (OK, 0)
-        assert [ph.ping(port, i)[:2] for i in range(1, 21)] == [(1020, OK)] * 20
+        assert answered(lambda: ph.write1ByteTxRx(port, 200, 24, 1)) == (OK, 0)
+        assert [answered(lambda i=i: ph.ping(port, i))[:2] for i in range(1, 21)] == [(1020, OK)] * 20
         port.closePort()
     finally:
         err = stop(proc)
@@ -73,7 +75,7 @@ def test_the_simulated_robot_serves_its_torso_imu():
     proc, path = serve("--sim")
     try:
         port, ph = open_sdk(path)
-        data, result, error = ph.readTxRx(port, 200, 32, 12)
+        data, result, error = answered(lambda: ph.readTxRx(port, 200, 32, 12))
         assert (result, error) == (OK, 0)
         raw = [int.from_bytes(bytes(data[i:i + 2]), "little", signed=True)
                for i in range(0, 12, 2)]
