@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from biped import cli
-from biped.files.recording import read_recording
+from biped.files.reading import read_recording
 from biped.synthesis import skeleton
 from biped.synthesis.fit import fit_mood
 from biped.synthesis.fit import shift_mood as fit_mood_shift

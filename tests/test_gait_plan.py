@@ -18,6 +18,7 @@ from biped.gait.rig import SIDES
 from biped.gait.rotation import rpy_matrix
 from biped.gait.servo import ServoModel
 from biped.gait.sources import FD_STEP_S
+from biped.gait.transitions import plan_walk
 
 # The OP3's servo limits (degrees, servo angles; ROBOTIS OP3 e-Manual joint ranges, kept
 # conservative against self-collision) and the XM430-W350's speed held well under.
@@ -54,7 +55,7 @@ def gaits(op3):
 
 @pytest.fixture(scope="module")
 def run(gaits):
-    return gaits["normal"].walk(2)
+    return plan_walk(gaits["normal"], 2)
 
 
 def _soles(body, fr):
@@ -245,7 +246,7 @@ def test_plans_that_cannot_be_balanced_or_reached_are_refused(op3, gaits):
     with pytest.raises(GaitPlanError, match="zmp_margin_m"):
         plan_gait(op3, GaitParams(zmp_margin_m=0.05))
     with pytest.raises(GaitPlanError, match="cycles"):
-        gaits["normal"].walk(1)
+        plan_walk(gaits["normal"], 1)
 
 
 def test_sample_rate_yields_the_same_frames_in_chunks(gaits, run):
@@ -309,7 +310,7 @@ def test_arm_and_head_curves_are_followed_and_balanced(op3):
     # the arms' swing moves the torso: the same footsteps, another torso path
     other = plain.sample(t, with_zmp=False)
     assert np.abs(fr.torso_pos - other.torso_pos).max() > 1e-3
-    run = g.walk(2)
+    run = plan_walk(g, 2)
     stand = run.sample(np.array([0.0, run.duration_s]), with_zmp=False)
     for k, name in enumerate(cur.joints):
         assert stand.angle(name) == pytest.approx([cur.mean_deg[k]] * 2, abs=1e-9)

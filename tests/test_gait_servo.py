@@ -102,13 +102,13 @@ def _ground_wrench(body, frames, h, feet, contact, zmp, inset):
     points (each centre ``inset`` toward the other foot), each sole's centre of pressure
     that point moved by the ZMP's offset from the line between the two."""
     from biped.gait.lipm import GRAVITY
-    from biped.gait.zmp import _half_step
+    from biped.gait.zmp import half_step_momentum
 
     com = np.stack([body.link_com(f) for f in frames])
     acc = (com[0] - 2 * com[1] + com[2]) / (h * h)
     force = body.mass[None, :, None] * (acc + [0, 0, GRAVITY])
-    ldot = (_half_step(frames[1].rot, frames[2].rot, body.inertia_local, h)
-            - _half_step(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
+    ldot = (half_step_momentum(frames[1].rot, frames[2].rot, body.inertia_local, h)
+            - half_step_momentum(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
     total = force.sum(axis=1)[0]
     moment = (np.cross(com[1], force) + ldot).sum(axis=1)[0]
     p3 = np.array([zmp[0], zmp[1], 0.0])

@@ -60,7 +60,7 @@ def test_the_tables_read_back_within_0_05_deg_of_the_engine(op3):
     g = plan_gait(body, p)
     tr = GaitTrack(body, [TrackEntry(p, 3, "brisk")], config=config)
     rng = np.random.default_rng(3)
-    cycle = next(s for s in tr._segments if s.kind == "cycle")
+    cycle = next(s for s in tr.timeline if s.kind == "cycle")
     t = cycle.t0 + rng.uniform(0.0, p.period_s, 300)
     fr = tr.sample(t)
     eng = g.sample(t - cycle.t0, servo=servo)
@@ -118,7 +118,7 @@ def test_schedule_changes_have_no_jump_in_command_or_speed(schedule):
         a = np.diff(v, axis=0) / 1e-3  # deg/s^2
         # around each part's joint (start -> cycle -> change -> cycle -> ... -> stop)
         # neither the angle nor the speed jumps: no larger step there than anywhere else
-        joints = np.array([s.t0 for s in tr._segments[1:]])
+        joints = np.array([s.t0 for s in tr.timeline[1:]])
         for d, tt in ((v, t[:-1]), (a, t[1:-1])):
             near = (np.abs(tt[:, None] - joints[None, :]) < 0.003).any(axis=1)
             assert np.abs(d[near]).max() <= np.abs(d[~near]).max() * 1.05
@@ -154,14 +154,14 @@ def test_a_stop_begins_at_the_strike_that_ends_the_step_in_progress(op3):
     the earliest that keeps the notice, and never later than half a cycle after it."""
     sides = set()
     first = open_track(op3)
-    cycle = next(seg for seg in first._segments if seg.kind == "cycle")
+    cycle = next(seg for seg in first.timeline if seg.kind == "cycle")
     T = first.entries[0].params.period_s
     # from the first notice a strike of the periodic stretch can serve, over a cycle
     earliest = cycle.t0 + first._walks[cycle.walk].stops[Side.RIGHT].diverge_s - STOP_NOTICE_S
     for when in np.linspace(earliest, earliest + T, 9):
         tr = open_track(op3)
         end = tr.request_stop(when)
-        stop = tr._segments[-1]
+        stop = tr.timeline[-1]
         strike = stop.t0 - stop.local0
         sides.add(next(s for s, p in tr._walks[stop.walk].stops.items() if p is stop.part))
         T = tr.entries[0].params.period_s

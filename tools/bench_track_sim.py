@@ -170,7 +170,7 @@ def simulate(track: GaitTrack, walk: str, world: str, config) -> Result:
 
 
 def _figures(res: Result, t, low, heel_x, pitch, track: GaitTrack) -> None:
-    t_lo = track._segments[0].t1 + 1.0
+    t_lo = track.timeline[0].t1 + 1.0
     t_hi = track.duration_s - 2.5
     strikes, peaks = {0: [], 1: []}, []
     for s in (0, 1):

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from biped.files.recording import read_recording  # noqa: E402
+from biped.files.reading import read_recording  # noqa: E402
 from biped.synthesis import fit as F  # noqa: E402
 from biped.synthesis.interp import fritsch_carlson  # noqa: E402
 from biped.synthesis.mood import load_mood  # noqa: E402

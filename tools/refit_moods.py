@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from biped.files.atomic import atomic_open  # noqa: E402
-from biped.files.recording import read_recording  # noqa: E402
+from biped.files.reading import read_recording  # noqa: E402
 from biped.synthesis.fit import _four_text, fit_mood, shift_mood  # noqa: E402
 from biped.synthesis.mood import MOOD_DIR, load_mood, mood_names  # noqa: E402
 from biped.synthesis.walk import build_walk  # noqa: E402

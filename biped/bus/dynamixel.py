@@ -34,7 +34,8 @@ from biped.protocol.packets import HARDWARE_BITS_1
 from biped.bus.group_io import GroupIOMixin
 from biped.bus.imu_io import ImuMixin
 from biped.bus.port import Port
-from biped.bus.scanning import MAX_ID, PING_REPLY_BYTES, ScanMixin, ScanResult, parse_ping_replies
+from biped.bus.ping import MAX_ID, PING_REPLY_BYTES, parse_ping_replies
+from biped.bus.scanning import ScanMixin, ScanResult
 from biped.bus.values import decode, encode
 from biped.errors import BusError, CorruptPacketError, HardwareError, PortError, ServoTimeoutError
 from biped.servo.models import Item, ModelSpec, Register

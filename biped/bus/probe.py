@@ -17,8 +17,8 @@ from typing import Iterable, Sequence
 from dynamixel_sdk import PacketHandler
 from dynamixel_sdk import robotis_def as rd
 
+from biped.bus.ping import MAX_ID, PING_REPLY_BYTES, parse_ping_replies
 from biped.bus.port import Port, packet_timeout_ms
-from biped.bus.scanning import MAX_ID, PING_REPLY_BYTES, parse_ping_replies
 from biped.errors import NothingAnswersError
 
 __all__ = ["COMMON_BAUDRATES", "Heard", "nothing_answers_error", "probe"]

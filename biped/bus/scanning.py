@@ -9,15 +9,11 @@ from typing import Iterable, Sequence
 
 from dynamixel_sdk import robotis_def as rd
 
+from biped.bus.ping import MAX_ID, PING_REPLY_BYTES, parse_ping_replies
 from biped.bus.port import packet_timeout_ms
+from biped.bus.probe import nothing_answers_error, probe
 from biped.errors import CorruptPacketError, NothingAnswersError, ServoMismatchError, ServoTimeoutError
-from biped.protocol.packets import MAX_ID as _MAX_IDS
-from biped.protocol.packets import Damaged, PacketParser, StatusPacket
 from biped.imu.opencr import device_name
-
-MAX_ID = _MAX_IDS[2.0]  # the scan covers ids 0..252 on both protocols
-PING_REPLY_BYTES = 14  # a Protocol 2.0 ping status packet
-_PING_LENGTH = PING_REPLY_BYTES - 7  # its length field
 
 
 @dataclass(frozen=True)
@@ -42,23 +38,6 @@ def device_text(number: int) -> str:
 _model_text = device_text
 
 
-def parse_ping_replies(buf: bytearray, found: dict[int, tuple[int, int | None]]) -> int:
-    """Take every complete Protocol 2.0 ping status packet off the front of ``buf`` into
-    ``found`` (id -> (model number, firmware)); keep an incomplete tail for the next bytes.
-
-    The packet parser of :mod:`biped.protocol` does the work (one CRC, one parser for the
-    whole project): noise before a header is dropped, a packet with a bad CRC is skipped
-    byte by byte.  Returns how many corrupt packets were skipped.
-    """
-    parser = PacketParser(2.0, status=True, lengths=(_PING_LENGTH,))
-    corrupt = 0
-    for item in parser.feed(bytes(buf)):
-        if isinstance(item, Damaged):
-            corrupt += 1
-        elif isinstance(item, StatusPacket) and len(item.params) == 3 and item.id <= MAX_ID:
-            found[item.id] = (item.params[0] | (item.params[1] << 8), item.params[2])
-    del buf[:len(buf) - parser.pending]
-    return corrupt
 
 
 class ScanMixin:
@@ -168,8 +147,6 @@ class ScanMixin:
         rates are probed (:func:`biped.bus.probe.probe`, expecting ``ids`` where known) and
         the message says which answers, or what to check (with an OpenCR in the config,
         the servos' power it switches)."""
-        from biped.bus.probe import nothing_answers_error, probe
-
         heard = probe(self.port, protocol=self.protocol, baudrate=self.baudrate, ids=ids)
         return nothing_answers_error(self.port_name, protocol=self.protocol,
                                      baudrate=self.baudrate, heard=heard,

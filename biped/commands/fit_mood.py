@@ -40,7 +40,7 @@ def _base_reference(spec: str, out: Path) -> str:
 def run(args: argparse.Namespace) -> int:
     from biped.errors import UsageError
     from biped.files.atomic import atomic_open, check_writable
-    from biped.files.recording import read_recording
+    from biped.files.reading import read_recording
     from biped.synthesis.fit import fit_mood, mood_text, report_lines
     from biped.synthesis.mood import load_mood
 

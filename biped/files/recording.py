@@ -12,6 +12,8 @@ degrees (:mod:`biped.synthesis.skeleton`).  Two forms are read:
   measured too.
 - BVH (:mod:`biped.files.bvh_read`): a motion-capture walk, its cycles cut at the right
   heel strikes.
+
+:func:`biped.files.reading.read_recording` reads either, by the file's suffix.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from biped.files.walk_csv import COLUMNS as DUMP_COLUMNS
 from biped.synthesis import skeleton
 from biped.yamlio import did_you_mean
 
-__all__ = ["Recording", "RecordingError", "read_recording", "read_csv_recording",
+__all__ = ["Recording", "RecordingError", "read_csv_recording",
            "heel_strikes", "cycle_phases", "MIN_SAMPLES_PER_EIGHTH"]
 
 MIN_SAMPLES_PER_EIGHTH = 2  # each eighth of the cycle (between two keyframes) needs samples
@@ -202,16 +204,3 @@ def _with_phase(source: str, col: Mapping[str, np.ndarray],
     # the samples cover their span plus one sample's share (32 a cycle: one cycle)
     return Recording(source, phase.copy(), dict(curves), cycle_s,
                      round(float(np.ptp(unwrapped)) + step, 3))
-
-
-def read_recording(path: str | Path) -> Recording:
-    """A recording from a ``.csv`` or ``.bvh`` file."""
-    suffix = Path(path).suffix.lower()
-    if suffix == ".bvh":
-        from biped.files.bvh_read import read_bvh_recording
-
-        return read_bvh_recording(path)
-    if suffix in (".csv", ".txt"):
-        return read_csv_recording(path)
-    raise RecordingError(f"unknown kind of recording {suffix or '(no suffix)'!r}; valid: a "
-                         ".csv of biped dump's columns or a .bvh motion capture", file=str(path))

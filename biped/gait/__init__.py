@@ -1,12 +1,12 @@
 """The gait engine: gait parameters in, a balanced joint trajectory for a robot body out;
 a mood in, its walk on the robot; a schedule of moods in, a playable track out.
 
-    from biped.gait import GaitParams, GaitTrack, load_body, plan_gait, gait_params
+    from biped.gait import GaitParams, GaitTrack, load_body, plan_gait, plan_walk, gait_params
 
     body = load_body("op3.xml")                 # biped's own MJCF reader, no MuJoCo needed
     gait = plan_gait(body, GaitParams(period_s=1.2, stride_m=0.08))
     frames = gait.sample(times_s)               # periodic: t = 0 at the right foot's strike
-    run = gait.walk(cycles=10)                  # from standing still back to standing still
+    run = plan_walk(gait, 10)                   # from standing still back to standing still
     frames.angles_deg                           # (N, J) in body.joint_names order
     frames.zmp, frames.support, frames.zmp_margin_m   # for plots and checks
     run.sample(t, servo=ServoModel.from_body(body)).command_deg  # sag/lag compensated
@@ -41,10 +41,10 @@ from biped.gait.params import GaitParams, SwingShape
 from biped.gait.planner import RobotGait, plan_gait
 from biped.gait.servo import ServoModel
 from biped.gait.track import GaitTrack, TrackChecks, TrackEntry, TrackFrames
-from biped.gait.transitions import WalkRun
+from biped.gait.transitions import WalkRun, plan_walk
 
 __all__ = ["Body", "Side", "load_body", "GaitParams", "SwingShape", "RobotGait", "WalkRun",
-           "plan_gait", "GaitFrames", "GaitChecks", "JointCheck", "ServoModel",
+           "plan_gait", "plan_walk", "GaitFrames", "GaitChecks", "JointCheck", "ServoModel",
            "ModelFileError", "GaitParamError", "GaitPlanError", "JointCurves",
            "gait_params", "robot_factors", "RobotFactors", "GaitTrack", "TrackEntry",
            "TrackFrames", "TrackChecks"]

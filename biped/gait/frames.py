@@ -1,4 +1,5 @@
-"""What a sampled gait gives per frame, and the checks over a whole plan."""
+"""What a sampled gait gives per frame (a periodic plan or a window: :class:`GaitFrames`; a
+playable track: :class:`TrackFrames`), and the checks over a whole plan."""
 
 from __future__ import annotations
 
@@ -6,7 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GaitFrames", "GaitChecks", "JointCheck"]
+from biped.gait.support import support_margins, support_polygons
+
+__all__ = ["GaitFrames", "GaitChecks", "JointCheck", "TrackFrames"]
 
 
 @dataclass(frozen=True)
@@ -108,3 +111,58 @@ class GaitChecks:
                  f"{self.max_speed_dps:.0f} deg/s"]
         lines += [f"  {j}" for j in self.joints]
         return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class TrackFrames:
+    """N frames of a track (world frame: x forward, y left, z up, metres, degrees).
+
+    ``command_deg``/``angles_deg`` (N, J) in ``joint_names`` order; ``cycles`` walked
+    (N,); ``entry`` (N,) the schedule entry in force and ``weight`` (N,) how far its
+    change window has blended into it (1: settled); ``phase`` (N,) of the cycle;
+    ``com`` (N, 3) the planned whole-body COM; ``zmp`` (N, 2) its multi-body ZMP,
+    ``zmp_plan`` the reference; ``foot_pos`` (N, 2, 3) sole centres [left, right],
+    ``contact`` (N, 2); ``torso_pos`` (N, 3), ``torso_rpy_deg`` (N, 3).  ``support``
+    (the support polygons) and ``zmp_margin_m`` are computed when asked."""
+
+    time_s: np.ndarray
+    joint_names: tuple[str, ...]
+    command_deg: np.ndarray
+    angles_deg: np.ndarray
+    cycles: np.ndarray
+    entry: np.ndarray
+    weight: np.ndarray
+    phase: np.ndarray
+    com: np.ndarray
+    zmp: np.ndarray
+    zmp_plan: np.ndarray
+    foot_pos: np.ndarray
+    contact: np.ndarray
+    torso_pos: np.ndarray
+    torso_rpy_deg: np.ndarray
+    polygons: tuple[np.ndarray, np.ndarray]  # each sole's hull (K, 2) about its centre
+    #: (N, 2) each sole's heading (deg, + to the left); None: straight (all 0)
+    foot_yaw_deg: np.ndarray | None = None
+    #: (N,) the body's heading (deg, the turn walked so far); None: straight (all 0)
+    heading_deg: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    @property
+    def support(self) -> tuple[np.ndarray, ...]:
+        """The support polygon of each frame (K_i, 2), counter-clockwise."""
+        return tuple(support_polygons(self.polygons, self.foot_pos, self.contact, self._yaw()))
+
+    @property
+    def zmp_margin_m(self) -> np.ndarray:
+        """(N,) how far the multi-body ZMP is inside the support polygon (negative:
+        outside)."""
+        return support_margins(self.polygons, self.foot_pos, self.contact, self.zmp,
+                               self._yaw())[1]
+
+    def _yaw(self) -> np.ndarray:
+        """(N, 2) the soles' headings in radians."""
+        if self.foot_yaw_deg is None:
+            return np.zeros((len(self), 2))
+        return np.radians(self.foot_yaw_deg)

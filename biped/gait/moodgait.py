@@ -48,10 +48,14 @@ from biped.gait import cache
 from biped.gait.body import Body, Side
 from biped.gait.curves import JointCurves
 from biped.gait.errors import GaitPlanError
+from biped.gait.limits import config_limits, limit_arrays
 from biped.gait.params import GaitParams
+from biped.gait.parts import window_part
 from biped.gait.planner import plan_gait
 from biped.gait.servo import ServoModel
-from biped.gait.table import tabulate
+from biped.gait.support import support_margins
+from biped.gait.table import STEP_S, tabulate
+from biped.gait.transitions import plan_stop
 
 __all__ = ["gait_params", "robot_factors", "derive_factors", "factors_key", "shipped_factors", "mood_figures", "RobotFactors", "MoodFigures",
            "leg_length_m", "STRIDE_LEGS", "DUTY_SHARE", "LIMIT_MARGIN_DEG"]
@@ -167,9 +171,7 @@ def mood_figures(mood, body: Body, config) -> MoodFigures:
     names = [body.joint_names[j] for j in joints if body.joint_names[j] in smap.joints]
     cols = [smap.joints.index(n) for n in names]
     curves = JointCurves.fit(tuple(names), servo_deg[:, cols])
-    from biped.gait.track import _limits
-
-    curves, notes = _within_limits(curves, _limits(body, config)[0])
+    curves, notes = _within_limits(curves, config_limits(body, config)[0])
     return MoodFigures(name=m.name, period_s=human.period_s, stride_m=human.stride_m,
                        clearance_m=_swing_clearance(human), lean_deg=lean, list_deg=list_deg,
                        turn_deg=turn_deg, double_support=m.double_support_share,
@@ -179,7 +181,7 @@ def mood_figures(mood, body: Body, config) -> MoodFigures:
 def _within_limits(curves: JointCurves, limits: dict[str, tuple[float, float]]
                    ) -> tuple[JointCurves, list[str]]:
     """``curves`` moved LIMIT_MARGIN_DEG inside ``limits`` (the robot's own, as the track
-    checks them: :func:`biped.gait.track._limits`), with a note per curve moved."""
+    checks them: :func:`biped.gait.limits.config_limits`), with a note per curve moved."""
     lo_c, hi_c = curves.extremes_deg()
     shift = np.zeros(len(curves.joints))
     scale = np.ones(len(curves.joints))
@@ -265,13 +267,8 @@ class _Trial:
 
 def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
            servo: ServoModel) -> _Trial:
-    from biped.gait.table import STEP_S
-    from biped.gait.track import _limits, _margins, _window_part
-    from biped.gait.transitions import plan_stop
-
-    lim, _ = _limits(body, config)
-    lo = np.array([lim.get(n, (-np.inf, np.inf))[0] for n in body.joint_names])
-    hi = np.array([lim.get(n, (-np.inf, np.inf))[1] for n in body.joint_names])
+    lim, _ = config_limits(body, config)
+    lo, hi = limit_arrays(lim, body.joint_names)
     slack, slack_by, ratio, ratio_by = math.inf, "", 0.0, ""
     for fig in figs:
         p = params_from(fig, body, factors)
@@ -283,13 +280,13 @@ def _trial(figs: list[MoodFigures], body: Body, config, factors: RobotFactors,
             tm = np.arange(0.0, T, 4e-3)
             z, con = tab.sample(tm, ("zmp", "foot_pos"))
             polys = tuple(body.legs[s].sole.polygon for s in (Side.LEFT, Side.RIGHT))
-            if _margins(z["zmp"], z["foot_pos"], con, polys).min() < p.zmp_margin_m:
+            if support_margins(polys, z["foot_pos"], con, z["zmp"])[1].min() < p.zmp_margin_m:
                 raise GaitPlanError("the multi-body ZMP leaves the margin", key="zmp_margin_m")
             # the stop's half step starts as far behind as a cycle's swing and goes half as
             # far: its swing foot stays behind the hip longer as it rises (more ankle
             # dorsiflexion than any cycle's); the left foot's stop is its mirror
             w = plan_stop(g, Side.RIGHT)
-            stop = _window_part(w, servo, STEP_S, t1=w.lipm_end).table
+            stop = window_part(w, servo, STEP_S, t1=w.lipm_end).table
         except (GaitPlanError, np.linalg.LinAlgError) as err:
             return _Trial(-math.inf, f"{fig.name}: {err}", math.inf, f"{fig.name}: {err}")
         tt = np.arange(0.0, T, 1e-3)

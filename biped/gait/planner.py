@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Iterator, Mapping
+from typing import Callable, Iterator, Mapping
 
 import numpy as np
 
@@ -30,15 +30,13 @@ from biped.gait.body import Body, Side
 from biped.gait.errors import GaitParamError, GaitPlanError
 from biped.gait.footsteps import FootTrack, Swing, ZmpKnots
 from biped.gait.frames import GaitChecks, GaitFrames, JointCheck
+from biped.gait.limits import joint_limits_deg
 from biped.gait.lipm import GRAVITY, periodic_lipm
 from biped.gait.params import GaitParams
 from biped.gait.rig import Rig
 from biped.gait.servo import ServoModel
 from biped.gait.sources import PeriodicSource, evaluate, mb_zmp
 from biped.validate import positive
-
-if TYPE_CHECKING:
-    from biped.gait.transitions import WalkRun
 
 __all__ = ["RobotGait", "plan_gait", "sample_chunks", "Anderson", "ZMP_TOL_M", "CHECK_STEP_S",
            "GRID_STEP_S"]
@@ -144,26 +142,14 @@ def joint_checks(names: tuple[str, ...], angles_deg: np.ndarray, speed_dps: np.n
     return tuple(out)
 
 
-def body_limits_deg(body: Body, limits_deg: Mapping[str, tuple[float, float]] | None
-                    ) -> dict[str, tuple[float, float]]:
-    """The model's joint ranges (degrees) overridden by ``limits_deg``; unknown names are
-    refused."""
-    out = {n: (float(np.degrees(r[0])), float(np.degrees(r[1])))
-           for n, r in zip(body.joint_names, body.range_rad) if r is not None}
-    for name, lim in (limits_deg or {}).items():
-        if name not in body.joint_index:
-            raise GaitPlanError(f"no joint {name!r} in {body.file}", key="limits_deg")
-        out[name] = (float(lim[0]), float(lim[1]))
-    return out
-
-
 class RobotGait:
     """A balanced periodic walk for a body.  Build it with :func:`plan_gait`.
 
     ``sample(times)`` gives :class:`GaitFrames` at any times (t = 0: the right foot's
     strike; phase = t / period mod 1; x advances ``stride_m`` per cycle), so every rate
     samples the same curves.  ``checks``: the plan's figures on a ``CHECK_STEP_S`` grid.
-    ``walk(cycles)``: the same walk started from and ended in standing still."""
+    The same walk started from and ended in standing still:
+    :func:`biped.gait.transitions.plan_walk` (the windows build on this module)."""
 
     def __init__(self, rig: Rig, source: PeriodicSource, passes: int,
                  limits_deg: dict[str, tuple[float, float]], speed_limit_dps: float | None):
@@ -213,12 +199,6 @@ class RobotGait:
                              positive(cycles, "cycles") * self.period_s, chunk, with_zmp,
                              servo)
 
-    def walk(self, cycles: int) -> WalkRun:
-        """``cycles`` (>= 2) cycles from standing still back to standing still."""
-        from biped.gait.transitions import plan_walk  # it builds on this module
-
-        return plan_walk(self, cycles)
-
     def describe(self) -> str:
         p = self.params
         return (f"{self.body.name}: cycle {p.period_s:.3f} s, stride {p.stride_m:.3f} m "
@@ -244,11 +224,12 @@ def plan_gait(body: Body, params: GaitParams, *,
               speed_limit_dps: float | None = None, strict: bool = True) -> RobotGait:
     """Plan the periodic walk of ``body`` for ``params``.
 
-    ``limits_deg``: joint name -> (min, max) degrees, over the model's own ranges; only
-    reported in ``checks`` (the plan is not bent to fit).  ``strict``: raise
+    ``limits_deg``: joint name -> (min, max) degrees, within the model's own ranges
+    (:func:`biped.gait.limits.joint_limits_deg`); only reported in ``checks`` (the plan is
+    not bent to fit).  ``strict``: raise
     :class:`GaitPlanError` when the multi-body ZMP leaves the margin anywhere on the check
     grid (else the figures are in ``checks``)."""
-    limits = body_limits_deg(body, limits_deg)
+    limits = joint_limits_deg(body, limits_deg)
     rig = Rig(body, params)
     layout = cycle_layout(rig)
     T = params.period_s

@@ -31,7 +31,7 @@ import numpy as np
 from biped.gait.body import Body, Frames
 from biped.gait.errors import ModelFileError
 from biped.gait.lipm import GRAVITY
-from biped.gait.zmp import _half_step
+from biped.gait.zmp import half_step_momentum
 
 __all__ = ["ServoModel", "joint_torques", "double_support_share"]
 
@@ -132,8 +132,8 @@ def joint_torques(body: Body, frames: tuple[Frames, Frames, Frames], h: float,
     c = com[1]
     acc = (com[0] - 2.0 * com[1] + com[2]) / (h * h)
     force = body.mass[None, :, None] * (acc + np.array([0.0, 0.0, GRAVITY]))  # (N, L, 3)
-    ldot = (_half_step(frames[1].rot, frames[2].rot, body.inertia_local, h)
-            - _half_step(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
+    ldot = (half_step_momentum(frames[1].rot, frames[2].rot, body.inertia_local, h)
+            - half_step_momentum(frames[0].rot, frames[1].rot, body.inertia_local, h)) / h
     moment = np.cross(c, force) + ldot  # about the world origin
     mask = _subtree_masks(body).astype(float)
     sub_m = np.einsum("jl,nla->nja", mask, moment)

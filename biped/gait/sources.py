@@ -14,14 +14,15 @@ from typing import Protocol
 
 import numpy as np
 
-from biped.gait.body import Frames, convex_hull
+from biped.gait.body import Frames
 from biped.gait.footsteps import FootTrack, ZmpKnots
 from biped.gait.frames import GaitFrames
 from biped.gait.lipm import Lipm
 from biped.gait.rig import SIDES, Pose, Rig
 from biped.gait.rotation import matrix_rpy
 from biped.gait.servo import ServoModel, joint_torques
-from biped.gait.zmp import multibody_zmp, polygon_margin
+from biped.gait.support import support_margins
+from biped.gait.zmp import multibody_zmp
 
 __all__ = ["Inputs", "INPUT_FIELDS", "merge_inputs", "Source", "PeriodicSource", "evaluate",
            "support_margin", "tracks_at", "pose", "trio", "mb_zmp", "FD_STEP_S"]
@@ -124,31 +125,13 @@ class PeriodicSource:
                       inset_m=np.full(len(local), self.rig.params.zmp_inset_m))
 
 
-def _support(rig: Rig, feet: np.ndarray, contact: np.ndarray
-             ) -> tuple[list[np.ndarray], dict]:
-    polys = {s: rig.body.legs[s].sole.polygon for s in SIDES}
-    out: list[np.ndarray] = []
-    cache: dict = {}
-    for i in range(len(feet)):
-        down = tuple(k for k in range(2) if contact[i, k])
-        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel())
-        if key not in cache:
-            pts = np.concatenate([polys[SIDES[k]] + feet[i, k, :2] for k in down]) \
-                if down else np.zeros((0, 2))
-            cache[key] = convex_hull(pts) if len(down) > 1 else pts
-        out.append(cache[key])
-    return out, cache
-
-
 def support_margin(rig: Rig, feet: np.ndarray, contact: np.ndarray, points: np.ndarray
                    ) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
     """The support polygon of each frame and the signed distance of ``points`` (N, 2)
-    inside it (-inf with no foot down)."""
-    polys, _ = _support(rig, feet, contact)
-    margin = np.full(len(points), -np.inf)
-    for i, poly in enumerate(polys):
-        if len(poly) >= 3:
-            margin[i] = polygon_margin(points[i:i + 1], poly)[0]
+    inside it (-inf with no foot down): :func:`biped.gait.support.support_margins` of the
+    rig's soles."""
+    polys, margin = support_margins(tuple(rig.body.legs[s].sole.polygon for s in SIDES),
+                                    feet, contact, points)
     return tuple(polys), margin
 
 

@@ -48,19 +48,20 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Any, Protocol, Sequence
 
 import numpy as np
 
+from biped.gait.body import Body, convex_hull
 from biped.gait.footsteps import minimum_jerk
+from biped.gait.frames import TrackFrames
 from biped.gait.ik import LegIK
 from biped.gait.rig import SIDES
 from biped.gait.rotation import rpy_matrix
+from biped.gait.servo import ServoModel
+from biped.gait.zmp import polygon_margin
 
-if TYPE_CHECKING:
-    from biped.gait.track import GaitTrack, TrackFrames
-
-__all__ = ["MAX_TURN_DEG", "Landing", "Steering"]
+__all__ = ["MAX_TURN_DEG", "Landing", "Steering", "StraightTrack"]
 
 #: the most a walk turns per cycle (ROBOTIS's OP3 engine: 15 deg a step)
 MAX_TURN_DEG = 30.0
@@ -85,9 +86,6 @@ def _gap(a: np.ndarray, ca, ya: float, b: np.ndarray, cb, yb: float) -> float:
     """The gap between two soles (hulls ``a``, ``b`` about their centres, placed at ``ca``
     / ``cb`` turned ``ya`` / ``yb``): at most the true distance, negative where they
     overlap."""
-    from biped.gait.body import convex_hull
-    from biped.gait.zmp import polygon_margin
-
     ea, pa = _outline(convex_hull(a), ca, ya)
     eb, pb = _outline(convex_hull(b), cb, yb)
     return float(-max(polygon_margin(ea, pb).max(), polygon_margin(eb, pa).max()))
@@ -112,13 +110,34 @@ class Landing:
     out: float = 0.0  # how far the footprint is set outward to clear the other sole (m)
 
 
+class StraightTrack(Protocol):
+    """What the steering turns: a straight walk's timeline and frames (a
+    :class:`~biped.gait.track.GaitTrack`).  ``timeline``: its stretches in time order, each
+    with ``kind``, ``t0``, ``t1``, ``period``, ``part.table`` and ``local(t)``."""
+
+    body: Body
+    servo: ServoModel
+    polygons: tuple[np.ndarray, ...]
+
+    @property
+    def entries(self) -> Sequence[Any]: ...
+
+    @property
+    def duration_s(self) -> float | None: ...
+
+    @property
+    def timeline(self) -> Sequence[Any]: ...
+
+    def sample_straight(self, times_s: Any) -> TrackFrames: ...
+
+
 @dataclass
 class Steering:
     """The footprints of ``track`` and their frames; :meth:`apply` turns frames sampled
     from the straight track.  ``rates``: (from track time, turn deg per cycle) set live,
     in force for steps lifting off at or after that time (else each entry's own)."""
 
-    track: "GaitTrack"
+    track: StraightTrack
     rates: list[tuple[float, float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -160,7 +179,7 @@ class Steering:
 
     def _contact(self, t: np.ndarray) -> np.ndarray:
         tr = self.track
-        segs = tr._segments
+        segs = tr.timeline
         starts = np.array([s.t0 for s in segs])
         which = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segs) - 1)
         out = np.empty((len(t), 2), dtype=bool)
@@ -177,7 +196,7 @@ class Steering:
         """Where in [a, b] foot ``k``'s contact becomes ``want``, exactly: a table changes it
         only at a knot, the timeline only where a stretch starts."""
         cands = []
-        for seg in self.track._segments:
+        for seg in self.track.timeline:
             if seg.t1 < a - 1e-9 or seg.t0 > b + 1e-9:
                 continue
             cands.append(seg.t0)
@@ -226,16 +245,16 @@ class Steering:
             elif k in lift:
                 found.append(Landing(foot=k, t_lift=lift.pop(k), t_land=time, cycles=0.0, x=0.0))
         if found:
-            fr = tr._sample_straight(np.array([g.t_land for g in found]))
+            fr = tr.sample_straight(np.array([g.t_land for g in found]))
             # the entry whose turn the step walks: the one in force when it lifts off (a
             # strike that begins an entry ends the step before it)
-            lifted = tr._sample_straight(np.array([g.t_lift for g in found])).entry
+            lifted = tr.sample_straight(np.array([g.t_lift for g in found])).entry
             for g, c, e, x, y in zip(found, fr.cycles, lifted, fr.foot_pos[:, :, 0],
                                      fr.foot_pos[:, :, 1]):
                 g.cycles, g.x, g.y = float(c), float(x[g.foot]), float(y[g.foot])
                 g.turn = math.radians(self._rate(g.t_lift, int(e)))  # a rate, for now
         if self._x0 is None:
-            self._x0 = float(tr._sample_straight(np.zeros(1)).foot_pos[0, :, 0].mean())
+            self._x0 = float(tr.sample_straight(np.zeros(1)).foot_pos[0, :, 0].mean())
         self._landings = kept + found
         self._frames(len(kept))
         self._by_foot = [[(i, g) for i, g in enumerate(self._landings) if g.foot == k]
@@ -284,7 +303,7 @@ class Steering:
         takes to keep ``CLEARANCE_M`` from the other sole where that one stands (turned
         soles side by side come closer at a corner)."""
         polys = self.track.polygons
-        stance = self.track._sample_straight(np.zeros(1)).foot_pos[0]
+        stance = self.track.sample_straight(np.zeros(1)).foot_pos[0]
         last: list[tuple[float, float, float]] = [  # each foot's sole: centre x, y, heading
             (float(stance[k, 0] - self._x0), float(stance[k, 1]), 0.0) for k in range(2)]
         for g in self._landings[:i0]:
@@ -409,7 +428,7 @@ class Steering:
 
     # ---------------------------------------------------------------- frames
 
-    def apply(self, fr: "TrackFrames") -> "TrackFrames":
+    def apply(self, fr: TrackFrames) -> TrackFrames:
         """The straight frames ``fr`` turned (see the module)."""
         import dataclasses
 
@@ -423,14 +442,14 @@ class Steering:
         if even:  # the player's frames: one solve over them and one frame either side
             h = float(step[0])
             wide = np.concatenate([[t[0] - h], t, [t[-1] + h]])
-            placed, d = self._turned(tr._sample_straight(wide))
+            placed, d = self._turned(tr.sample_straight(wide))
             placed = {k: v[1:-1] for k, v in placed.items()}
             delta, d_lo, d_hi = d[1:-1], d[:-2], d[2:]
         else:
             h = _FD_S
             placed, delta = self._turned(fr)
-            d_lo = self._turned(tr._sample_straight(t - h), warm=fr.angles_deg + delta)[1]
-            d_hi = self._turned(tr._sample_straight(t + h), warm=fr.angles_deg + delta)[1]
+            d_lo = self._turned(tr.sample_straight(t - h), warm=fr.angles_deg + delta)[1]
+            d_hi = self._turned(tr.sample_straight(t + h), warm=fr.angles_deg + delta)[1]
         angles = fr.angles_deg + delta
         # the legs' change moves: the servos' lag for it, as the plan's own commands have
         # theirs (u = q + b q' / k; the load's part is left as planned, and the rotor's
@@ -442,7 +461,7 @@ class Steering:
         return dataclasses.replace(fr, angles_deg=angles, command_deg=fr.command_deg + extra,
                                    **placed)
 
-    def _turned(self, fr: "TrackFrames", warm: np.ndarray | None = None
+    def _turned(self, fr: TrackFrames, warm: np.ndarray | None = None
                 ) -> tuple[dict, np.ndarray]:
         """The placed fields of ``fr`` (TrackFrames names) and the legs' change (N, J)
         degrees."""
@@ -476,7 +495,7 @@ class Steering:
                       heading_deg=np.degrees(heading))
         return placed, delta
 
-    def _legs_again(self, fr: "TrackFrames", torso: np.ndarray, heading: np.ndarray,
+    def _legs_again(self, fr: TrackFrames, torso: np.ndarray, heading: np.ndarray,
                     foot_pos: np.ndarray, yaw: np.ndarray, feet_w,
                     warm: np.ndarray | None = None) -> np.ndarray:
         """(N, J) degrees to add to the straight angles: each leg solved for its sole's

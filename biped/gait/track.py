@@ -45,17 +45,21 @@ import numpy as np
 
 from biped.errors import InputError
 from biped.gait import cache
-from biped.gait.body import Body, Side, convex_hull
+from biped.gait.body import Body, Side
 from biped.gait.errors import GaitPlanError
 from biped.gait.footsteps import minimum_jerk
+from biped.gait.frames import TrackFrames
+from biped.gait.limits import config_limits, limit_arrays
+from biped.gait.moodgait import gait_params
 from biped.gait.params import GaitParams
+from biped.gait.parts import Part, cached_part, table_key, window_part
 from biped.gait.planner import RobotGait, plan_gait
 from biped.gait.rig import SIDES
 from biped.gait.servo import ServoModel
 from biped.gait.steer import MAX_TURN_DEG, Steering
-from biped.gait.table import FIELDS, STEP_S, Table, tabulate
-from biped.gait.transitions import FadePosture, Window, plan_change, plan_start, plan_stop
-from biped.gait.zmp import polygon_margin
+from biped.gait.support import support_margins
+from biped.gait.table import FIELDS, STEP_S, tabulate
+from biped.gait.transitions import plan_change, plan_start, plan_stop
 
 __all__ = ["GaitTrack", "TrackFrames", "TrackChecks", "TrackEntry", "STOP_NOTICE_S"]
 
@@ -85,100 +89,6 @@ class TrackEntry:
             raise InputError(f"{self.label}: a turn of {t!r} deg per cycle; valid: a number "
                              f"from -{MAX_TURN_DEG:g} to {MAX_TURN_DEG:g} (+ to the left)",
                              key="turn")
-
-
-@dataclass(frozen=True)
-class TrackFrames:
-    """N frames of a track (world frame: x forward, y left, z up, metres, degrees).
-
-    ``command_deg``/``angles_deg`` (N, J) in ``joint_names`` order; ``cycles`` walked
-    (N,); ``entry`` (N,) the schedule entry in force and ``weight`` (N,) how far its
-    change window has blended into it (1: settled); ``phase`` (N,) of the cycle;
-    ``com`` (N, 3) the planned whole-body COM; ``zmp`` (N, 2) its multi-body ZMP,
-    ``zmp_plan`` the reference; ``foot_pos`` (N, 2, 3) sole centres [left, right],
-    ``contact`` (N, 2); ``torso_pos`` (N, 3), ``torso_rpy_deg`` (N, 3).  ``support``
-    (the support polygons) and ``zmp_margin_m`` are computed when asked."""
-
-    time_s: np.ndarray
-    joint_names: tuple[str, ...]
-    command_deg: np.ndarray
-    angles_deg: np.ndarray
-    cycles: np.ndarray
-    entry: np.ndarray
-    weight: np.ndarray
-    phase: np.ndarray
-    com: np.ndarray
-    zmp: np.ndarray
-    zmp_plan: np.ndarray
-    foot_pos: np.ndarray
-    contact: np.ndarray
-    torso_pos: np.ndarray
-    torso_rpy_deg: np.ndarray
-    polygons: tuple[np.ndarray, np.ndarray]  # each sole's hull (K, 2) about its centre
-    #: (N, 2) each sole's heading (deg, + to the left); None: straight (all 0)
-    foot_yaw_deg: np.ndarray | None = None
-    #: (N,) the body's heading (deg, the turn walked so far); None: straight (all 0)
-    heading_deg: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.time_s)
-
-    @property
-    def support(self) -> tuple[np.ndarray, ...]:
-        """The support polygon of each frame (K_i, 2), counter-clockwise."""
-        out, seen = [], {}
-        yaw = self._yaw()
-        for i in range(len(self)):
-            down = tuple(k for k in range(2) if self.contact[i, k])
-            key = (down,) + tuple(np.round(self.foot_pos[i, list(down), :2], 9).ravel()) \
-                + tuple(np.round(yaw[i, list(down)], 9))
-            if key not in seen:
-                pts = [_turned(self.polygons[k], yaw[i, k]) + self.foot_pos[i, k, :2]
-                       for k in down]
-                seen[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else \
-                    (pts[0] if pts else np.zeros((0, 2)))
-            out.append(seen[key])
-        return tuple(out)
-
-    @property
-    def zmp_margin_m(self) -> np.ndarray:
-        """(N,) how far the multi-body ZMP is inside the support polygon (negative:
-        outside)."""
-        return _margins(self.zmp, self.foot_pos, self.contact, self.polygons, self._yaw())
-
-    def _yaw(self) -> np.ndarray:
-        """(N, 2) the soles' headings in radians."""
-        if self.foot_yaw_deg is None:
-            return np.zeros((len(self), 2))
-        return np.radians(self.foot_yaw_deg)
-
-
-def _turned(polygon: np.ndarray, yaw: float) -> np.ndarray:
-    if yaw == 0.0:
-        return polygon
-    c, s = math.cos(yaw), math.sin(yaw)
-    return polygon @ np.array([[c, s], [-s, c]])
-
-
-def _margins(zmp: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-             polygons: tuple[np.ndarray, np.ndarray], yaw: np.ndarray | None = None
-             ) -> np.ndarray:
-    """(N,) the signed distance of ``zmp`` inside each frame's support polygon (the soles
-    turned by ``yaw`` (N, 2) radians, default 0)."""
-    out = np.full(len(zmp), -np.inf)
-    hulls: dict = {}
-    yaw = np.zeros((len(zmp), 2)) if yaw is None else yaw
-    for i in range(len(zmp)):
-        down = tuple(k for k in range(2) if contact[i, k])
-        if not down:
-            continue
-        key = (down,) + tuple(np.round(feet[i, list(down), :2], 9).ravel()) \
-            + tuple(np.round(yaw[i, list(down)], 9))
-        if key not in hulls:
-            pts = [_turned(polygons[k], yaw[i, k]) + feet[i, k, :2] for k in down]
-            hulls[key] = convex_hull(np.concatenate(pts)) if len(pts) > 1 else pts[0]
-        out[i] = polygon_margin(zmp[i:i + 1], hulls[key])[0]
-    return out
 
 
 @dataclass(frozen=True)
@@ -247,21 +157,6 @@ class TrackChecks:
                 + ("; beyond the limits: " + ", ".join(over) if over else "; within the limits"))
 
 
-# ------------------------------------------------------------------------------ tables
-
-
-@dataclass(frozen=True)
-class _Part:
-    """A tabulated stretch with what the timeline needs of it."""
-
-    table: Table
-    duration: float  # local time where it ends (the table holds its last values after)
-    advance_m: float = 0.0  # x of its end in its own frame
-    diverge_s: float = 0.0  # a stop: where it leaves the cycle
-    first_lift_s: float = 0.0
-    last_strike_s: float = 0.0
-
-
 @dataclass(frozen=True)
 class _Walk:
     """One entry's walk: its plan (None when everything came from the cache), its cycle
@@ -269,69 +164,9 @@ class _Walk:
 
     params: GaitParams
     gait: RobotGait | None
-    cycle: _Part
-    stops: dict[Side, _Part]
+    cycle: Part
+    stops: dict[Side, Part]
 
-
-def _swing_events(tracks) -> list[float]:
-    return sorted({x for tr in tracks for s in tr.swings for x in (s.t_lift, s.t_land)})
-
-
-def _share_events(w: Window) -> list[float]:
-    """Where, in a double support, the ZMP reference (whose free knots may leave the
-    segment between the single-support points) crosses one: the load split is clipped
-    there (servo.double_support_share), a kink in the torques and so in the commands."""
-    t = np.arange(w.begin_s, w.duration, 1e-3)
-    inp = w.inputs(t)
-    a = inp.feet[:, 0, 1] - inp.inset_m
-    b = inp.feet[:, 1, 1] + inp.inset_m
-    span = np.where(np.abs(a - b) > 1e-9, a - b, 1e-9)
-    raw = (a - inp.zmp_ref[:, 1]) / span
-    both = inp.contact.all(axis=1)
-    out: list[float] = []
-    for edge in (0.0, 1.0):
-        s = raw - edge
-        k = np.nonzero(both[:-1] & both[1:] & (np.sign(s[:-1]) * np.sign(s[1:]) < 0))[0]
-        out += list(t[k] + (t[k + 1] - t[k]) * s[k] / (s[k] - s[k + 1]))
-    return out
-
-
-def _window_events(w: Window) -> tuple[list[float], list[float]]:
-    plain = list(w.ref.t) + [w.lipm_end, w.begin_s] + _share_events(w)
-    if isinstance(w.posture, FadePosture):
-        plain += [w.posture.t0, w.posture.t1]
-    return plain, _swing_events(w.tracks)
-
-
-def _table_key(body_key: str, servo: ServoModel, step: float, *what: Any) -> str:
-    return cache.digest(body_key, servo, step, *what)
-
-
-def _cached_part(key: str, kind: str, build) -> _Part:
-    hit = cache.memo(key)
-    if hit is not None:
-        return hit
-    disk = cache.load(key, kind)
-    if disk is not None:
-        arrays, meta = disk
-        part = _Part(table=Table.from_arrays(arrays), **meta)
-        cache.remember(key, part)
-        return part
-    part = build()
-    meta = {f.name: getattr(part, f.name) for f in dataclasses.fields(part) if f.name != "table"}
-    cache.store(key, kind, part.table.arrays(), meta, value=part)
-    return part
-
-
-def _window_part(w: Window, servo: ServoModel, step: float, t0: float | None = None,
-                 t1: float | None = None) -> _Part:
-    plain, fd = _window_events(w)
-    a = w.begin_s if t0 is None else t0
-    b = w.duration if t1 is None else t1
-    table = tabulate(w.rig, w, a, b, events=plain, fd_events=fd, servo=servo, step_s=step)
-    return _Part(table=table, duration=float(w.duration), advance_m=float(w.advance_m),
-                 diverge_s=float(w.diverge_s), first_lift_s=float(w.first_lift_s),
-                 last_strike_s=float(w.last_strike_s))
 
 
 # ------------------------------------------------------------------------------ timeline
@@ -346,7 +181,7 @@ class _Segment:
     kind: str  # "start", "cycle", "change", "stop"
     t0: float
     t1: float
-    part: _Part
+    part: Part
     local0: float
     x0: float
     entry: int
@@ -406,7 +241,7 @@ class GaitTrack:
         self.entries = tuple(e if isinstance(e, TrackEntry) else
                              self._entry(i, e[0], e[1], len(entries), *e[2:])
                              for i, e in enumerate(entries))
-        self.limits_deg, self.speed_limits_dps = _limits(body, config)
+        self.limits_deg, self.speed_limits_dps = config_limits(body, config)
         self._walks: list[_Walk] = []
         index: dict[GaitParams, int] = {}
         for e in self.entries:
@@ -415,7 +250,7 @@ class GaitTrack:
                 self._walks.append(self._walk(e))
         self._walk_of = [index[e.params] for e in self.entries]
         self._start = self._start_part()
-        self._changes: dict[tuple[int, int], _Part] = {}
+        self._changes: dict[tuple[int, int], Part] = {}
         for a, b in zip(self._walk_of[:-1], self._walk_of[1:]):
             if a != b and (a, b) not in self._changes:
                 self._changes[(a, b)] = self._change_part(a, b)
@@ -461,7 +296,6 @@ class GaitTrack:
         if self.config is None:
             raise InputError(f"entry {i + 1}: a mood needs the robot config (its limits)",
                              key="schedule")
-        from biped.gait.moodgait import gait_params
         from biped.synthesis.mood import load_mood
 
         mood = load_mood(walk)
@@ -485,23 +319,23 @@ class GaitTrack:
         T, d = p.period_s, p.double_support / 2
         ev = [0.0, d * T, 0.5 * T, (0.5 + d) * T, T]
 
-        def cycle() -> _Part:
+        def cycle() -> Part:
             g = plan()
             t = tabulate(g.rig, g.source, 0.0, T, events=ev, fd_events=ev, servo=self.servo,
                          step_s=self.step_s)
-            return _Part(table=t, duration=T, advance_m=p.stride_m)
+            return Part(table=t, duration=T, advance_m=p.stride_m)
 
-        key = _table_key(self._body_key, self.servo, self.step_s, p)
-        part = _cached_part(key + "c", "cycle", cycle)
+        key = table_key(self._body_key, self.servo, self.step_s, p)
+        part = cached_part(key + "c", "cycle", cycle)
         stops = {}
         for side in SIDES:
-            def stop(side=side) -> _Part:
+            def stop(side=side) -> Part:
                 try:
                     w = plan_stop(plan(), side)
                 except GaitPlanError as err:
                     raise GaitPlanError(f"{e.label}: {err.message}", key=err.key) from None
-                return _window_part(w, self.servo, self.step_s, t1=w.lipm_end)
-            stops[side] = _cached_part(key + "s" + side.name, "stop", stop)
+                return window_part(w, self.servo, self.step_s, t1=w.lipm_end)
+            stops[side] = cached_part(key + "s" + side.name, "stop", stop)
         return _Walk(params=p, gait=gait[0] if gait else None, cycle=part, stops=stops)
 
     def _gait(self, w: int) -> RobotGait:
@@ -511,33 +345,33 @@ class GaitTrack:
             self._walks[w] = dataclasses.replace(walk, gait=self._plan(e))
         return self._walks[w].gait  # type: ignore[return-value]
 
-    def _start_part(self) -> _Part:
+    def _start_part(self) -> Part:
         w = self._walk_of[0]
         p = self._walks[w].params
-        key = _table_key(self._body_key, self.servo, self.step_s, p) + "start"
+        key = table_key(self._body_key, self.servo, self.step_s, p) + "start"
 
-        def build() -> _Part:
+        def build() -> Part:
             try:
                 win = plan_start(self._gait(w))
             except GaitPlanError as err:
                 raise GaitPlanError(f"{self.entries[0].label}: {err.message}",
                                     key=err.key) from None
-            return _window_part(win, self.servo, self.step_s)
-        return _cached_part(key, "start", build)
+            return window_part(win, self.servo, self.step_s)
+        return cached_part(key, "start", build)
 
-    def _change_part(self, a: int, b: int) -> _Part:
+    def _change_part(self, a: int, b: int) -> Part:
         pa, pb = self._walks[a].params, self._walks[b].params
-        key = _table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
+        key = table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
 
-        def build() -> _Part:
+        def build() -> Part:
             try:
                 win = plan_change(self._gait(a), self._gait(b))
             except GaitPlanError as err:
                 la = next(e.label for e in self.entries if e.params == pa)
                 lb = next(e.label for e in self.entries if e.params == pb)
                 raise GaitPlanError(f"{la} -> {lb}: {err.message}", key=err.key) from None
-            return _window_part(win, self.servo, self.step_s)
-        return _cached_part(key, "change", build)
+            return window_part(win, self.servo, self.step_s)
+        return cached_part(key, "change", build)
 
     def _timeline(self) -> list[_Segment]:
         segs: list[_Segment] = []
@@ -597,6 +431,11 @@ class GaitTrack:
     def duration_s(self) -> float | None:
         """Where the walk ends standing (None while open-ended)."""
         return self._segments[-1].t1 if self._stopped else None
+
+    @property
+    def timeline(self) -> tuple[_Segment, ...]:
+        """The stretches of the walk in time order (start, cycles, changes, the stop)."""
+        return tuple(self._segments)
 
     def label(self, entry: int, weight: float) -> str:
         """The status line's mood: ``tired`` or, inside a change, ``normal->tired 40%``."""
@@ -677,16 +516,16 @@ class GaitTrack:
                 change = self._changes[(a, b)]
             else:
                 pa, pb = self._walks[a].params, self._walks[b].params
-                key = _table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
+                key = table_key(self._body_key, self.servo, self.step_s, pa, pb) + "change"
 
-                def build() -> _Part:
+                def build() -> Part:
                     try:
                         win = plan_change(self._gait_of(a), self._gait_of(b, entry))
                     except GaitPlanError as err:
                         raise GaitPlanError(f"-> {entry.label}: {err.message}",
                                             key=err.key) from None
-                    return _window_part(win, self.servo, self.step_s)
-                change = _cached_part(key, "change", build)
+                    return window_part(win, self.servo, self.step_s)
+                change = cached_part(key, "change", build)
         prepared = PreparedChange(entry=entry, walk=b, source=a, change=change)
         self._check_parts(prepared)
         return prepared
@@ -700,8 +539,7 @@ class GaitTrack:
         return self._walks[w].gait  # type: ignore[return-value]
 
     def _check_parts(self, prepared: "PreparedChange") -> None:
-        lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in self.joint_names])
-        hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in self.joint_names])
+        lo, hi = limit_arrays(self.limits_deg, self.joint_names)
         walk = self._walks[prepared.walk]
         parts = [walk.cycle, *walk.stops.values()] + ([prepared.change] if prepared.change
                                                        else [])
@@ -782,7 +620,7 @@ class GaitTrack:
         """Frames at track times ``times_s`` (seconds from the start; any rate, any
         order; before 0 the start pose, after the end the end pose), turned where the
         walk turns (:mod:`biped.gait.steer`)."""
-        fr = self._sample_straight(times_s)
+        fr = self.sample_straight(times_s)
         return fr if self._steering is None else self._steering.apply(fr)
 
     @property
@@ -802,7 +640,7 @@ class GaitTrack:
         self.steering.set_rate(notice, float(deg_per_cycle))
         return notice
 
-    def _sample_straight(self, times_s: Iterable[float] | np.ndarray | float) -> TrackFrames:
+    def sample_straight(self, times_s: Iterable[float] | np.ndarray | float) -> TrackFrames:
         t = np.atleast_1d(np.asarray(times_s, dtype=float))
         n = len(t)
         j = len(self.joint_names)
@@ -848,7 +686,7 @@ class GaitTrack:
 
     # ---------------------------------------------------------------- checks
 
-    def parts(self) -> list[tuple[str, _Part]]:
+    def parts(self) -> list[tuple[str, Part]]:
         """Every tabulated stretch, named (for checks and plots)."""
         out = [(f"start ({self.entries[0].label})", self._start)]
         for w, walk in enumerate(self._walks):
@@ -866,15 +704,14 @@ class GaitTrack:
         j = len(self.joint_names)
         best = (math.inf, "")
         cmd_speed, ang_speed = np.zeros(j), np.zeros(j)
-        lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in self.joint_names])
-        hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in self.joint_names])
+        lo, hi = limit_arrays(self.limits_deg, self.joint_names)
         cmd_ex, ang_ex = np.zeros(j), np.zeros(j)
         over, total, peak = np.zeros(j), 0, np.zeros(j)
         for name, part in self.parts():
             tab = part.table
             tm = np.arange(tab.start_s, tab.end_s, 1.0 / _MARGIN_RATE_HZ)
             vals, con = tab.sample(tm, ("zmp", "foot_pos"))
-            margin = _margins(vals["zmp"], vals["foot_pos"], con, self.polygons)
+            margin = support_margins(self.polygons, vals["foot_pos"], con, vals["zmp"])[1]
             i = int(np.argmin(margin))
             if margin[i] < best[0]:
                 best = (float(margin[i]), f"{name} at {tm[i]:.3f} s")
@@ -912,8 +749,7 @@ class GaitTrack:
         if not bad and self._steering is not None and self._stopped:
             # the turned legs too, over the whole walk
             fr = self.sample(np.arange(0.0, self.duration_s + 0.01, 0.01))  # type: ignore[operator]
-            lo = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[0] for n in c.joints])
-            hi = np.array([self.limits_deg.get(n, (-np.inf, np.inf))[1] for n in c.joints])
+            lo, hi = limit_arrays(self.limits_deg, c.joints)
             over = np.maximum(np.maximum(fr.command_deg.max(axis=0) - hi,
                                          lo - fr.command_deg.min(axis=0)),
                               np.maximum(fr.angles_deg.max(axis=0) - hi,
@@ -923,23 +759,3 @@ class GaitTrack:
                 refuse(turned, "turning, ", "a smaller turn a cycle", "turn")
         if bad:
             refuse(bad, "", "a shorter stride or a smaller swing", "stride_m")
-
-
-def _limits(body: Body, config) -> tuple[dict[str, tuple[float, float]], np.ndarray | None]:
-    """Joint limits (degrees: the model's ranges within the config's servo limits) and the
-    config's speed limits (deg/s) per joint in the body's order (None without a config)."""
-    lim = {n: (float(np.degrees(r[0])), float(np.degrees(r[1])))
-           for n, r in zip(body.joint_names, body.range_rad) if r is not None}
-    if config is None:
-        return lim, None
-    from biped.servo.mapping import ServoMap
-
-    smap = ServoMap(config)
-    speed = np.full(body.n_joints, np.inf)
-    for i, name in enumerate(smap.joints):
-        if name in body.joint_index:
-            j = body.joint_index[name]
-            lo, hi = lim.get(name, (-np.inf, np.inf))
-            lim[name] = (max(lo, float(smap.lower_deg[i])), min(hi, float(smap.upper_deg[i])))
-            speed[j] = float(smap.speed_limit_dps[i])
-    return lim, speed

@@ -18,11 +18,11 @@ from biped.gait.body import Body, Frames
 from biped.gait.lipm import GRAVITY
 from biped.gait.rotation import axis_angle_matrix, rotation_vector
 
-__all__ = ["zmp_from_links", "multibody_zmp", "polygon_margin"]
+__all__ = ["zmp_from_links", "multibody_zmp", "polygon_margin", "half_step_momentum"]
 
 
-def _half_step(r0: np.ndarray, r1: np.ndarray, inertia: np.ndarray,
-               h: float) -> np.ndarray:
+def half_step_momentum(r0: np.ndarray, r1: np.ndarray, inertia: np.ndarray,
+                       h: float) -> np.ndarray:
     """Angular momentum about the link's COM midway between orientations r0 -> r1."""
     w = rotation_vector(r1 @ np.swapaxes(r0, -1, -2))  # world rotation over h
     norm = np.linalg.norm(w, axis=-1)
@@ -45,8 +45,8 @@ def zmp_from_links(com: np.ndarray, rot: np.ndarray | None, mass: np.ndarray,
     num_x = (fz * c[..., 0] - mass * acc[..., 0] * c[..., 2]).sum(axis=1)
     num_y = (fz * c[..., 1] - mass * acc[..., 1] * c[..., 2]).sum(axis=1)
     if rot is not None and inertia is not None:
-        lo = _half_step(rot[0], rot[1], inertia, h)
-        hi = _half_step(rot[1], rot[2], inertia, h)
+        lo = half_step_momentum(rot[0], rot[1], inertia, h)
+        hi = half_step_momentum(rot[1], rot[2], inertia, h)
         dl = ((hi - lo) / h).sum(axis=1)  # (N, 3)
         num_x -= dl[:, 1]
         num_y += dl[:, 0]

@@ -46,7 +46,10 @@ from biped.synthesis.mood import KEYFRAMES, LEG_DOFS, Mood
 from biped.synthesis.proportions import Proportions
 
 __all__ = ["fit_legs", "meets_margins", "swing_clearance", "Fit", "SWING_MARGIN",
-           "ORDER_MARGIN_DEG"]
+           "ORDER_MARGIN_DEG",
+           # the pieces a fit to a recording (:mod:`biped.synthesis.fit`) builds on
+           "FREE_VALUES", "N_FREE", "REAR_HIP", "GROUND_UNIT", "GROUND_NEED", "Poses",
+           "leg_values", "linear_rules", "ground_gaps", "solve_qp", "start_values"]
 
 SWING_MARGIN = 0.01  # of the leg length: 2.5 mm on the OP3, 9 mm on the human body
 ORDER_MARGIN_DEG = 0.5
@@ -54,25 +57,25 @@ _GRAZE = 1e-3  # of the leg length: what a foot may touch the ground with at a h
 
 # The fit's variables: every leg value the rules do not derive, plus the rear hip at
 # extended (derived by "both feet down", but here a variable with that equation).
-_FREE: tuple[tuple[str, str, int], ...] = (
+FREE_VALUES: tuple[tuple[str, str, int], ...] = (
     tuple(("support", "thigh.x", k) for k in range(4))
     + tuple(("support", "shin.x", k) for k in range(4))
     + (("support", "heel.x", 0), ("support", "heel.x", 3))
     + tuple(("airborne", "thigh.x", k) for k in range(4))
     + tuple(("airborne", "shin.x", k) for k in range(4))
     + tuple(("airborne", "heel.x", k) for k in range(4)))
-_REAR_HIP = _FREE.index(("airborne", "thigh.x", 0))
-_N = len(_FREE)
+REAR_HIP = FREE_VALUES.index(("airborne", "thigh.x", 0))
+N_FREE = len(FREE_VALUES)
 # the swing of the left leg (airborne in the first half; the second half mirrors it), at
 # every 128th of the cycle between the hand-overs, recoil and anticipation included
 _PHASES = np.arange(1, 64) / 128.0
 _MID_SWING = (_PHASES >= 0.125) & (_PHASES <= 0.375)
 
 
-def _legs(x: np.ndarray) -> tuple[LegValues, LegValues]:
+def leg_values(x: np.ndarray) -> tuple[LegValues, LegValues]:
     """Support and airborne leg values from the fit's variables, the derived ones derived."""
     v = {(leg, d): [0.0] * 4 for leg in ("support", "airborne") for d in LEG_DOFS}
-    for value, (leg, dof, k) in zip(x, _FREE):
+    for value, (leg, dof, k) in zip(x, FREE_VALUES):
         v[(leg, dof)][k] = float(value)
     s, a = "support", "airborne"
     for k in (1, 2):  # support foot flat
@@ -84,16 +87,16 @@ def _legs(x: np.ndarray) -> tuple[LegValues, LegValues]:
 
 def _sequences(x: np.ndarray) -> dict[str, np.ndarray]:
     """One leg's 8 values per dof over its own cycle (support 0-3, airborne 4-7)."""
-    sup, air = _legs(x)
+    sup, air = leg_values(x)
     return {d: np.array(sup[d] + air[d]) for d in LEG_DOFS}
 
 
-def _linear_rules(x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def linear_rules(x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rules that are linear in the variables, as ``A x >= b``: the extrema at their
     instants (with the margin), the rear toe the cycle's max, the support heel lifted at
     anticipation, the joint limits."""
-    base = _sequences(np.zeros(_N))
-    unit = [_sequences(e) for e in np.eye(_N)]
+    base = _sequences(np.zeros(N_FREE))
+    unit = [_sequences(e) for e in np.eye(N_FREE)]
 
     def value(dof: str, j: int) -> tuple[np.ndarray, float]:
         return np.array([u[dof][j] - base[dof][j] for u in unit]), float(base[dof][j])
@@ -147,14 +150,15 @@ def _linear_rules(x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return A[keep], b[keep]
 
 
-class _Poses:
+class Poses:
     """The keyframe table as an affine function of the fit's variables (the rules, the
     pelvis and the posture are linear in them): ``table(x) = T0 + sum_i x_i T_i``."""
 
     def __init__(self, mood: Mood):
         self.mood = mood
-        self.t0 = keyframe_table(*_legs(np.zeros(_N)), mood)
-        self.ti = np.array([keyframe_table(*_legs(e), mood) - self.t0 for e in np.eye(_N)])
+        self.t0 = keyframe_table(*leg_values(np.zeros(N_FREE)), mood)
+        self.ti = np.array([keyframe_table(*leg_values(e), mood) - self.t0
+                            for e in np.eye(N_FREE)])
 
     def tables(self, X: np.ndarray) -> np.ndarray:
         return self.t0 + np.tensordot(X, self.ti, axes=1)
@@ -175,7 +179,7 @@ def _curves(tables: np.ndarray) -> np.ndarray:
     return np.concatenate([linear, smooth], axis=1)
 
 
-def _ground(X: np.ndarray, poses: _Poses, p: Proportions) -> tuple[np.ndarray, np.ndarray]:
+def ground_gaps(X: np.ndarray, poses: Poses, p: Proportions) -> tuple[np.ndarray, np.ndarray]:
     """For each row of variables: the height of the rear toe tip above the front heel at
     extended, and the swing foot's height above the support foot's anchor at ``_PHASES``
     (the lower of the linear and the smooth walk), both in leg lengths."""
@@ -195,8 +199,8 @@ def _ground(X: np.ndarray, poses: _Poses, p: Proportions) -> tuple[np.ndarray, n
 def swing_clearance(sup: LegValues, air: LegValues, mood: Mood, p: Proportions) -> tuple[float, float]:
     """(lowest swing-foot height from recoil to anticipation, lowest at the hand-overs), in
     leg lengths, the lower of the linear and the smooth walk."""
-    x = np.array([(sup if leg == "support" else air)[dof][k] for leg, dof, k in _FREE])
-    _, c = _ground(x[None], _Poses(mood), p)
+    x = np.array([(sup if leg == "support" else air)[dof][k] for leg, dof, k in FREE_VALUES])
+    _, c = ground_gaps(x[None], Poses(mood), p)
     return float(c[0, _MID_SWING].min()), float(c[0, ~_MID_SWING].min())
 
 
@@ -242,7 +246,7 @@ def _nnls(E: np.ndarray, f: np.ndarray, start: np.ndarray | None = None) -> np.n
     return lam
 
 
-def _qp(P: np.ndarray, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+def solve_qp(P: np.ndarray, q: np.ndarray, C: np.ndarray, lo: np.ndarray, hi: np.ndarray,
         warm: dict | None = None) -> np.ndarray | None:
     """argmin 1/2 d'Pd + q'd subject to lo <= C d <= hi (P diagonal, positive), or None
     when no d meets the rows: a least-distance problem solved through NNLS (Lawson &
@@ -282,29 +286,29 @@ class Fit:
     changes: tuple[str, ...]
 
 
-def _start(mood: Mood, p: Proportions) -> np.ndarray:
+def start_values(mood: Mood, p: Proportions) -> np.ndarray:
     x0 = np.array([np.nan if mood.leg(leg)[dof][k] is None else mood.leg(leg)[dof][k]
-                   for leg, dof, k in _FREE], dtype=float)
+                   for leg, dof, k in FREE_VALUES], dtype=float)
     # the rear hip: the mood's own solution where there is one, else just beyond the hip's
     # other low values (it is the cycle's minimum)
     rear_low = min(mood.support["thigh.x"][3], mood.airborne["thigh.x"][1])
-    sup, air = _legs(np.nan_to_num(x0, nan=rear_low - 2 * ORDER_MARGIN_DEG))
+    sup, air = leg_values(np.nan_to_num(x0, nan=rear_low - 2 * ORDER_MARGIN_DEG))
     roots = [r for r in rear_thigh_roots(sup, air, mood, p, bisections=12) if r < rear_low]
-    x0[_REAR_HIP] = roots[0] if roots else rear_low - 2 * ORDER_MARGIN_DEG
+    x0[REAR_HIP] = roots[0] if roots else rear_low - 2 * ORDER_MARGIN_DEG
     return x0
 
 
-_DEG = np.radians(1.0)  # the ground rows in "leg length x 1 degree"
+GROUND_UNIT = np.radians(1.0)  # the ground rows in "leg length x 1 degree"
 # aim a little beyond the margins the result is held to (the linearisation is inexact)
-_NEED = np.where(_MID_SWING, 1.05 * SWING_MARGIN, 0.5 * _GRAZE)
+GROUND_NEED = np.where(_MID_SWING, 1.05 * SWING_MARGIN, 0.5 * _GRAZE)
 
 
-def _merit(x: np.ndarray, x0: np.ndarray, P: np.ndarray, poses: _Poses,
+def _merit(x: np.ndarray, x0: np.ndarray, P: np.ndarray, poses: Poses,
            p: Proportions) -> float:
     """The distance from the mood's values plus a heavy price on the ground rules broken."""
-    gap, c = _ground(x[None], poses, p)
-    broken = abs(gap[0]) + np.maximum(_NEED - c[0], 0.0).sum()
-    return 0.5 * float((x - x0) @ P @ (x - x0)) + 1e4 * float(broken) / _DEG
+    gap, c = ground_gaps(x[None], poses, p)
+    broken = abs(gap[0]) + np.maximum(GROUND_NEED - c[0], 0.0).sum()
+    return 0.5 * float((x - x0) @ P @ (x - x0)) + 1e4 * float(broken) / GROUND_UNIT
 
 
 @dataclass
@@ -318,36 +322,37 @@ class _Linearised:
     hi: np.ndarray
 
     @classmethod
-    def at(cls, x: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
+    def at(cls, x: np.ndarray, A: np.ndarray, b: np.ndarray, poses: Poses,
            p: Proportions) -> "_Linearised":
         h = 1e-4
-        gap, c = _ground(x[None], poses, p)
-        G, Cc = _ground(x[None] + h * np.eye(_N), poses, p)
+        gap, c = ground_gaps(x[None], poses, p)
+        G, Cc = ground_gaps(x[None] + h * np.eye(N_FREE), poses, p)
         J_gap, J_c = (G - gap[0]) / h, ((Cc - c[0]) / h).T
-        C = np.concatenate([A, J_gap[None] / _DEG, J_c / _DEG])
-        lo = np.concatenate([b - A @ x, [-gap[0] / _DEG], (_NEED - c[0]) / _DEG])
-        hi = np.concatenate([np.full(len(b), np.inf), [-gap[0] / _DEG],
-                             np.full(len(_NEED), np.inf)])
+        C = np.concatenate([A, J_gap[None] / GROUND_UNIT, J_c / GROUND_UNIT])
+        lo = np.concatenate([b - A @ x, [-gap[0] / GROUND_UNIT],
+                             (GROUND_NEED - c[0]) / GROUND_UNIT])
+        hi = np.concatenate([np.full(len(b), np.inf), [-gap[0] / GROUND_UNIT],
+                             np.full(len(GROUND_NEED), np.inf)])
         return cls(x, C, lo, hi)
 
     def step(self, x0: np.ndarray, P: np.ndarray, trust: float, warm: dict) -> np.ndarray | None:
         """The step to the values nearest the mood's ``x0`` that meet these rows, within a
         trust region (widened when the rows cannot be met inside it)."""
-        C = np.concatenate([self.C, np.eye(_N)])
+        C = np.concatenate([self.C, np.eye(N_FREE)])
         for box in (trust, 4 * trust, 16 * trust):
-            d = _qp(P, P @ (self.x - x0), C, np.concatenate([self.lo, np.full(_N, -box)]),
-                    np.concatenate([self.hi, np.full(_N, box)]), warm)
+            d = solve_qp(P, P @ (self.x - x0), C, np.concatenate([self.lo, np.full(N_FREE, -box)]),
+                    np.concatenate([self.hi, np.full(N_FREE, box)]), warm)
             if d is not None:
                 return d
         return None
 
 
-def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
+def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: Poses,
             p: Proportions) -> np.ndarray:
     """The sequential quadratic programme, from the mood's values ``x0``: until the rules
     hold and a step moves no value by half a degree (or no step lowers the merit)."""
-    weight = np.ones(_N)
-    weight[_REAR_HIP] = 0.1  # the stride is free at extended (the paper's section 4)
+    weight = np.ones(N_FREE)
+    weight[REAR_HIP] = 0.1  # the stride is free at extended (the paper's section 4)
     P = np.diag(weight ** 2)
     x, trust, warm = x0.copy(), 8.0, {}
     merit = _merit(x, x0, P, poses, p)
@@ -366,7 +371,7 @@ def _settle(x0: np.ndarray, A: np.ndarray, b: np.ndarray, poses: _Poses,
             if trust < 1e-3:
                 break
             continue
-        if (t * np.abs(d).max() < 0.5 and meets_margins(*_legs(x), poses.mood, p)
+        if (t * np.abs(d).max() < 0.5 and meets_margins(*leg_values(x), poses.mood, p)
                 and _rear_hip_within_limit(x, poses.mood, p)):
             break
         rows = _Linearised.at(x, A, b, poses, p)
@@ -377,26 +382,26 @@ def _rear_hip_within_limit(x: np.ndarray, mood: Mood, p: Proportions) -> bool:
     """Both feet can be put exactly on the ground at extended by the rear hip within its
     joint limit (else the programme must go on: a rear hip stopped at its limit with the
     feet a hair apart has no exact solution for :func:`_fit` to take)."""
-    return bool(rear_thigh_roots(*_legs(x), mood, p, bisections=12))
+    return bool(rear_thigh_roots(*leg_values(x), mood, p, bisections=12))
 
 
 def _fit(mood: Mood, p: Proportions) -> Fit:
-    x0 = _start(mood, p)
-    A, b = _linear_rules(x0)
-    x = _settle(x0, A, b, _Poses(mood), p)
-    sup, air = _legs(x)
+    x0 = start_values(mood, p)
+    A, b = linear_rules(x0)
+    x = _settle(x0, A, b, Poses(mood), p)
+    sup, air = leg_values(x)
     roots = rear_thigh_roots(sup, air, mood, p)  # both feet exactly down
     if roots:
-        x[_REAR_HIP] = min(roots, key=lambda r: abs(r - x[_REAR_HIP]))
-        sup, air = _legs(x)
+        x[REAR_HIP] = min(roots, key=lambda r: abs(r - x[REAR_HIP]))
+        sup, air = leg_values(x)
     # the exact rear hip may eat a little into the fit's own margins; the rules themselves
     # are checked again by solve_keyframes
     ok = (bool(roots) and np.all(A @ x >= b - 0.5 * ORDER_MARGIN_DEG)
           and meets_margins(sup, air, mood, p))
     changes = tuple(
         f"{dof} ({leg} leg) at {KEYFRAMES[k]}: {x0[i]:.1f} -> {x[i]:.1f}"
-        for i, (leg, dof, k) in enumerate(_FREE)
-        if i != _REAR_HIP and abs(x[i] - x0[i]) > 0.05)
+        for i, (leg, dof, k) in enumerate(FREE_VALUES)
+        if i != REAR_HIP and abs(x[i] - x0[i]) > 0.05)
     return Fit(legs=(sup, air) if ok else None, changes=changes)
 
 

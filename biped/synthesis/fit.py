@@ -38,8 +38,9 @@ import numpy as np
 from biped.errors import InputError
 from biped.files.recording import Recording, RecordingError
 from biped.synthesis import skeleton
-from biped.synthesis.bodyfit import (_DEG, _FREE, _N, _NEED, _REAR_HIP, _ground, _legs,
-                                     _linear_rules, _Poses, _qp, _start)
+from biped.synthesis.bodyfit import (FREE_VALUES, GROUND_NEED, GROUND_UNIT, N_FREE, REAR_HIP,
+                                     Poses, ground_gaps, leg_values, linear_rules, solve_qp,
+                                     start_values)
 from biped.synthesis.interp import fritsch_carlson, slopes_of
 from biped.synthesis.keyframes import rear_thigh_roots
 from biped.synthesis.mood import KEYFRAMES, LEG_DOFS, POSTURE_DOFS, Mood
@@ -153,7 +154,7 @@ def _step(H: np.ndarray, g: np.ndarray, C: np.ndarray, lo: np.ndarray,
     H = L L' and e = L'd, a least-distance problem for bodyfit's solver."""
     L = np.linalg.cholesky(H)
     Linv = np.linalg.inv(L)
-    e = _qp(np.eye(len(g)), Linv @ g, C @ Linv.T, lo, hi)
+    e = solve_qp(np.eye(len(g)), Linv @ g, C @ Linv.T, lo, hi)
     return None if e is None else Linv.T @ e
 
 
@@ -259,7 +260,7 @@ def _fit_pelvis(rec: Recording, base: Mood, interp: str) -> dict[str, tuple[floa
 
 def _feasible(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The point nearest ``x`` with A x >= b."""
-    d = _qp(np.eye(len(x)), np.zeros(len(x)), A, b - A @ x, np.full(len(b), np.inf))
+    d = solve_qp(np.eye(len(x)), np.zeros(len(x)), A, b - A @ x, np.full(len(b), np.inf))
     if d is None:
         raise RecordingError("the rules of the paper's Figure 5 leave no values to fit")
     return x + d
@@ -275,7 +276,7 @@ def _weight(curve: np.ndarray) -> float:
     return _TYPICAL_SPREAD_DEG / max(float(np.std(curve)), MIN_SPREAD_DEG)
 
 
-def _leg_model(rec: Recording, poses: _Poses, interp: str) -> tuple[Callable, np.ndarray, list]:
+def _leg_model(rec: Recording, poses: Poses, interp: str) -> tuple[Callable, np.ndarray, list]:
     """The legs' recorded samples as a function of the fit's variables (m, 22)."""
     cols = [c for c in _LEG_COLUMNS if c in rec.curves]
     j = np.array([IDX[c] for c in cols])
@@ -295,55 +296,56 @@ def _fit_legs(rec: Recording, mood: Mood, interp: str,
               p: Proportions) -> tuple[tuple[dict, dict], tuple[str, ...]]:
     """The leg values (support, airborne) nearest the recording under the rules, and the
     values the swing-foot rule moved (none when the plain fit keeps it)."""
-    poses = _Poses(mood)
-    prior = _start(mood, p)
-    A, b = _linear_rules(prior)
+    poses = Poses(mood)
+    prior = start_values(mood, p)
+    A, b = linear_rules(prior)
     model, y, _ = _leg_model(rec, poses, interp)
     prob = _Problem(model, y, prior, A, b)
     x0 = _feasible(A, b, prior)
 
     def gap_row(x: np.ndarray) -> tuple:
         h = 1e-4
-        gap, _ = _ground(np.vstack([x, x + h * np.eye(_N)]), poses, p)
-        row = ((gap[1:] - gap[0]) / h)[None] / _DEG
-        return row, np.array([-gap[0] / _DEG]), np.array([-gap[0] / _DEG])
+        gap, _ = ground_gaps(np.vstack([x, x + h * np.eye(N_FREE)]), poses, p)
+        row = ((gap[1:] - gap[0]) / h)[None] / GROUND_UNIT
+        return row, np.array([-gap[0] / GROUND_UNIT]), np.array([-gap[0] / GROUND_UNIT])
 
     def ground_rows(x: np.ndarray) -> tuple:
         h = 1e-4
-        gap, c = _ground(np.vstack([x, x + h * np.eye(_N)]), poses, p)
-        C = np.concatenate([((gap[1:] - gap[0]) / h)[None], ((c[1:] - c[0]) / h).T]) / _DEG
-        lo = np.concatenate([[-gap[0]], _NEED - c[0]]) / _DEG
-        hi = np.concatenate([[-gap[0]], np.full(len(_NEED), np.inf)]) / _DEG
+        gap, c = ground_gaps(np.vstack([x, x + h * np.eye(N_FREE)]), poses, p)
+        C = np.concatenate([((gap[1:] - gap[0]) / h)[None], ((c[1:] - c[0]) / h).T]) / GROUND_UNIT
+        lo = np.concatenate([[-gap[0]], GROUND_NEED - c[0]]) / GROUND_UNIT
+        hi = np.concatenate([[-gap[0]], np.full(len(GROUND_NEED), np.inf)]) / GROUND_UNIT
         return C, lo, hi
 
     def gap_price(x: np.ndarray) -> float:
-        gap, _ = _ground(x[None], poses, p)
-        return 1e4 * abs(float(gap[0])) / _DEG
+        gap, _ = ground_gaps(x[None], poses, p)
+        return 1e4 * abs(float(gap[0])) / GROUND_UNIT
 
     def ground_price(x: np.ndarray) -> float:
-        gap, c = _ground(x[None], poses, p)
-        return 1e4 * (abs(float(gap[0])) + float(np.maximum(_NEED - c[0], 0).sum())) / _DEG
+        gap, c = ground_gaps(x[None], poses, p)
+        broken = abs(float(gap[0])) + float(np.maximum(GROUND_NEED - c[0], 0).sum())
+        return 1e4 * broken / GROUND_UNIT
 
     def restore(x: np.ndarray) -> np.ndarray:
         return _exact_rear_hip(x, mood, p)
 
     x = _solve(prob, x0, gap_row, gap_price, restore)
     if _keeps_ground(x, mood, p):
-        return _legs(x), ()
+        return leg_values(x), ()
     plain = x
     x = _solve(prob, x, ground_rows, ground_price, restore)
     moves = tuple(f"{dof} ({leg} leg) at {KEYFRAMES[k]}: {plain[i]:.1f} -> {x[i]:.1f}"
-                  for i, (leg, dof, k) in enumerate(_FREE)
-                  if i != _REAR_HIP and abs(x[i] - plain[i]) > 0.05)
-    return _legs(x), moves
+                  for i, (leg, dof, k) in enumerate(FREE_VALUES)
+                  if i != REAR_HIP and abs(x[i] - plain[i]) > 0.05)
+    return leg_values(x), moves
 
 
 def _exact_rear_hip(x: np.ndarray, mood: Mood, p: Proportions) -> np.ndarray:
     """The rear hip at the root of "both feet on the ground" nearest its fitted value."""
-    roots = rear_thigh_roots(*_legs(x), mood, p, bisections=40)
+    roots = rear_thigh_roots(*leg_values(x), mood, p, bisections=40)
     if roots:
         x = x.copy()
-        x[_REAR_HIP] = min(roots, key=lambda r: abs(r - x[_REAR_HIP]))
+        x[REAR_HIP] = min(roots, key=lambda r: abs(r - x[REAR_HIP]))
     return x
 
 
@@ -354,7 +356,7 @@ def _keeps_ground(x: np.ndarray, mood: Mood, p: Proportions) -> bool:
     from biped.synthesis.bodyfit import meets_margins
     from biped.synthesis.walk import build_walk
 
-    s, a = _written_legs(*_legs(x), mood, p)
+    s, a = _written_legs(*leg_values(x), mood, p)
     m = replace(mood, support=MappingProxyType(s), airborne=MappingProxyType(a))
     try:
         for interp in ("linear", "smooth"):

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from biped.viz.plot import (CLAMP_COLOR, COMPARE_COLOR, MAIN_COLOR, _mark_keyframes,
-                            _new_figure, draw_clamped_spans, draw_servo_limits,
+from biped.viz.plot import (CLAMP_COLOR, COMPARE_COLOR, MAIN_COLOR, mark_keyframes,
+                            new_figure, draw_clamped_spans, draw_servo_limits,
                             servo_panels, servo_row_range)
 
 __all__ = ["ServoCycle", "robot_servo_cycle", "paper_servo_cycle", "gait_servo_figure",
@@ -100,7 +100,7 @@ def gait_servo_figure(robot: ServoCycle, servo_map: Any, *, rate_hz: float, capt
     (another mood's robot gait) faintly behind; a legend names each curve."""
     rows = servo_panels(servo_map)
     height = 1.9 * len(rows) + 2.4
-    fig = _new_figure(11.0, height, layout=None)
+    fig = new_figure(11.0, height, layout=None)
     fig.subplots_adjust(left=0.06, right=0.985, bottom=0.5 / height, top=1 - 1.3 / height,
                         wspace=0.16, hspace=0.45)
     axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
@@ -118,7 +118,7 @@ def gait_servo_figure(robot: ServoCycle, servo_map: Any, *, rate_hz: float, capt
                 continue
             joint = servo_map.servos[s].joint
             gid = f"{mood}:robot:servo:{joint}"
-            _mark_keyframes(ax, label=False, ticks=r == 0 and c == 0)
+            mark_keyframes(ax, label=False, ticks=r == 0 and c == 0)
             draw_servo_limits(ax, y0, y1, lower[s], upper[s], gid)
             if compare is not None:
                 ax.plot(compare.percent, compare.deg[:, s], color=COMPARE_COLOR, lw=1.6,
@@ -185,7 +185,7 @@ def zmp_figure(walk: Any, *, rate_hz: float = ZMP_RATE_HZ, caption: str = "") ->
     plan_margin = float(track.entries[0].params.zmp_margin_m)
     steady = (fr.cycles >= 1.0) & (fr.cycles <= 2.0)
 
-    fig = _new_figure(11.0, 8.0)
+    fig = new_figure(11.0, 8.0)
     top, low = fig.subplots(2, 1, height_ratios=[2.2, 1.0])
     for k, (poly, both, _) in enumerate(_unique_supports(fr)):
         if both:

@@ -69,7 +69,7 @@ def require_matplotlib() -> Any:
     return matplotlib
 
 
-def _new_figure(width: float, height: float, layout: str | None = "constrained") -> Any:
+def new_figure(width: float, height: float, layout: str | None = "constrained") -> Any:
     require_matplotlib()
     from matplotlib.figure import Figure
 
@@ -115,7 +115,7 @@ def sample_cycle(walk: Any, percent: np.ndarray) -> Any:
     return walk.sample(np.asarray(percent, dtype=float) / 100.0 * float(walk.period_s))
 
 
-def _mark_keyframes(ax: Any, *, label: bool, ticks: bool = True) -> None:
+def mark_keyframes(ax: Any, *, label: bool, ticks: bool = True) -> None:
     """Keyframe instants as vertical lines, their names on a top axis (``label``), and
     the x range and ticks (``ticks``: once is enough for axes sharing x, which share them)."""
     for name, pct in KEYFRAME_INSTANTS:
@@ -141,7 +141,7 @@ def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int =
     Lines carry ``gid`` ``"<mood>:<dof>"``; the comparison walk's lines are drawn faintly
     behind.  Keyframe values are marked with dots (``gid`` ``"<mood>:<dof>:keyframes"``).
     """
-    fig = _new_figure(11.0, 13.0)
+    fig = new_figure(11.0, 13.0)
     percent = cycle_percent(samples)
     frames = sample_cycle(walk, percent)
     name = mood_label(walk)
@@ -154,7 +154,7 @@ def joint_curves_figure(walk: Any, compare: Any | None = None, *, samples: int =
     for k, dof in enumerate(PANEL_DOFS):
         ax = axes.flat[k]
         col = skeleton.DOF_INDEX[dof]
-        _mark_keyframes(ax, label=k < 2, ticks=k == 0)  # the axes share x
+        mark_keyframes(ax, label=k < 2, ticks=k == 0)  # the axes share x
         ax.axhline(0.0, color="#888888", lw=0.6, zorder=0)
         if other_frames is not None:
             ax.plot(percent, other_frames.angles[:, col], color=COMPARE_COLOR, lw=1.6,
@@ -249,7 +249,7 @@ def keyframes_figure(walk: Any, compare: Any | None = None, *, speed: float = 1.
     row): x forward, z up, ground line, support foot marked with triangles.  Lines carry
     ``gid`` ``"<mood>:<keyframe>:<chain>"`` with world x and z of the drawn points."""
     walks = [walk] + ([compare] if compare is not None else [])
-    fig = _new_figure(12.0, 4.2 * len(walks))
+    fig = new_figure(12.0, 4.2 * len(walks))
     axes = np.atleast_2d(fig.subplots(len(walks), len(KEYFRAMES), sharey=True))
     for row, w in enumerate(walks):
         kf = w.keyframe_poses()
@@ -376,7 +376,7 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
     rows = servo_panels(servo_map)
     height = 1.9 * len(rows) + 2.2
     # a fixed layout: the constrained one doubles the drawing time of twenty panels
-    fig = _new_figure(11.0, height, layout=None)
+    fig = new_figure(11.0, height, layout=None)
     fig.subplots_adjust(left=0.06, right=0.985, bottom=0.5 / height, top=1 - 1.7 / height,
                         wspace=0.16, hspace=0.45)
     axes = fig.subplots(len(rows), 2, sharex=True, squeeze=False)
@@ -393,7 +393,7 @@ def servo_curves_figure(walk: Any, servo_map: Any, *, rate_hz: float = 50.0,
                 continue
             spec = servo_map.servos[s]
             gid = f"{name}:servo:{spec.joint}"
-            _mark_keyframes(ax, label=r == 0, ticks=r == 0 and c == 0)  # the axes share x
+            mark_keyframes(ax, label=r == 0, ticks=r == 0 and c == 0)  # the axes share x
             draw_servo_limits(ax, y0, y1, lower[s], upper[s], gid)
             if other_deg is not None:
                 ax.plot(other_pct, other_deg[:, s], color=COMPARE_COLOR, lw=1.6, alpha=0.5,
@@ -442,5 +442,5 @@ __all__: Sequence[str] = (
     "INSTALL_HINT", "KEYFRAMES", "KEYFRAME_INSTANTS", "PANEL_DOFS", "require_matplotlib",
     "joint_curves_figure", "keyframes_figure", "servo_curves_figure", "servo_cycle",
     "servo_panels", "walk_caption", "stick_chains", "end_points", "sample_cycle", "cycle_percent",
-    "dof_label", "mood_label", "save_png",
+    "dof_label", "mood_label", "save_png", "new_figure", "mark_keyframes",
 )
