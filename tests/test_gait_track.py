@@ -100,6 +100,16 @@ def test_cycles_entries_and_labels(schedule):
     i = int(np.argmax((fr.entry == 1) & (fr.weight > 0.35) & (fr.weight < 0.45)))
     assert tr.label(fr.entry[i], fr.weight[i]) == f"normal->tired {fr.weight[i]:.0%}"
     assert tr.label(2, 1.0) == "brisk"
+    # the paper's walk says a change in the same words
+    from biped.play.schedule import ScheduledWalk
+    from biped.synthesis.mood import load_mood
+    from biped.synthesis.walk import build_walk
+
+    labels = [e.label for e in tr.entries]
+    paper = ScheduledWalk([build_walk(load_mood(m), "op3") for m in labels], [2, 2, 2],
+                          labels=labels)
+    for k, w in ((0, 1.0), (fr.entry[i], fr.weight[i]), (2, 0.5), (2, 1.0)):
+        assert paper.mood_label(k, w) == tr.label(k, w)
     # each entry starts at a right strike, its first cycle is the change
     starts = [float(t[np.argmax(fr.entry == k)]) for k in (1, 2)]
     assert fr.cycles[np.searchsorted(t, starts[0])] == pytest.approx(2.0, abs=0.02)
@@ -181,6 +191,19 @@ def test_a_scheduled_walk_can_stop_early_but_not_later(op3, schedule):
     assert fr.entry.max() <= 1  # stopped in the normal or the first tired cycle
     late = GaitTrack(body, [("normal", 2), ("tired", 2), ("brisk", 2)], config=config)
     assert late.request_stop(planned - 0.5) == planned
+
+
+def test_a_count_walks_the_nearest_whole_cycles_a_half_up_as_play_counts(op3, tracks):
+    from biped.gait.track import round_cycles
+    from biped.play.robot_walk import whole_cycles
+
+    body, config = op3
+    tr = GaitTrack(body, [("normal", 2.5)], config=config)  # the tables: tracks' cache
+    assert tr.entries[0].cycles == 3 and tr.duration_s == tracks["normal"].duration_s
+    assert whole_cycles([("normal", 2.5)])[0] == [3]
+    assert [round_cycles(n) for n in (0.5, 1.49, 1.5, 2.5, 3.5, 4.5)] == [1, 1, 2, 3, 4, 5]
+    for n in np.arange(0.25, 8.0, 0.25):  # an entry before the last: at least one cycle
+        assert whole_cycles([("normal", n), ("tired", None)])[0][0] == max(1, round_cycles(n))
 
 
 def test_every_frame_keeps_the_zmp_margin_through_start_changes_and_stop(schedule):

@@ -243,6 +243,8 @@ def test_pseudo_terminal_unplugged_mid_walk_exit_4_one_line_telemetry_whole(tmp_
     (["--mood", "normal", "--dry-run", "--speed", "fast"], "--speed", "valid: auto, or a factor > 0 and <= 4"),
     (["--mood", "normal", "--dry-run", "--speed", "100"], "--speed", "valid: auto, or a factor > 0 and <= 4"),
     (["--mood", "normal", "--dry-run", "--rate", "5000"], "--rate", "<= 1000"),
+    (["--mood", "normal", "--dry-run", "--rate", "6"], "--rate",
+     "valid: more than 6.67 Hz with the robot gait"),
 ])
 def test_refused_before_anything_moves_in_one_line(capsys, monkeypatch, args, key, words):
     from biped.cli import main

@@ -197,6 +197,32 @@ def test_what_the_robot_gait_cannot_play_is_one_line_naming_the_option(option, k
     assert code == 2 and len(err) == 1 and f"error: {key}:" in err[0] and "valid:" in err[0]
 
 
+def test_the_stop_notice_covers_what_the_player_has_sampled_ahead():
+    """A stop is asked at frame k after frame k + 1 was prepared, which may begin a chunk:
+    the track's notice must cover that chunk at every rate play accepts for the robot gait
+    (and play refuses the rest: below 6.67 Hz one frame is longer than the notice)."""
+    from biped import defaults
+    from biped.errors import UsageError
+    from biped.gait.track import STOP_NOTICE_S
+    from biped.play.frames import LOOKAHEAD_S, WalkFrames
+    from biped.play.session import check_stop_notice
+
+    assert LOOKAHEAD_S < STOP_NOTICE_S
+    accepted = []
+    for rate in np.arange(0.5, defaults.MAX_RATE_HZ + 1e-9, 0.05):
+        try:
+            check_stop_notice(rate)
+        except UsageError:
+            continue
+        accepted.append(rate)
+        for ahead in (LOOKAHEAD_S, 0.0):  # the player's, and with balance one frame
+            frames = WalkFrames(None, None, rate, lookahead_s=ahead)
+            assert frames.chunk / rate < STOP_NOTICE_S, (rate, ahead)
+    # only the rates at which one frame is longer than the notice are refused
+    assert min(accepted) == pytest.approx(6.7) and len(accepted) == len(
+        np.arange(6.7, defaults.MAX_RATE_HZ + 1e-9, 0.05))
+
+
 def test_counts_the_track_cannot_walk_are_said_and_walked_as_whole_cycles(config, tmp_path):
     from biped.play.robot_walk import whole_cycles
 

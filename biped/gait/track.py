@@ -60,14 +60,24 @@ from biped.gait.steer import MAX_TURN_DEG, Steering
 from biped.gait.support import support_margins
 from biped.gait.table import FIELDS, STEP_S, tabulate
 from biped.gait.transitions import plan_change, plan_start, plan_stop
+from biped.synthesis.mood import load_mood, schedule_label
 
-__all__ = ["GaitTrack", "TrackFrames", "TrackChecks", "TrackEntry", "STOP_NOTICE_S"]
+__all__ = ["GaitTrack", "TrackFrames", "TrackChecks", "TrackEntry", "STOP_NOTICE_S",
+           "round_cycles"]
 
-#: a stop never changes what was planned before its request time plus this (the player
-#: maps 0.1 s ahead)
+#: a stop never changes what was planned before its request time plus this: more than the
+#: player has sampled ahead when it asks (:func:`biped.play.frames.sampled_ahead_s`, 0.1 s;
+#: ``biped play`` refuses a rate at which it is not)
 STOP_NOTICE_S = 0.15
 _CHECK_RATE_HZ = 1000.0  # joint speeds and limits
 _MARGIN_RATE_HZ = 250.0  # the ZMP's margin
+
+
+def round_cycles(n: float) -> int:
+    """A count of cycles as a track walks it: the nearest whole number, a half up (2.5
+    walks 3).  ``biped play`` counts with the same rule
+    (:func:`biped.play.robot_walk.whole_cycles`)."""
+    return int(math.floor(float(n) + 0.5))
 
 
 @dataclass(frozen=True)
@@ -290,14 +300,12 @@ class GaitTrack:
             if not (math.isfinite(c) and c > 0):
                 raise InputError(f"entry {i + 1}: {cycles!r} cycles; valid: a number > 0",
                                  key="schedule")
-            count = max(1, int(math.floor(c + 0.5)))
+            count = max(1, round_cycles(c))
         if isinstance(walk, GaitParams):
             return TrackEntry(walk, count, f"walk {i + 1}")
         if self.config is None:
             raise InputError(f"entry {i + 1}: a mood needs the robot config (its limits)",
                              key="schedule")
-        from biped.synthesis.mood import load_mood
-
         mood = load_mood(walk)
         return TrackEntry(gait_params(mood, self.body, self.config), count, mood.name)
 
@@ -439,9 +447,7 @@ class GaitTrack:
 
     def label(self, entry: int, weight: float) -> str:
         """The status line's mood: ``tired`` or, inside a change, ``normal->tired 40%``."""
-        if entry == 0 or weight >= 1.0:
-            return self.entries[entry].label
-        return f"{self.entries[entry - 1].label}->{self.entries[entry].label} {weight:.0%}"
+        return schedule_label([e.label for e in self.entries], entry, weight)
 
     def request_stop(self, t_s: float) -> float:
         """Stop the walk: it walks on to the end of the step in progress at ``t_s`` (the

@@ -9,10 +9,23 @@ import numpy as np
 from biped.play.schedule import ScheduledFrame, ScheduledWalk
 from biped.servo.mapping import Mapped
 
-__all__ = ["LOOKAHEAD_S", "WalkFrames"]
+__all__ = ["LOOKAHEAD_S", "WalkFrames", "chunk_frames", "sampled_ahead_s"]
 
 #: walking time sampled and mapped ahead in one go
 LOOKAHEAD_S = 0.1
+
+
+def chunk_frames(rate_hz: float, lookahead_s: float = LOOKAHEAD_S) -> int:
+    """Frames sampled and mapped in one go: ``lookahead_s`` of walking, at least one."""
+    return max(1, round(float(rate_hz) * lookahead_s))
+
+
+def sampled_ahead_s(rate_hz: float, lookahead_s: float = LOOKAHEAD_S) -> float:
+    """How far past frame k's time the walk has been sampled when frame k has been sent:
+    the player prepares frame k + 1 while k is on the wire, and that may begin a chunk, so
+    up to frame k + chunk.  A stop asked then must leave that much of the plan as it was
+    (the robot gait's notice, :data:`biped.gait.track.STOP_NOTICE_S`, is more)."""
+    return chunk_frames(rate_hz, lookahead_s) / float(rate_hz)
 
 
 class WalkFrames:
@@ -29,7 +42,7 @@ class WalkFrames:
         self.walk = walk
         self.map = servomap
         self.rate_hz = float(rate_hz)
-        self.chunk = max(1, round(self.rate_hz * lookahead_s))
+        self.chunk = chunk_frames(self.rate_hz, lookahead_s)
         self._start = 0
         self._frames: list[ScheduledFrame] = []
         self._mapped: Mapped | None = None

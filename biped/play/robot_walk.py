@@ -134,7 +134,10 @@ def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int 
     """The cycles the track walks for each entry, and a line for each count it changes.  A
     track walks whole cycles; the start counts as the first entry's first cycle, a change
     window as its entry's first, and the stop as the last entry's last, so the last entry
-    walks at least two (its first and its stop) and every other at least one."""
+    walks at least two (its first and its stop) and every other at least one; a count is
+    rounded as the track rounds it (:func:`~biped.gait.track.round_cycles`: 2.5 walks 3)."""
+    from biped.gait.track import round_cycles
+
     counts: list[int | None] = []
     notes: list[str] = []
     for i, (spec, n) in enumerate(entries):
@@ -142,10 +145,10 @@ def whole_cycles(entries: Sequence[tuple[str, float | None]]) -> tuple[list[int 
             counts.append(None)
             continue
         least = 2 if i == len(entries) - 1 else 1
-        k = max(least, round(n))
+        k = max(least, round_cycles(n))
         counts.append(k)
         if k != n:
-            if round(n) >= least:
+            if round_cycles(n) >= least:
                 why = "whole cycles"
             elif len(entries) == 1:
                 why = f"at least {least}: the start and the stop take a cycle each"

@@ -296,6 +296,6 @@ class ScheduledWalk:
         return float(np.sum(0.5 * (per[1:] + per[:-1]) * np.diff(c)))
 
     def mood_label(self, entry: int, weight: float) -> str:
-        if entry == 0 or weight >= 1.0:
-            return self.labels[entry]
-        return f"{self.labels[entry - 1]}->{self.labels[entry]} {weight:.0%}"
+        from biped.synthesis.mood import schedule_label
+
+        return schedule_label(self.labels, entry, weight)

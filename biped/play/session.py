@@ -176,6 +176,8 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
     """The request's numbers (:mod:`biped.validate`), the telemetry file, ``fast`` only on
     the emulated robot: refused before anything is built or opened."""
     validate.positive(request.rate_hz, "--rate", at_most=defaults.MAX_RATE_HZ)
+    if defaults.Gait(request.gait) is defaults.Gait.ROBOT:
+        check_stop_notice(request.rate_hz)
     if request.cycles is not None:
         validate.positive(request.cycles, "--cycles")
     if request.duration_s is not None:
@@ -195,6 +197,22 @@ def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
         from biped.files.atomic import check_writable
 
         check_writable(request.telemetry, key="--telemetry", probe=True)
+
+
+def check_stop_notice(rate_hz: float) -> None:
+    """The robot gait's stop leaves the plan as it was for its notice after the frame it is
+    asked at; the player has sampled further than that at rates below about 6.7 Hz (one
+    frame is longer than the notice), so those are refused."""
+    from biped.gait.track import STOP_NOTICE_S
+    from biped.play.frames import LOOKAHEAD_S, sampled_ahead_s
+
+    ahead = max(sampled_ahead_s(rate_hz, LOOKAHEAD_S), sampled_ahead_s(rate_hz, 0.0))
+    if ahead >= STOP_NOTICE_S:
+        raise UsageError(f"{rate_hz:g} Hz: the player samples the walk {ahead:.3f} s ahead "
+                         f"at this rate, and a stop of the robot gait changes its plan from "
+                         f"{STOP_NOTICE_S:g} s after it is asked; valid: more than "
+                         f"{1 / STOP_NOTICE_S:.3g} Hz with the robot gait (or --gait paper)",
+                         key="--rate")
 
 
 def check_steering(request: PlayRequest) -> None:

@@ -61,13 +61,13 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 from biped.synthesis import skeleton
 from biped.errors import MoodError
 from biped.yamlio import YamlMap, did_you_mean, key_lines, read_yaml
 
-__all__ = ["Mood", "load_mood", "list_moods", "blend", "MOOD_DIR", "KEYFRAMES", "LEG_DOFS",
+__all__ = ["Mood", "load_mood", "list_moods", "blend", "schedule_label", "MOOD_DIR", "KEYFRAMES", "LEG_DOFS",
            "POSTURE_DOFS", "DERIVED", "mood_names", "default_double_support"]
 
 MOOD_DIR = Path(__file__).with_name("moods")
@@ -443,6 +443,15 @@ def blend(a: Mood, b: Mood, weight: float, *, name: str | None = None) -> Mood:
                 pelvis_z=tuple(mix(x, y) for x, y in zip(a.pelvis_z, b.pelvis_z)),
                 hands=MappingProxyType(hands), posture=MappingProxyType(posture),
                 file=b.file, origin={})
+
+
+def schedule_label(labels: Sequence[str], entry: int, weight: float) -> str:
+    """The status line's mood for a schedule of moods (``labels``) at ``entry``, ``weight``
+    of the way into its change from the entry before (1: settled): ``tired`` or, inside a
+    change, ``normal->tired 40%``.  The paper's walk and the robot gait say it alike."""
+    if entry == 0 or weight >= 1.0:
+        return labels[entry]
+    return f"{labels[entry - 1]}->{labels[entry]} {weight:.0%}"
 
 
 def _names_a_mood(spec: str) -> bool:
