@@ -2,8 +2,8 @@
 
 Checked on the OP3 with every shipped mood at the derived factors: the same frames at
 any rate; within 0.05 deg of the engine's own sample; schedule changes without a jump in
-command or speed; a stop leaves the frames before its notice unchanged and ends
-standing; the multi-body ZMP inside the support polygon with the margin in every frame,
+command or speed; a stop (a new plan; the track it is asked of stays as it is) leaves
+the frames before its notice unchanged and ends standing; the multi-body ZMP inside the support polygon with the margin in every frame,
 start, changes and stop included; commands within the joint and speed limits.
 """
 
@@ -136,12 +136,16 @@ def test_schedule_changes_have_no_jump_in_command_or_speed(schedule):
 
 @pytest.mark.parametrize("when", [3.05, 3.4, 3.9])  # either half of the cycle
 def test_a_stop_changes_nothing_before_its_notice_and_ends_standing(op3, when):
-    tr = open_track(op3)
-    assert tr.duration_s is None
-    before = tr.sample(np.arange(0.0, when + 2.0, 1 / 125))
-    end = tr.request_stop(when)
-    assert tr.duration_s == end and end > when + STOP_NOTICE_S
-    assert tr.request_stop(when + 1.0) == end  # asked again: the same stop
+    walking = open_track(op3)
+    assert walking.duration_s is None
+    before = walking.sample(np.arange(0.0, when + 2.0, 1 / 125))
+    tr = walking.with_stop(when)
+    end = tr.duration_s
+    assert end is not None and end > when + STOP_NOTICE_S
+    assert tr.with_stop(when + 1.0) is tr  # asked again: the same stop
+    # a stop is a new plan: the walk it was asked of goes on as it was
+    assert walking.duration_s is None
+    assert np.array_equal(walking.sample(before.time_s).command_deg, before.command_deg)
     after = tr.sample(before.time_s)
     keep = before.time_s < when + STOP_NOTICE_S
     assert np.array_equal(before.command_deg[keep], after.command_deg[keep])
@@ -169,8 +173,8 @@ def test_a_stop_begins_at_the_strike_that_ends_the_step_in_progress(op3):
     # from the first notice a strike of the periodic stretch can serve, over a cycle
     earliest = cycle.t0 + first._walks[cycle.walk].stops[Side.RIGHT].diverge_s - STOP_NOTICE_S
     for when in np.linspace(earliest, earliest + T, 9):
-        tr = open_track(op3)
-        end = tr.request_stop(when)
+        tr = first.with_stop(when)  # one walk, stopped at each time in turn
+        end = tr.duration_s
         stop = tr.timeline[-1]
         strike = stop.t0 - stop.local0
         sides.add(next(s for s, p in tr._walks[stop.walk].stops.items() if p is stop.part))
@@ -181,16 +185,15 @@ def test_a_stop_begins_at_the_strike_that_ends_the_step_in_progress(op3):
     assert sides == {Side.LEFT, Side.RIGHT}
 
 
-def test_a_scheduled_walk_can_stop_early_but_not_later(op3, schedule):
-    body, config = op3
-    tr = GaitTrack(body, [("normal", 2), ("tired", 2), ("brisk", 2)], config=config)
+def test_a_scheduled_walk_can_stop_early_but_not_later(schedule):
+    tr = schedule  # shared with other tests: a stop leaves it as it is
     planned = tr.duration_s
-    early = tr.request_stop(3.0)
-    assert early < planned
-    fr = tr.sample(np.arange(0, early + 0.5, 0.01))
+    stopped = tr.with_stop(3.0)
+    early = stopped.duration_s
+    assert early < planned and tr.duration_s == planned
+    fr = stopped.sample(np.arange(0, early + 0.5, 0.01))
     assert fr.entry.max() <= 1  # stopped in the normal or the first tired cycle
-    late = GaitTrack(body, [("normal", 2), ("tired", 2), ("brisk", 2)], config=config)
-    assert late.request_stop(planned - 0.5) == planned
+    assert tr.with_stop(planned - 0.5).duration_s == planned
 
 
 def test_a_count_walks_the_nearest_whole_cycles_a_half_up_as_play_counts(op3, tracks):

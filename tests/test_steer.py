@@ -277,8 +277,10 @@ def test_a_live_change_of_stride_splices_a_change_window_at_a_strike(config):
     adv = np.ptp(after.foot_pos[late, :, 0].mean(axis=1))
     adv0 = np.ptp(before.foot_pos[late, :, 0].mean(axis=1))
     assert adv == pytest.approx(0.5 * adv0, rel=0.15)
-    end = track.request_stop(at + 3 * T)
-    assert track.duration_s == end
+    stopped = track.with_stop(at + 3 * T)
+    assert stopped.duration_s is not None and track.duration_s is None  # a new plan
+    keep = t < at + 3 * T + STOP_NOTICE_S
+    assert np.array_equal(stopped.sample(t[keep]).command_deg, after.command_deg[keep])
 
 
 def _settle(driver):
@@ -288,7 +290,7 @@ def _settle(driver):
 
 def test_the_driver_takes_commands_and_refuses_what_comes_faster_than_the_walk_can_change(config):
     walk = _open(config)
-    d = Driver(walk.track, walk.params_for, DriveState("normal", 1.0, 0.0))
+    d = Driver(walk, walk.params_for, DriveState("normal", 1.0, 0.0))
     try:
         assert d.turn(1.0, 15.0).accepted
         r = d.turn(1.01, 22.5)

@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     box: dict = {}
 
     def on_walk(walk) -> None:
-        driver = Driver(walk.track, walk.params_for,
+        driver = Driver(walk, walk.params_for,
                         DriveState(args.mood, float(args.stride), float(args.turn)),
                         moods=KEY_MOODS)
         shown = [-1.0, ""]

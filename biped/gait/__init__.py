@@ -15,7 +15,7 @@ a mood in, its walk on the robot; a schedule of moods in, a playable track out.
     track = GaitTrack(body, [("normal", 3), ("tired:0.5", None)], config=config)
     fr = track.sample(times_s)                  # tabulated: microseconds a frame
     fr.command_deg, fr.cycles, track.label(fr.entry[0], fr.weight[0])
-    end = track.request_stop(t)                 # walks to the end of its step, then stands
+    stopped = track.with_stop(t)                # a new plan: to the end of its step, then stands
 
 Modules: :mod:`~biped.gait.mjcf` (reader), :mod:`~biped.gait.body` (mass and kinematic
 model), :mod:`~biped.gait.ik` (leg IK), :mod:`~biped.gait.lipm` (cart-table model),

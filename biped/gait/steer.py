@@ -46,6 +46,8 @@ not balanced again).
 from __future__ import annotations
 
 import bisect
+import copy
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Protocol, Sequence
@@ -168,6 +170,21 @@ class Steering:
         self._frozen = max(self._frozen, float(notice_s))
         self._cut = min(self._cut, float(notice_s))
         self._horizon = -1.0
+
+    def bound_to(self, track: StraightTrack, notice_s: float | None) -> "Steering":
+        """This steering for ``track``, a stop of the walk it steers (changed from
+        ``notice_s`` on; None: not at all): a copy, so this one steers its own walk on
+        unchanged; the footprints found so far and their turns are kept."""
+        new = copy.copy(self)
+        new.track = track
+        new.rates = list(self.rates)
+        new._landings = [dataclasses.replace(g) for g in self._landings]
+        new._by_foot = [[(i, g) for i, g in enumerate(new._landings) if g.foot == k]
+                        for k in range(2)]
+        new._tables = {}
+        if notice_s is not None:
+            new.invalidate(notice_s)
+        return new
 
     def set_rate(self, from_s: float, deg_per_cycle: float) -> None:
         self.rates.append((float(from_s), float(deg_per_cycle)))
@@ -430,8 +447,6 @@ class Steering:
 
     def apply(self, fr: TrackFrames) -> TrackFrames:
         """The straight frames ``fr`` turned (see the module)."""
-        import dataclasses
-
         t = fr.time_s
         if len(t) == 0:
             return fr

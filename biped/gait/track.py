@@ -6,7 +6,7 @@ once and sampled by interpolation (microseconds a frame, the same curves at any 
     fr.command_deg        # (N, J) servo commands, body joint order, sag/lag compensated
     fr.angles_deg         # (N, J) the planned angles
     fr.cycles, fr.entry, fr.weight, track.label(fr.entry[i], fr.weight[i])
-    end = track.request_stop(t)   # the walk ends standing at `end`
+    stopped = track.with_stop(t)  # a new plan: ends standing at stopped.duration_s
 
 Timeline (each part one cycle unless periodic): the start (standing, the weight shift,
 the first two steps) in entry 0's walk; its cycles; at each change of entry one change
@@ -26,7 +26,8 @@ walk, each change window and each walk's two stops (from the right foot's strike
 from the left's), every one computed when the track is built (a stop can be asked at any
 time) and cached (:mod:`biped.gait.cache`, in this process and on disk).
 
-:meth:`GaitTrack.request_stop` at t: the stop begins at the strike of the periodic walk
+:meth:`GaitTrack.with_stop` at t (a new track; the plan is never changed in place by a
+stop): the stop begins at the strike of the periodic walk
 that ends the step in progress, the earliest such that nothing planned before
 t + ``STOP_NOTICE_S`` changes (the stop is the cycle itself until the first foot's last
 lift-off, so it may begin at a strike already past); a stop asked during a start or a
@@ -35,6 +36,7 @@ change window begins at the next periodic strike that allows it.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -265,7 +267,7 @@ class GaitTrack:
             if a != b and (a, b) not in self._changes:
                 self._changes[(a, b)] = self._change_part(a, b)
         self._segments = self._timeline()
-        self._stopped = self._segments[-1].kind == "stop"  # the timeline ends standing
+        self._ends = self._segments[-1].kind == "stop"  # the timeline ends standing
         self._stop_asked = False
         self._steering: Steering | None = (Steering(self) if any(e.turn_deg for e in self.entries)
                                            else None)
@@ -438,7 +440,7 @@ class GaitTrack:
     @property
     def duration_s(self) -> float | None:
         """Where the walk ends standing (None while open-ended)."""
-        return self._segments[-1].t1 if self._stopped else None
+        return self._segments[-1].t1 if self._ends else None
 
     @property
     def timeline(self) -> tuple[_Segment, ...]:
@@ -449,15 +451,15 @@ class GaitTrack:
         """The status line's mood: ``tired`` or, inside a change, ``normal->tired 40%``."""
         return schedule_label([e.label for e in self.entries], entry, weight)
 
-    def request_stop(self, t_s: float) -> float:
-        """Stop the walk: it walks on to the end of the step in progress at ``t_s`` (the
-        right or the left foot's strike), never changing a frame before
-        ``t_s + STOP_NOTICE_S``, then stops to standing.  Returns the time it stands
-        still.  A schedule with counts stops there or earlier; asked again, the first
-        stop holds."""
+    def with_stop(self, t_s: float) -> "GaitTrack":
+        """This walk stopped at ``t_s``, as a new track (this one stays as it is): it walks
+        on to the end of the step in progress at ``t_s`` (the right or the left foot's
+        strike), never changing a frame before ``t_s + STOP_NOTICE_S``, then stops to
+        standing; its :attr:`duration_s` is when it stands still.  A schedule with counts
+        stops there or earlier; a track that is already such a stop is returned as it is
+        (the first stop holds)."""
         if self._stop_asked:
-            return self._segments[-1].t1
-        self._stop_asked = True
+            return self
         notice = float(t_s) + STOP_NOTICE_S
         for k, seg in enumerate(self._segments):
             if seg.kind != "cycle":
@@ -481,14 +483,26 @@ class GaitTrack:
             x = seg.x0 + (j // 2) * seg.stride + (0.0 if side is Side.RIGHT else seg.stride / 2)
             segs = self._segments[:k + 1]
             segs[k] = dataclasses.replace(seg, t1=math.inf)
-            self._segments = self._with_stop(segs, k, s, x, seg.cycles0 + 0.5 * j, side)
-            self._stopped = True
-            if self._steering is not None:
-                self._steering.invalidate(notice)
-            return self._segments[-1].t1
-        if self._stopped:  # too late to stop before the schedule's own end
-            return self._segments[-1].t1
+            return self._stopped(self._with_stop(segs, k, s, x, seg.cycles0 + 0.5 * j, side),
+                                 notice)
+        if self._ends:  # too late to stop before the schedule's own end
+            return self._stopped(list(self._segments), None)
         raise GaitPlanError("no strike of a periodic walk is left to stop at", key="stop")
+
+    def _stopped(self, segments: list[_Segment], notice: float | None) -> "GaitTrack":
+        """A copy of this track ending in ``segments`` (its stop), what it shares with this
+        one copied where this one may still grow (a live change adds walks and windows);
+        its steering, if any, found again from ``notice`` on."""
+        new = copy.copy(self)
+        new._segments = segments
+        new._ends = True
+        new._stop_asked = True
+        new._walks = list(self._walks)
+        new._walk_of = list(self._walk_of)
+        new._changes = dict(self._changes)
+        if self._steering is not None:
+            new._steering = self._steering.bound_to(new, notice)
+        return new
 
     def steady_s(self) -> tuple[float, float]:
         """Track time from the end of the start to the beginning of the stop (its end
@@ -508,7 +522,7 @@ class GaitTrack:
         run beside :meth:`sample` (it only adds tables).  :meth:`commit_change` splices it
         in.  Refused (GaitPlanError) when the track is stopping or the tables go beyond
         the joints' limits."""
-        if self._stopped or self._segments[-1].kind != "cycle":
+        if self._ends or self._segments[-1].kind != "cycle":
             raise GaitPlanError("the walk is stopping: no change is left to make", key="change")
         a = self._segments[-1].walk
         b = next((i for i, w in enumerate(self._walks) if w.params == entry.params), None)
@@ -567,7 +581,7 @@ class GaitTrack:
         (nothing planned before that changes), and its walk goes on until stopped.
         Returns the strike's time (the change is complete one cycle later)."""
         seg = self._segments[-1]
-        if self._stopped or seg.kind != "cycle" or seg.walk != prepared.source:
+        if self._ends or seg.kind != "cycle" or seg.walk != prepared.source:
             raise GaitPlanError("the walk changed since this change was prepared",
                                 key="change")
         notice = float(t_s) + STOP_NOTICE_S
@@ -605,7 +619,7 @@ class GaitTrack:
     def end_pose_deg(self) -> np.ndarray:
         """(J,) the planned angles standing at the end (degrees): the stop's of the walk
         in force when it stops (the last entry's while open-ended)."""
-        if self._stopped:
+        if self._ends:
             return self.sample(np.array([self._segments[-1].t1])).angles_deg[0]
         st = self._walks[self._walk_of[-1]].stops[Side.RIGHT]
         return st.table.values["angles_deg"][-1].copy()
@@ -614,7 +628,7 @@ class GaitTrack:
         """How far forward the middle of the soles is at ``t_s`` (default: the end) from
         where it stood at the start (m)."""
         if t_s is None:
-            if not self._stopped:
+            if not self._ends:
                 raise GaitPlanError("the walk has no end yet; give a time or stop it",
                                     key="planned_advance_m")
             t_s = self._segments[-1].t1
@@ -752,7 +766,7 @@ class GaitTrack:
 
         bad = [(n, max(a, b)) for n, a, b in zip(c.joints, c.command_excess_deg,
                                                   c.angle_excess_deg) if max(a, b) > 0]
-        if not bad and self._steering is not None and self._stopped:
+        if not bad and self._steering is not None and self._ends:
             # the turned legs too, over the whole walk
             fr = self.sample(np.arange(0.0, self.duration_s + 0.01, 0.01))  # type: ignore[operator]
             lo, hi = limit_arrays(self.limits_deg, c.joints)

@@ -56,17 +56,20 @@ class Reply:
 
 
 class Driver:
-    """Steers ``track`` (an open-ended :class:`~biped.gait.track.GaitTrack`) live.
+    """Steers ``walk`` (a :class:`~biped.play.robot_walk.RobotWalk` of an open-ended
+    :class:`~biped.gait.track.GaitTrack`) live: a turn or a change goes into its track, a
+    stand makes it the stopped plan (:meth:`~biped.play.robot_walk.RobotWalk.stop_at`).
     ``make_params(mood, stride)``: the walk's :class:`~biped.gait.params.GaitParams` for a
     mood at a stride scale; ``state``: what the track walks now."""
 
-    def __init__(self, track, make_params: Callable[[str, float], object], state: DriveState,
+    def __init__(self, walk, make_params: Callable[[str, float], object], state: DriveState,
                  *, moods: Sequence[str] = ()) -> None:
         from biped.gait.steer import MAX_TURN_DEG
 
+        track = walk.track
         if track.duration_s is not None:
             raise BipedError("a driven walk goes on until stopped: give it an open-ended track")
-        self.track = track
+        self.walk = walk
         self.make_params = make_params
         self.moods = tuple(moods)
         self.max_turn_deg = MAX_TURN_DEG
@@ -80,6 +83,11 @@ class Driver:
         self.messages: list[str] = []  # what poll() spliced in or failed at
         if state.turn_deg:
             track.set_turn(-1.0, state.turn_deg)
+
+    @property
+    def track(self):
+        """The walk's plan now (a stand replaces it with its stop)."""
+        return self.walk.track
 
     # ---------------------------------------------------------------- commands
 
@@ -114,7 +122,7 @@ class Driver:
             if self._standing:
                 return Reply(False, "refused: already stepping to standing")
             self._standing = True
-            end = self.track.request_stop(t_s)
+            end = self.walk.stop_at(t_s)
             return Reply(True, f"stepping to standing (still at {end:.2f} s)")
 
     def poll(self, t_s: float) -> list[str]:

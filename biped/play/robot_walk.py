@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 from dataclasses import dataclass
 from typing import Callable, Iterator, Sequence
 
@@ -200,6 +201,7 @@ class RobotWalk:
         self.lookahead_s: float | None = None
         self._planned_rpy: list[np.ndarray] = []  # the last two frames' planned torso
         self._walking = False
+        self._stopping = threading.Lock()  # a signal and a key may stop it at once
 
     def attach_balance(self, balance) -> None:
         """Feed the IMU's readings to ``balance`` (a :class:`~biped.play.balance.Balance`) and
@@ -308,7 +310,15 @@ class RobotWalk:
 
     def end(self, stop: StopControl, rate_hz: float, *, cycles: float | None,
             duration_s: float | None) -> "TrackEnd":
-        return TrackEnd(self.track, stop, rate_hz, cycles=cycles, duration_s=duration_s)
+        return TrackEnd(self, stop, rate_hz, cycles=cycles, duration_s=duration_s)
+
+    def stop_at(self, t_s: float) -> float:
+        """Stop the walk at ``t_s``: its frames are from now on those of the stopped plan
+        (:meth:`~biped.gait.track.GaitTrack.with_stop`, the same until its notice after
+        ``t_s``); asked again, the first stop holds.  Returns when it stands still."""
+        with self._stopping:
+            self.track = self.track.with_stop(t_s)
+            return float(self.track.duration_s)
 
     def planned_advance_m(self, *, cycles: float, walking_s: float) -> float:
         """How far the plan carries the body in the first ``walking_s`` of the walk."""
@@ -322,14 +332,15 @@ class RobotWalk:
 class TrackEnd:
     """Where a robot walk ends, frame by frame (the player's :class:`~biped.play.stop.WalkEnd`
     for a track): the track's own end when it has one; once a stop is asked for (a signal,
-    ``--duration`` reached, ``cycles`` walked), the end of the stop the track plans from
-    there (to the end of the step in progress, then standing still)."""
+    ``--duration`` reached, ``cycles`` walked), the end of the stop the walk's plan makes
+    from there (:meth:`RobotWalk.stop_at`: to the end of the step in progress, then
+    standing still)."""
 
     EPS = 1e-9
 
-    def __init__(self, track, stop: StopControl, rate_hz: float, *, cycles: float | None,
-                 duration_s: float | None) -> None:
-        self.track = track
+    def __init__(self, walk: RobotWalk, stop: StopControl, rate_hz: float, *,
+                 cycles: float | None, duration_s: float | None) -> None:
+        self.walk = walk
         self.stop = stop
         self.rate_hz = float(rate_hz)
         self.cycles = cycles
@@ -347,7 +358,7 @@ class TrackEnd:
             self.stop.request("cycles done")
         if self.stop.reason is not None and not self._asked:
             self._asked = True
-            self.track.request_stop(k / self.rate_hz)
+            self.walk.stop_at(k / self.rate_hz)
         self._walked = cycles
         end = self.track.duration_s
         return end is not None and t_next > end + self.EPS
@@ -361,6 +372,11 @@ class TrackEnd:
     def walked(self, next_cycles: float) -> float:
         """Cycles walked once the last frame has had its time."""
         return self._walked if math.isfinite(self._walked) else 0.0
+
+    @property
+    def track(self):
+        """The walk's plan now (a stop replaces it)."""
+        return self.walk.track
 
     @property
     def reason(self) -> str:
