@@ -119,3 +119,17 @@ def test_every_module_imports():
     for name in MODULES:
         if not name.endswith("__main__"):
             importlib.import_module(name)
+
+
+def test_the_gait_package_reads_in_its_order():
+    """Each module of biped.gait imports only modules before it in the documented order
+    (biped.gait.READING_ORDER), but for the one seam the package names: the track asks
+    moodgait for a mood's parameters."""
+    from biped.gait import READING_ORDER
+
+    gait = sorted(m.rpartition(".")[2] for m in MODULES if m.startswith("biped.gait."))
+    assert sorted(READING_ORDER) == gait
+    rank = {f"biped.gait.{m}": i for i, m in enumerate(READING_ORDER)}
+    late = sorted(f"{m} imports {t}" for m, imports in GRAPH.items() if m in rank
+                  for t, _, _ in imports if t in rank and rank[t] > rank[m])
+    assert late == ["biped.gait.track imports biped.gait.moodgait"]

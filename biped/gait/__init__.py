@@ -17,19 +17,27 @@ a mood in, its walk on the robot; a schedule of moods in, a playable track out.
     fr.command_deg, fr.cycles, track.label(fr.entry[0], fr.weight[0])
     stopped = track.with_stop(t)                # a new plan: to the end of its step, then stands
 
-Modules: :mod:`~biped.gait.mjcf` (reader), :mod:`~biped.gait.body` (mass and kinematic
-model), :mod:`~biped.gait.ik` (leg IK), :mod:`~biped.gait.lipm` (cart-table model),
-:mod:`~biped.gait.zmp` (multi-body ZMP), :mod:`~biped.gait.footsteps`,
-:mod:`~biped.gait.curves` (arm and head curves of the phase), :mod:`~biped.gait.rig`
-(the posture, and the torso under the planned COM), :mod:`~biped.gait.planner` (the
-periodic walk), :mod:`~biped.gait.transitions` (start, stop, and the change from one walk
-to another), :mod:`~biped.gait.servo` (joint torques and servo commands),
-:mod:`~biped.gait.frames` (what a sample holds), :mod:`~biped.gait.moodgait` (a mood's
-paper walk as gait parameters for a body: the shared spatial, lift and tempo factors),
-:mod:`~biped.gait.table` and :mod:`~biped.gait.track` (the tabulated, playable walk),
-:mod:`~biped.gait.cache` (what is derived once, in this process and on disk),
-:mod:`~biped.gait.tempo` (the playback speed at which a paper walk stays within every
-servo's speed limit).
+The modules read in this order, each importing only those before it (:data:`READING_ORDER`,
+which tests/test_seams.py holds the imports to), but for one seam: the track takes moods
+by name and asks moodgait for their parameters (moodgait imports nothing of the track).
+
+1. the body and its model: errors, rotation, mjcf (the robot file), body (masses and
+   kinematics), ik (leg IK), limits (the joints' limits, one rule);
+2. the pendulum and the ZMP: lipm (the cart-table model, solved exactly), zmp (the
+   multi-body ZMP), support (the support polygon and the ZMP's margin in it);
+3. the planner: curves (arm and head curves of the phase), params, footsteps, rig (the
+   posture, the torso under the planned COM), servo (joint torques and servo commands),
+   frames (what a sample holds), sources (a gait's inputs over time), planner (the
+   balanced periodic walk);
+4. the windows: transitions (start, stop, and the change from one walk to another), table
+   (a stretch tabulated, read back by interpolation), cache (what is derived once, here and
+   on disk), parts (the tabulated windows and cycles);
+5. the track: steer (turning a tabulated walk), track (the playable schedule of walks);
+6. the mood's parameters on a body: moodgait (a mood's paper walk as gait parameters: the
+   shared spatial, lift, tempo and arm factors), tempo (the playback speed at which a
+   paper walk stays within every servo's speed limit).
+
+The design and its figures: docs/gait.md.
 """
 
 from biped.gait.body import Body, Side, load_body
@@ -48,3 +56,11 @@ __all__ = ["Body", "Side", "load_body", "GaitParams", "SwingShape", "RobotGait",
            "ModelFileError", "GaitParamError", "GaitPlanError", "JointCurves",
            "gait_params", "robot_factors", "RobotFactors", "GaitTrack", "TrackEntry",
            "TrackFrames", "TrackChecks"]
+
+#: the modules in reading order (see above)
+READING_ORDER = ("errors", "rotation", "mjcf", "body", "ik", "limits",
+                 "lipm", "zmp", "support",
+                 "curves", "params", "footsteps", "rig", "servo", "frames", "sources", "planner",
+                 "transitions", "table", "cache", "parts",
+                 "steer", "track",
+                 "moodgait", "tempo")

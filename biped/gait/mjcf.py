@@ -1,28 +1,8 @@
-"""biped's own reader of the MJCF subset that describes a walking robot (no mujoco import).
-
-Supported (anything else that would change the kinematics or the masses is refused with
-one line naming the file, the line, the element and the rule):
-
-- ``<compiler angle="radian|degree">`` (MJCF's default is degree; it only affects joint
-  ranges here, since orientations must be quaternions); ``inertiafromgeom="true"`` is
-  refused (masses come only from ``<inertial>``).
-- ``<default>`` classes, nested, for ``joint`` and ``geom`` attributes; ``class`` on a
-  joint or geom, ``childclass`` on a body.
-- ``<worldbody>`` holding one robot: a tree of ``<body name pos quat>``; the root has
-  ``<freejoint/>`` (or ``<joint type="free"/>``), every other body at most one hinge
-  ``<joint name axis pos range>``.  ``euler``, ``axisangle``, ``xyaxes``, ``zaxis`` are
-  refused, as are ``<frame>``, ``<include>``, ``<replicate>``, ``<attach>``.
-- ``<inertial pos quat mass diaginertia|fullinertia>`` on every body.
-- the soles: box geoms (``pos``, ``quat``, ``size`` = half sizes) whose class is one of
-  ``sole_classes`` (default ``sole`` and ``foot``).
-- the servos, for the commands that make them hold a plan (:mod:`biped.gait.servo`): each
-  hinge's ``damping``, ``armature`` and ``frictionloss`` (MJCF defaults 0), and the
-  ``<actuator>`` section's ``<position joint kp kv forcerange>`` elements (MJCF defaults:
-  kp 1, kv 0; ``class`` and the ``<default>`` classes apply).  Other actuator kinds are
-  refused for a hinge; a hinge without an actuator has none; an actuator on anything but
-  a hinge of the robot is ignored.
-- Other geoms, sites, cameras, lights, assets and contact settings are ignored.
-"""
+"""biped's own reader of the MJCF subset that describes a walking robot (no mujoco import):
+one free root, a tree of bodies with at most one hinge each, ``<inertial>`` on every body,
+box soles of class ``sole`` (or ``foot``), ``<position>`` actuators.  Anything else that
+would change the kinematics or the masses is refused with one line naming the file, the
+line, the element and the rule; the subset in full: docs/gait.md#the-robot-file."""
 
 from __future__ import annotations
 

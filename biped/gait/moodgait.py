@@ -3,38 +3,12 @@
     params = gait_params("tired", body, config)          # a GaitParams
     f = robot_factors(body, config)                        # the shared factors
 
-A mood gives (:func:`mood_figures`) its paper walk's cycle T_h, stride S_h and swing
-clearance H_h on the human body, its trunk lean, pelvis list and turn, its
-``double_support``, and its arm and head curves from its paper walk on the robot's own
-proportions.  On a body of leg ratio lambda (Froude similarity):
-
-    period_s      = T_h * sqrt(lambda) / tempo
-    stride_m      = S_h * lambda * spatial         (the pelvis list and turn times spatial)
-    step_height_m = H_h * lambda * lift            (lift = spatial, at least LIFT_FLOOR)
-    upper curves  = their swing about the mean times ``arms``; postures as they are
-    double_support = the mood's times SUPPORT_SHARE
-
-``spatial``, ``tempo``, ``lift`` and ``arms`` are ONE set for every mood on the body, so the
-moods keep their ratios to each other (a mood is a difference from the normal walk: Unuma,
-Anjyo & Takeuchi 1995).  They are derived (:func:`robot_factors`), not tabled:
-
-- spatial: the largest <= 1 at which the longest shipped stride is at most STRIDE_LEGS leg
-  lengths and every shipped mood plans LIMIT_MARGIN_DEG inside every joint's limits (its
-  cycle and its stop, commands and angles);
-- tempo: the largest <= 1 at which no shipped mood asks a servo's drive for more than it
-  gives (:meth:`~biped.gait.servo.ServoModel.duty` beyond 1: the torque-speed line, the
-  back-EMF included) for more than DUTY_SHARE of its cycle and stop.  The plan is what
-  the servos can follow, so what balances in the plan balances on the robot;
-- arms: as far as the mood's own swing where the arm and head joints turn at most
-  ARM_SPEED_SHARE of their servo's no-load speed, at least spatial.
-
-Secant steps on plans of the shipped moods find them (a few seconds a step); the result is
-cached in this process and on disk (:mod:`biped.gait.cache`).  A user's robot gets its own
-factors the same way; a user's mood walks with the shipped moods' factors.  The choices
-that are the body's, not the mood's (the crouch, the double support's share, the ZMP margin
-and inset, the clearance's floor) are fractions of the body; docs/gait.md gives what each
-was measured to do on the simulated OP3.
-"""
+A mood's paper walk gives its cycle, stride, clearance, lean, list, turn and arm and head
+curves (:func:`mood_figures`); the body scales them by Froude similarity and by ONE set of
+factors for every mood (spatial, tempo, lift, arms), so the moods keep their ratios to
+each other.  The factors are derived (:func:`robot_factors`: secant steps on plans of the
+shipped moods against the joint limits and the servos' drive), cached, and shipped for the
+packaged robots.  The rules and what set them on the OP3: docs/gait.md#the-mood-on-a-robot."""
 
 from __future__ import annotations
 

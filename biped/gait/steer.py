@@ -1,47 +1,10 @@
 """Steering a tabulated walk: turning it, step by step, without planning it again.
 
-The walk is planned and tabulated straight (x forward); steering maps it onto the floor
-through one planar frame per footprint, so the support soles turn and a sole on the
-ground never moves:
-
-- the footprints in time order n = 1, 2, ... (each foot's strikes; n = 0 is the stance
-  the walk starts from, both feet) each get a frame G_n (x, y, heading): G_0 is the
-  identity, and G_n is G_{n-1} moved forward by the straight walk's advance from
-  footprint n-1 to footprint n and turned by that step's turn about the point midway
-  between the feet there (so turning on the spot turns the feet about their middle);
-- a point p of the straight walk "belonging" to footprint n is placed at
-  G_n (p - (X_n, 0)), X_n the footprint's straight x: a foot on the ground belongs to
-  its footprint (it does not move), a swinging foot goes from its last footprint's frame
-  to its next one's (a minimum-jerk blend over the swing, the same profile as its
-  straight swing), and the body (torso, centre of mass, ZMP) blends from the old
-  support's frame to the new one over each double support and the first quarter of the next
-  single support (the torso turns slower than over the double support alone, and the
-  soles far ahead and behind it on a long stride need less hip roll than over the whole
-  single support);
-- a footprint is set outward, across its heading, as far as it takes to keep
-  ``CLEARANCE_M`` from the other sole on the ground (turned soles side by side come
-  closer at a corner: at 30 deg a cycle the OP3's would touch); the body takes the support
-  sole's offset over the double support;
-- each step's turn is the turn rate in force at its lift-off (degrees per cycle) times
-  the cycles it walks (a cycle is two steps, the start and the stop count as cycles as
-  ``--cycles`` counts them); the walk's last step, which brings the feet together, does
-  not turn (its turn goes to the four steps before, those not lifted yet), so the robot
-  ends standing with its feet side by side;
-- the legs are solved again (:class:`~biped.gait.ik.LegIK`, from the straight angles)
-  for each sole's place and heading relative to the torso, whose heading is its frame's;
-  the difference is added to the straight angles, and to the servo commands with the
-  servo's lag for its motion (:class:`~biped.gait.servo.ServoModel`); hip yaw
-  mostly: the swing hip turns by its step's turn, the support hip back over the double
-  support).
-
-From the first quarter of each single support on, the ZMP, the centre of mass and the
-support sole are placed by the same rigid frame, so the ZMP keeps its place in the support
-sole; before, the rest of the body's turn moves it by a millimetre or so (the shipped moods
-keep 12 mm or more of the plan's 10 mm margin at 30 deg a cycle); in a double support the
-blend keeps it between the two soles.  The plan's
-whole-body centre of mass is the straight one's (the legs' small turn about their hips is
-not balanced again).
-"""
+The walk is planned and tabulated straight; each footprint gets a planar frame (the last
+one's moved by the straight advance and turned by the step's turn), a sole on the ground
+stays in its footprint's frame, a swinging sole and the body blend from one frame to the
+next, and the legs are solved again for the turned soles.  Why each choice, and what it
+keeps of the plan's balance: docs/gait.md#steering."""
 
 from __future__ import annotations
 

@@ -4,35 +4,12 @@ once and sampled by interpolation (microseconds a frame, the same curves at any 
     track = GaitTrack(body, [("normal", 3), ("tired", None)], config=config)
     fr = track.sample(np.arange(0, 2.0, 1 / 125))
     fr.command_deg        # (N, J) servo commands, body joint order, sag/lag compensated
-    fr.angles_deg         # (N, J) the planned angles
     fr.cycles, fr.entry, fr.weight, track.label(fr.entry[i], fr.weight[i])
     stopped = track.with_stop(t)  # a new plan: ends standing at stopped.duration_s
 
-Timeline (each part one cycle unless periodic): the start (standing, the weight shift,
-the first two steps) in entry 0's walk; its cycles; at each change of entry one change
-window (:func:`~biped.gait.transitions.plan_change`: footsteps, cadence, posture and the
-pendulum from one orbit to the other) that counts as the new entry's first cycle; the
-new entry's cycles; and the stop (:func:`~biped.gait.transitions.plan_stop`) as the
-last cycle of the last entry when every entry has a count (a last entry whose only
-cycle is its change window gets the stop as one more cycle).  An entry's count is
-rounded to whole cycles (at least 1): a change or a stop begins at a strike.
-
-``cycles`` (walked, continuous): 0 while standing and shifting the weight, 1 at the end
-of the start window (its first lift-off to its end), +1 per cycle or change window, and
-during the stop 0 -> 1 from its strike to its last strike (constant while it settles).
-
-What is tabulated (:mod:`biped.gait.table`): the start window, one cycle of each entry's
-walk, each change window and each walk's two stops (from the right foot's strike and
-from the left's), every one computed when the track is built (a stop can be asked at any
-time) and cached (:mod:`biped.gait.cache`, in this process and on disk).
-
-:meth:`GaitTrack.with_stop` at t (a new track; the plan is never changed in place by a
-stop): the stop begins at the strike of the periodic walk
-that ends the step in progress, the earliest such that nothing planned before
-t + ``STOP_NOTICE_S`` changes (the stop is the cycle itself until the first foot's last
-lift-off, so it may begin at a strike already past); a stop asked during a start or a
-change window begins at the next periodic strike that allows it.
-"""
+The timeline (start, cycles, change windows, stop), how cycles are counted and where a
+stop may begin: docs/gait.md#a-playable-track.  A stop is a new track, never a change in
+place (:meth:`GaitTrack.with_stop`)."""
 
 from __future__ import annotations
 

@@ -1,48 +1,12 @@
-"""Starting from standing still, stopping, and changing from one walk to another:
-boundary-value problems of the pendulum.
-
-Windows (each a finite stretch with its own footsteps, ZMP reference and pendulum; times
-window-local, x in the window's own frame):
-
-- start (:func:`plan_start`): standing on both feet side by side (the COM at rest over the
-  middle of the sole centres), a double support of ``start_duration_s`` whose last
-  ``APA_S`` shift the weight (as a person's anticipatory postural adjustment), the left
-  foot's first (half-length) step, the right foot's first full step; it ends where the
-  periodic cycle 0 ends (the right foot's strike, x = one stride).
-- stop (:func:`plan_stop`): from a strike of the periodic walk (the right foot's, or the
-  left's: the same with the sides swapped): the other foot's last full step, the first
-  foot's half-length step beside it, a double support of ``stop_duration_s`` in which the
-  COM comes to rest over the middle of the soles, then ``SETTLE_S`` of standing.
-- change (:func:`plan_change`): from the right foot's strike of walk A to the right
-  foot's strike of walk B, one cycle: the left foot's step halfway between A's and B's
-  (its length the mean of the two half strides, its time the mean of the two half
-  cycles, its double support share and clearance the means), then the right foot's step
-  as B's; the upper body and the torso blend from A's to B's (minimum jerk) on a common
-  phase that runs from A's cadence to B's (a cubic with A's rate at the start and B's at
-  the end).
-
-In each window the ZMP reference is the nominal one (as in the cycle) except at a few
-free knots (start: three in the weight shift, one late in the last single support; stop:
-three in the last single support, two in the last double support; change: one in each
-double support, two in each single support).  Their values change least from the
-nominal, within boxes that keep them ``zmp_margin_m`` inside the support polygon, such
-that the pendulum meets exact conditions on its divergent and convergent parts (x +- v / omega): at the window's end
-the orbit's state (start; change: B's orbit) or rest over the middle of the feet (stop),
-and for the start also the orbit's sideways convergent part at the first lift-off (so the
-first step leaves swinging as a walking step does, not from a static lean).  So the COM
-leaves rest and joins the orbit, goes from one orbit to the other, or leaves it and ends
-at rest, with the ZMP exactly on the (changed) reference; a window whose conditions
-cannot be met within the boxes is refused (more ``start_s`` / ``stop_s``, a slower
-cadence or a shorter stride).  The second stage (multi-body ZMP correction) runs on each
-window as on the cycle, the correction held at the periodic one where a window meets a
-cycle and at zero while standing.  The arms' and the pelvis' swings fade in over the
-start window and out over the stop's steps (a minimum-jerk envelope: zero velocity and
-acceleration at both ends).
+"""Starting from standing still, stopping, and changing from one walk to another: each a
+window (a finite stretch with its own footsteps, ZMP reference and pendulum) whose few free
+ZMP knots are chosen so that the pendulum joins the periodic orbit, leaves it for rest, or
+goes from one orbit to another exactly; a window that cannot is refused.  What each window
+walks, and the conditions it meets: docs/gait.md#the-windows-start-stop-change.
 
 :class:`WalkRun` is the start, ``cycles - 2`` cycles and the right foot's stop, sampled
 directly (slow: every frame solves the body); :mod:`biped.gait.track` tabulates windows
-and cycles for playing.
-"""
+and cycles for playing."""
 
 from __future__ import annotations
 
