@@ -206,3 +206,21 @@ def test_lateness_summary_is_exact_to_a_bin_and_its_memory_is_flat():
         want = np.percentile(late, q) * 1e3
         assert want - 1e-9 <= got <= want + 0.001 + 1e-9  # upper edge of a 1 us bin
     assert stats.lateness_bins.nbytes == size and stats.lateness_bins.sum() == len(late)
+
+
+def test_a_play_request_is_checked_once_into_its_four_parts(tmp_path):
+    from biped import defaults
+    from biped.play.session import PlayRequest, check_request
+
+    asked = check_request(PlayRequest(schedule="normal=2,tired=1", dry_run=True, fast=True,
+                                      rate_hz=50, telemetry=tmp_path / "t.csv"))
+    walk, robot = asked.walk, asked.robot
+    assert [e.spec for e in walk.schedule.entries] == ["normal", "tired"]
+    assert walk.cycles == 3 and walk.asked_cycles is None and walk.rate_hz == 50
+    assert walk.robot and walk.gait is defaults.Gait.ROBOT
+    assert robot.dry_run and robot.fast and not robot.sim and robot.config is None
+    assert asked.sim is None and asked.outputs.telemetry == tmp_path / "t.csv"
+    # the paper's walk with a steered schedule: refused in one line naming the option
+    with pytest.raises(UsageError, match="steers the robot gait") as e:
+        check_request(PlayRequest(schedule="normal=2@90", gait="paper", dry_run=True))
+    assert e.value.key == "--schedule"

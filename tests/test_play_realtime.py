@@ -13,7 +13,7 @@ import pytest
 from biped.bus.port import is_pseudo_terminal
 from biped.emulator import EmulatedChain, serve_pty
 from biped.play.clock import RealClock, VirtualClock
-from biped.play.session import PlayRequest, play, wants_realtime
+from biped.play.session import PlayRequest, play, robot_part, wants_realtime
 
 
 @pytest.fixture
@@ -41,15 +41,17 @@ def test_real_time_is_asked_only_toward_a_serial_adapter(pty_slave):
     adapter = SimpleNamespace(port_name="/dev/ttyUSB0")  # what the bus says it opened
     pty = SimpleNamespace(port_name=pty_slave)
     real = RealClock()
-    assert wants_realtime(PlayRequest(port="/dev/ttyUSB0"), real, adapter, emulated=False)
-    assert not wants_realtime(PlayRequest(port="/dev/ttyUSB0", realtime=False), real, adapter,
-                              emulated=False)
-    assert not wants_realtime(PlayRequest(port=pty_slave), real, pty, emulated=False)
-    assert not wants_realtime(PlayRequest(dry_run=True), real, adapter, emulated=False)
-    assert not wants_realtime(PlayRequest(sim=True), real, adapter, emulated=False)
-    assert not wants_realtime(PlayRequest(), real, adapter, emulated=True)
-    assert not wants_realtime(PlayRequest(port="/dev/ttyUSB0"), VirtualClock(), adapter,
-                              emulated=False)
+
+    def wants(clock=real, bus=adapter, emulated=False, **options) -> bool:
+        return wants_realtime(robot_part(PlayRequest(**options)), clock, bus, emulated=emulated)
+
+    assert wants(port="/dev/ttyUSB0")
+    assert not wants(port="/dev/ttyUSB0", realtime=False)
+    assert not wants(bus=pty, port=pty_slave)
+    assert not wants(dry_run=True)
+    assert not wants(sim=True)
+    assert not wants(emulated=True)
+    assert not wants(clock=VirtualClock(), port="/dev/ttyUSB0")
 
 
 @pytest.mark.parametrize("yielding", [True, False])

@@ -223,13 +223,12 @@ def test_a_schedule_turns_each_entry_its_own_turn_and_closes_a_square(config):
 
 def test_turn_counts_the_start_and_the_stop_as_cycles(config):
     from biped.play.session import PlayRequest, build_robot_walk as session_walk
+    from biped.play.session import check_request
     import io
 
-    req = PlayRequest(mood="normal", cycles=4, turn_deg=22.5, dry_run=True, fast=True)
-    from biped.play.session import request_schedule
-
-    sched, cycles = request_schedule(req)
-    walk = session_walk(req, sched, config, cycles, io.StringIO())
+    asked = check_request(PlayRequest(mood="normal", cycles=4, turn_deg=22.5, dry_run=True,
+                                      fast=True))
+    walk = session_walk(asked.walk, config, io.StringIO(), fast=asked.robot.fast)
     assert walk.track.entries[0].turn_deg == pytest.approx(22.5)
     assert frames(walk.track, rate=50.0).heading_deg[-1] == pytest.approx(90.0, abs=1e-6)
 

@@ -2,7 +2,8 @@
 
 :func:`play` is what the command calls and what the tests call in-process (with their own
 emulated servos, virtual clock and per-frame hook).  It reads as its steps: check the
-request, build the walks, open the bus, find the servos to drive, play, report.
+request (once, :func:`check_request`: the walk, the robot and bus, the simulation, the
+outputs), build the walks, open the bus, find the servos to drive, play, report.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import Any, Callable, TextIO
 
 import numpy as np
 
@@ -24,14 +25,16 @@ from biped.play.schedule import Schedule, ScheduledWalk, parse_schedule, single_
 from biped.play.status import StatusLine
 from biped.play.stop import StopControl, stop_signals
 
-__all__ = ["PlayRequest", "play", "build_schedule", "check_servos"]
+__all__ = ["PlayRequest", "Play", "WalkPart", "RobotPart", "SimPart", "OutputsPart",
+           "check_request", "play", "build_schedule", "check_servos"]
 
 Warn = Callable[[str], None]
 
 
 @dataclass(frozen=True)
 class PlayRequest:
-    """The options of ``biped play`` (see its ``--help``), with the same defaults."""
+    """The options of ``biped play`` as given (see its ``--help``), with the same defaults;
+    :func:`check_request` checks them once and groups them (:class:`Play`)."""
 
     mood: str | None = None
     schedule: str | None = None
@@ -64,6 +67,133 @@ class PlayRequest:
     pushes: tuple[str, ...] = ()  # --sim: T:FX:FY each (biped.sim.worlds.parse_push)
 
 
+@dataclass(frozen=True)
+class WalkPart:
+    """The walk: its schedule, how long (``cycles``: the request's, else the schedule's
+    total without a duration; None: until stopped), how fast, which gait, its steering."""
+
+    schedule: Schedule
+    cycles: float | None
+    asked_cycles: float | None  # --cycles as given
+    duration_s: float | None
+    rate_hz: float
+    speed: defaults.Speed
+    gait: defaults.Gait
+    interp: str
+    turn_deg: float | None
+    stride: float | None
+
+    @property
+    def robot(self) -> bool:
+        """The robot gait (balanced, planned on the config's body), not the paper's walk."""
+        return self.gait is defaults.Gait.ROBOT
+
+
+@dataclass(frozen=True)
+class RobotPart:
+    """The robot and its bus: the config, which robot (a serial device, the emulated one of
+    a dry run, the simulated one), how the bus is driven, and the balance."""
+
+    config: str | Path | None
+    port: str | None
+    dry_run: bool
+    sim: bool
+    fast: bool
+    hold: bool
+    read_every: int
+    ignore_missing: bool
+    wire_timing: bool
+    realtime: bool
+    balance: str | None
+
+
+@dataclass(frozen=True)
+class SimPart:
+    """The simulated robot (``--sim``): its world and pushes, parsed, and the viewer."""
+
+    world: Any  # biped.sim.worlds.WorldOptions
+    pushes: tuple
+    viewer: bool
+
+
+@dataclass(frozen=True)
+class OutputsPart:
+    """What the play writes besides its lines: telemetry, the sim's report, a video."""
+
+    telemetry: Path | None
+    sim_report: str | Path | None
+    video: str | Path | None
+
+
+@dataclass(frozen=True)
+class Play:
+    """A :class:`PlayRequest` checked, once (:func:`check_request`), in its four parts;
+    ``sim`` is None without ``--sim``."""
+
+    walk: WalkPart
+    robot: RobotPart
+    sim: SimPart | None
+    outputs: OutputsPart
+
+
+def walk_part(request: PlayRequest, schedule: Schedule, cycles: float | None) -> WalkPart:
+    """The request's walk options with its schedule and cycles, grouped (not checked)."""
+    return WalkPart(schedule=schedule, cycles=cycles, asked_cycles=request.cycles,
+                    duration_s=request.duration_s, rate_hz=request.rate_hz,
+                    speed=request.speed, gait=defaults.Gait(request.gait),
+                    interp=request.interp, turn_deg=request.turn_deg, stride=request.stride)
+
+
+def robot_part(request: PlayRequest) -> RobotPart:
+    """The request's robot and bus options, grouped (not checked)."""
+    return RobotPart(config=request.config, port=request.port, dry_run=request.dry_run,
+                     sim=request.sim, fast=request.fast, hold=request.hold,
+                     read_every=request.read_every, ignore_missing=request.ignore_missing,
+                     wire_timing=request.wire_timing, realtime=request.realtime,
+                     balance=request.balance)
+
+
+def check_request(request: PlayRequest, *, emulated: bool = False) -> Play:
+    """The request checked in one place, once, before anything is built or opened: its
+    numbers (:mod:`biped.validate`), ``fast`` only on the emulated or simulated robot,
+    the options of the other gait or of ``--sim`` refused without it, the simulation's
+    world and pushes, the steering, the balance, the files it writes, the schedule, and an
+    end with ``fast``.  Each refusal is one line naming the option (UsageError, exit 2)."""
+    validate.positive(request.rate_hz, "--rate", at_most=defaults.MAX_RATE_HZ)
+    gait = defaults.Gait(request.gait)
+    if gait is defaults.Gait.ROBOT:
+        check_stop_notice(request.rate_hz)
+    if request.cycles is not None:
+        validate.positive(request.cycles, "--cycles")
+    if request.duration_s is not None:
+        validate.positive(request.duration_s, "--duration")
+    validate.speed(request.speed)
+    validate.whole(request.read_every, "--read-every")
+    if request.fast and not (request.dry_run or request.sim or emulated):
+        raise UsageError("drops the waiting between frames and is only allowed on the emulated "
+                         "or simulated robot; valid: --fast with --dry-run or --sim", key="--fast")
+    if gait is defaults.Gait.ROBOT and request.interp != "linear":
+        raise UsageError("shapes the paper's walk between keyframes; the robot gait plans "
+                         "curves of its own; valid: --interp with --gait paper", key="--interp")
+    sim = check_sim_options(request)
+    parsed = check_steering(request, gait)
+    check_balance(request, gait)
+    if request.telemetry is not None:
+        from biped.files.atomic import check_writable
+
+        check_writable(request.telemetry, key="--telemetry", probe=True)
+    schedule, cycles = request_schedule(request, parsed)
+    if request.fast and cycles is None and request.duration_s is None:
+        raise UsageError("with --fast the walk needs an end (nothing waits, so it would run "
+                         "at full speed until killed): give --cycles N or --duration S, or a "
+                         "count to the schedule's last entry", key="--fast")
+    walk = walk_part(request, schedule, cycles)
+    telemetry = None if request.telemetry is None else Path(request.telemetry)
+    outputs = OutputsPart(telemetry=telemetry, sim_report=request.sim_report,
+                          video=request.video)
+    return Play(walk=walk, robot=robot_part(request), sim=sim, outputs=outputs)
+
+
 def play(
     request: PlayRequest,
     *,
@@ -89,52 +219,50 @@ def play(
     def warn(text: str) -> None:
         print(f"biped play: warning: {text}", file=err)
 
-    check_options(request, emulated=emulated is not None)
-    schedule, cycles = request_schedule(request)
-    check_has_end(request, cycles)
+    asked = check_request(request, emulated=emulated is not None)
+    walk, robot = asked.walk, asked.robot
     # the config, the moods, the port and the servos are checked before the walk is built:
     # the robot gait's first derivation on a fresh install takes about a minute
-    config = load_config(request.config)
+    config = load_config(robot.config)
     servomap = ServoMap(config)
-    robot = defaults.Gait(request.gait) is defaults.Gait.ROBOT
-    legs = robot_leg_joints(config) if robot else ()
-    check_moods(schedule)
+    legs = robot_leg_joints(config) if walk.robot else ()
+    check_moods(walk.schedule)
     own_clock = clock is None  # a caller's clock (tests, benchmarks) waits as it was made to
     clock = clock if clock is not None else (
-        VirtualClock(time.monotonic()) if request.fast else RealClock())
-    sim = open_sim(request, config, clock) if request.sim and emulated is None else None
+        VirtualClock(time.monotonic()) if robot.fast else RealClock())
+    sim = (open_sim(asked.sim, asked.outputs, config, clock, wire_timing=robot.wire_timing)
+           if asked.sim is not None and emulated is None else None)
     if sim is not None:
         print(f"sim: {sim.describe()}", file=out)
-    bus = open_play_bus(request, config, clock, emulated if sim is None else sim.chain)
+    bus = open_play_bus(robot, config, clock, emulated if sim is None else sim.chain)
     try:
-        bus, active = check_servos(bus, list(config.servos), ignore_missing=request.ignore_missing,
+        bus, active = check_servos(bus, list(config.servos), ignore_missing=robot.ignore_missing,
                                    warn=warn, note=lambda text: print(text, file=out),
                                    needed=legs)
-        if robot:
-            swalk = build_robot_walk(request, schedule, config, cycles, out)
+        if walk.robot:
+            swalk = build_robot_walk(walk, config, out, fast=robot.fast)
         else:
-            speed = resolve_speed(request.speed, config, request.interp, out)
-            swalk = build_walks(request, schedule, config.proportions, speed)
-            if request.fast:
-                check_fast_walk(request, swalk.longest_walk_s(cycles, request.duration_s),
-                                cycles)
+            speed = resolve_speed(walk.speed, config, walk.interp, out)
+            swalk = build_walks(walk, config.proportions, speed)
+            if robot.fast:
+                check_fast_walk(walk, swalk.longest_walk_s(walk.cycles, walk.duration_s))
             warn_lagging_joints(swalk, servomap, speed, warn)
-        if robot:
-            attach_balance(request, swalk, config, bus)
+        if walk.robot:
+            attach_balance(robot, swalk, config, bus)
         if on_walk is not None:
             on_walk(swalk)
         bus.prepare()
-        player = Player(bus, servomap, swalk, play_options(request, cycles), clock,
+        player = Player(bus, servomap, swalk, play_options(asked), clock,
                         stop=stop or StopControl(), status=status or StatusLine(err),
-                        on_frame=sim_hook(sim, on_frame, request), active=active, log=err)
+                        on_frame=sim_hook(sim, on_frame, asked), active=active, log=err)
         with stop_signals(player.stop), realtime_priority(
-                wants_realtime(request, clock, bus, emulated=emulated is not None)) as granted:
+                wants_realtime(robot, clock, bus, emulated=emulated is not None)) as granted:
             if own_clock and isinstance(clock, RealClock):
                 clock.yielding = not granted  # a real-time spin is alone; else it yields
             result = player.run()
         if sim is not None:
             result.sim_report, result.sim_measures = simulation_report(sim, result, swalk,
-                                                                       request.rate_hz)
+                                                                       walk.rate_hz)
             balance_report(result, swalk, sim)
             fell(result)
     finally:
@@ -148,55 +276,33 @@ def play(
             print(line, file=out)
         if result.sim_measures is not None and not result.sim_report.fell:
             print(result.sim_measures.line(), file=out)  # a falling robot's gait is no gait
-        if request.sim_report is not None:
-            print(f"sim report: {result.sim_report.write_json(request.sim_report)}", file=out)
+        if asked.outputs.sim_report is not None:
+            path = result.sim_report.write_json(asked.outputs.sim_report)
+            print(f"sim report: {path}", file=out)
     if video is not None:
         print(f"video: {video}", file=out)
     elif sim is not None and sim.video_failure is not None and not sim.video_said:
-        warn(video_stopped(request.video, *sim.video_failure))  # at the end (a GIF's writing)
+        # at the end (a GIF's writing)
+        warn(video_stopped(asked.outputs.video, *sim.video_failure))
     return result
 
 
 # --- the steps ----------------------------------------------------------------------------
 
 
-def request_schedule(request: PlayRequest) -> tuple[Schedule, float | None]:
-    """The schedule (``--schedule``, else the one ``--mood``) and the cycles to walk: the
-    request's, else the schedule's total when it has one and no duration is given (None:
-    until stopped)."""
-    sched = (parse_schedule(request.schedule) if request.schedule is not None
-             else single_mood(request.mood or "normal"))
+def request_schedule(request: PlayRequest, parsed: Schedule | None = None
+                     ) -> tuple[Schedule, float | None]:
+    """The schedule (``--schedule``, else the one ``--mood``; ``parsed``: ``--schedule``
+    already parsed) and the cycles to walk: the request's, else the schedule's total when
+    it has one and no duration is given (None: until stopped)."""
+    if request.schedule is not None:
+        sched = parsed if parsed is not None else parse_schedule(request.schedule)
+    else:
+        sched = single_mood(request.mood or "normal")
     cycles = request.cycles
     if cycles is None and request.duration_s is None:
         cycles = sched.total_cycles
     return sched, cycles
-
-
-def check_options(request: PlayRequest, *, emulated: bool = False) -> None:
-    """The request's numbers (:mod:`biped.validate`), the telemetry file, ``fast`` only on
-    the emulated robot: refused before anything is built or opened."""
-    validate.positive(request.rate_hz, "--rate", at_most=defaults.MAX_RATE_HZ)
-    if defaults.Gait(request.gait) is defaults.Gait.ROBOT:
-        check_stop_notice(request.rate_hz)
-    if request.cycles is not None:
-        validate.positive(request.cycles, "--cycles")
-    if request.duration_s is not None:
-        validate.positive(request.duration_s, "--duration")
-    validate.speed(request.speed)
-    validate.whole(request.read_every, "--read-every")
-    if request.fast and not (request.dry_run or request.sim or emulated):
-        raise UsageError("drops the waiting between frames and is only allowed on the emulated "
-                         "or simulated robot; valid: --fast with --dry-run or --sim", key="--fast")
-    if defaults.Gait(request.gait) is defaults.Gait.ROBOT and request.interp != "linear":
-        raise UsageError("shapes the paper's walk between keyframes; the robot gait plans "
-                         "curves of its own; valid: --interp with --gait paper", key="--interp")
-    check_sim_options(request)
-    check_steering(request)
-    check_balance(request)
-    if request.telemetry is not None:
-        from biped.files.atomic import check_writable
-
-        check_writable(request.telemetry, key="--telemetry", probe=True)
 
 
 def check_stop_notice(rate_hz: float) -> None:
@@ -215,9 +321,10 @@ def check_stop_notice(rate_hz: float) -> None:
                          key="--rate")
 
 
-def check_steering(request: PlayRequest) -> None:
+def check_steering(request: PlayRequest, gait: defaults.Gait) -> Schedule | None:
     """``--turn`` a number within the most a cycle turns, ``--stride`` 0 to 1, both (and a
-    schedule's @TURN / *STRIDE) only with the robot gait."""
+    schedule's @TURN / *STRIDE) only with the robot gait; returns ``--schedule`` where it
+    parsed it (the paper's walk: to see if it steers)."""
     from biped.gait.steer import MAX_TURN_DEG
 
     if request.turn_deg is not None:
@@ -230,20 +337,22 @@ def check_steering(request: PlayRequest) -> None:
         if isinstance(s, bool) or not isinstance(s, (int, float)) or not 0.0 <= s <= 1.0:
             raise UsageError(f"{s!r}; valid: 0 to 1 of the mood's stride (0 marks time)",
                              key="--stride")
-    if defaults.Gait(request.gait) is not defaults.Gait.ROBOT:
-        steered = request.schedule is not None and parse_schedule(request.schedule).entries \
-            and any(e.steered for e in parse_schedule(request.schedule).entries)
-        for given, key in ((request.turn_deg is not None, "--turn"),
-                           (request.stride is not None, "--stride"), (steered, "--schedule")):
-            if given:
-                raise UsageError("steers the robot gait (its footsteps turn and shorten); the "
-                                 "paper's walk goes straight; valid: with --gait robot", key=key)
+    if gait is defaults.Gait.ROBOT:
+        return None
+    parsed = parse_schedule(request.schedule) if request.schedule is not None else None
+    steered = parsed is not None and any(e.steered for e in parsed.entries)
+    for given, key in ((request.turn_deg is not None, "--turn"),
+                       (request.stride is not None, "--stride"), (steered, "--schedule")):
+        if given:
+            raise UsageError("steers the robot gait (its footsteps turn and shorten); the "
+                             "paper's walk goes straight; valid: with --gait robot", key=key)
+    return parsed
 
 
-def check_sim_options(request: PlayRequest) -> None:
+def check_sim_options(request: PlayRequest) -> SimPart | None:
     """``--sim-report``, ``--video``, ``--viewer`` and the changed physics only with
     ``--sim``; MuJoCo installed; the files writable, the video's GL working, before
-    anything is built."""
+    anything is built.  The simulation's part of the request (None without ``--sim``)."""
     asked = [(request.sim_report is not None, "--sim-report"), (request.video is not None,
              "--video"), (request.viewer, "--viewer"), (request.floor_friction != 1.0,
              "--floor-friction"), (request.torso_mass_scale != 1.0, "--torso-mass"),
@@ -252,12 +361,12 @@ def check_sim_options(request: PlayRequest) -> None:
         for given, key in asked:
             if given:
                 raise UsageError("is about the simulated robot; valid: with --sim", key=key)
-        return
+        return None
     # the input first, in the same words with or without the extra; then MuJoCo
     validate.positive(request.floor_friction, "--floor-friction")
     validate.positive(request.torso_mass_scale, "--torso-mass")
-    sim_world(request)
-    sim_pushes(request)
+    part = SimPart(world=sim_world(request), pushes=tuple(sim_pushes(request)),
+                   viewer=request.viewer)
     from biped.sim import require_mujoco
 
     require_mujoco()
@@ -272,99 +381,89 @@ def check_sim_options(request: PlayRequest) -> None:
         if Path(request.video).suffix.lower() not in (".mp4", ".gif"):
             raise UsageError(f"{request.video}: valid: a .mp4 or .gif file", key="--video")
         offscreen_gl()  # one line naming what is missing where no off-screen GL works
+    return part
 
 
-def check_has_end(request: PlayRequest, cycles: float | None) -> None:
-    """With ``fast``, a walk must end by itself."""
-    if request.fast and cycles is None and request.duration_s is None:
-        raise UsageError("with --fast the walk needs an end (nothing waits, so it would run "
-                         "at full speed until killed): give --cycles N or --duration S, or a "
-                         "count to the schedule's last entry", key="--fast")
-
-
-def build_walks(request: PlayRequest, schedule: Schedule, proportions,
-                speed: float) -> ScheduledWalk:
-    """The schedule's walks for ``proportions``, played at ``speed``."""
+def build_walks(walk: WalkPart, proportions, speed: float) -> ScheduledWalk:
+    """The schedule's walks (the paper's) for ``proportions``, played at ``speed``."""
     from biped.synthesis.mood import load_mood
     from biped.synthesis.walk import build_walk
 
-    walks = [build_walk(load_mood(e.spec), proportions, interp=request.interp)
-             for e in schedule.entries]
-    return ScheduledWalk(walks, [e.cycles for e in schedule.entries], speed=speed,
-                         labels=[e.spec for e in schedule.entries])
+    entries = walk.schedule.entries
+    walks = [build_walk(load_mood(e.spec), proportions, interp=walk.interp) for e in entries]
+    return ScheduledWalk(walks, [e.cycles for e in entries], speed=speed,
+                         labels=[e.spec for e in entries])
 
 
-def build_robot_walk(request: PlayRequest, schedule: Schedule, config, cycles: float | None,
-                     out: TextIO):
+def build_robot_walk(walk: WalkPart, config, out: TextIO, *, fast: bool = False):
     """The schedule as the robot gait of ``config``'s body
     (:func:`biped.play.robot_walk.build_robot_walk`).  The last entry is open (until
     stopped) when the request ends the walk itself (``--cycles`` over a schedule,
-    ``--duration``), or walks ``--cycles`` whole cycles for a single mood."""
+    ``--duration``), or walks ``--cycles`` whole cycles for a single mood; with ``fast``
+    its walking time is bounded before the track is planned."""
     from biped.play.robot_walk import build_robot_walk as robot_walk
 
+    schedule, cycles = walk.schedule, walk.cycles
     entries = [(e.spec, e.cycles) for e in schedule.entries]
     single = len(entries) == 1
-    if request.duration_s is not None or (request.cycles is not None and not single):
+    if walk.duration_s is not None or (walk.asked_cycles is not None and not single):
         entries[-1] = (entries[-1][0], None)
-    elif request.cycles is not None:
-        entries[-1] = (entries[-1][0], request.cycles)
+    elif walk.asked_cycles is not None:
+        entries[-1] = (entries[-1][0], walk.asked_cycles)
     # --turn is per cycle; an entry's own @TURN is over its cycles (per cycle without a count)
     from biped.play.robot_walk import whole_cycles
 
     def turn(e, walked: int | None) -> float | None:
         if e.turn_deg is not None:
             return e.turn_deg
-        if request.turn_deg is None:
+        if walk.turn_deg is None:
             return None
-        return request.turn_deg * (1 if walked is None else walked)
+        return walk.turn_deg * (1 if walked is None else walked)
 
     counts = whole_cycles(entries)[0]
-    entries = [(spec, n, turn(e, c), e.stride if e.stride is not None else request.stride)
+    entries = [(spec, n, turn(e, c), e.stride if e.stride is not None else walk.stride)
                for (spec, n), e, c in zip(entries, schedule.entries, counts)]
 
     def bound(params) -> None:  # with --fast, bounded before the track is planned
         slowest = max(p.period_s for p in params)
-        walking_s = (float(request.duration_s) if request.duration_s is not None
+        walking_s = (float(walk.duration_s) if walk.duration_s is not None
                      else (cycles or 0.0) * slowest) + 2 * slowest  # and its start and stop
-        check_fast_walk(request, walking_s, cycles)
+        check_fast_walk(walk, walking_s)
 
-    walk = robot_walk(config, entries, speed=request.speed,
-                      check=bound if request.fast else None,
-                      say=lambda line: print(line, file=out, flush=True),
-                      key="--turn" if request.turn_deg is not None and not any(
-                          e.turn_deg is not None for e in schedule.entries) else "--schedule")
-    print(f"gait: the robot's own, balanced ({walk.factors})", file=out)
-    for note in walk.notes:
+    played = robot_walk(config, entries, speed=walk.speed, check=bound if fast else None,
+                        say=lambda line: print(line, file=out, flush=True),
+                        key="--turn" if walk.turn_deg is not None and not any(
+                            e.turn_deg is not None for e in schedule.entries) else "--schedule")
+    print(f"gait: the robot's own, balanced ({played.factors})", file=out)
+    for note in played.notes:
         print(f"gait: {note}", file=out)
-    for note in walk.limit_notes:
+    for note in played.limit_notes:
         print(f"gait: moved into the limits: {note}", file=out)
-    return walk
+    return played
 
 
 def build_schedule(request: PlayRequest, proportions,
                    speed: float | None = None) -> tuple[ScheduledWalk, float | None]:
     """The scheduled walk and the number of cycles to walk (None: until stopped); ``speed``
     (default ``request.speed``, a factor) is the playback speed factor."""
-    schedule, cycles = request_schedule(request)
-    return build_walks(request, schedule, proportions,
-                       float(request.speed if speed is None else speed)), cycles
+    walk = walk_part(request, *request_schedule(request))
+    return build_walks(walk, proportions,
+                       float(request.speed if speed is None else speed)), walk.cycles
 
 
-def check_fast_walk(request: PlayRequest, walking_s: float, cycles: float | None) -> None:
+def check_fast_walk(walk: WalkPart, walking_s: float) -> None:
     """With ``fast``, at most :data:`biped.defaults.FAST_MAX_WALK_S` of walking time
-    (``walking_s``: the most the request can walk)."""
-    if not request.fast:
-        return
+    (``walking_s``: the most the walk can take; known once its walks are built)."""
     limit = defaults.FAST_MAX_WALK_S
-    if request.duration_s is not None:
-        key, asked = "--duration", f"{float(request.duration_s):g} s of walking"
+    if walk.duration_s is not None:
+        key, asked = "--duration", f"{float(walk.duration_s):g} s of walking"
     else:
-        assert cycles is not None  # check_has_end refused a walk without an end
-        key = "--cycles" if request.cycles is not None else "--schedule"
-        asked = f"{cycles:g} cycles are up to {walking_s:.3g} s of walking"
+        assert walk.cycles is not None  # check_request refused a fast walk without an end
+        key = "--cycles" if walk.asked_cycles is not None else "--schedule"
+        asked = f"{walk.cycles:g} cycles are up to {walking_s:.3g} s of walking"
     if walking_s > limit:
         raise UsageError(f"{asked}; with --fast a walk is at most {limit:g} s ({limit / 60:g} "
-                         f"min, {limit * request.rate_hz:,.0f} frames at {request.rate_hz:g} Hz): "
+                         f"min, {limit * walk.rate_hz:,.0f} frames at {walk.rate_hz:g} Hz): "
                          "ask for less, or play it in real time without --fast", key=key)
 
 
@@ -395,31 +494,31 @@ def warn_lagging_joints(swalk: ScheduledWalk, servomap, speed: float, warn: Warn
                  f"--speed {fit.playback:.2f} or less keeps it within")
 
 
-def wants_realtime(request: PlayRequest, clock: Clock, bus, *, emulated: bool) -> bool:
+def wants_realtime(robot: RobotPart, clock: Clock, bus, *, emulated: bool) -> bool:
     """Whether to ask for real-time priority: on the real clock, unless ``--no-realtime``,
     toward a serial adapter only.  The emulated or simulated robot (``--dry-run``, ``--sim``)
     runs in this process and a pseudo-terminal's (``biped virtual-bus``) on this machine:
     a ``SCHED_FIFO`` player would only take the processor from it and from the rest."""
     from biped.bus.port import is_pseudo_terminal
 
-    if not request.realtime or not isinstance(clock, RealClock):
+    if not robot.realtime or not isinstance(clock, RealClock):
         return False
-    if emulated or request.dry_run or request.sim:
+    if emulated or robot.dry_run or robot.sim:
         return False
     return not is_pseudo_terminal(bus.port_name)
 
 
-def open_play_bus(request: PlayRequest, config, clock: Clock, emulated=None):
+def open_play_bus(robot: RobotPart, config, clock: Clock, emulated=None):
     """The bus the request asks for: the emulated robot (``--dry-run``, or ``emulated``
     given) on ``clock``, else the serial device (``--port``, ``$BIPED_PORT``, the config's)."""
     from biped.backends import Backend, backend_for, open_robot_bus
 
-    backend = Backend.EMULATED if emulated is not None else backend_for(dry_run=request.dry_run,
-                                                                        sim=request.sim)
+    backend = Backend.EMULATED if emulated is not None else backend_for(dry_run=robot.dry_run,
+                                                                        sim=robot.sim)
     if backend in (Backend.EMULATED, Backend.SIM):
         return open_robot_bus(config, backend, chain=emulated, clock=clock,
-                              wire_timing=request.wire_timing, hold=request.hold)
-    return open_robot_bus(config, backend, device=request.port, hold=request.hold)
+                              wire_timing=robot.wire_timing, hold=robot.hold)
+    return open_robot_bus(config, backend, device=robot.port, hold=robot.hold)
 
 
 def sim_world(request: PlayRequest):
@@ -446,25 +545,25 @@ def sim_pushes(request: PlayRequest) -> list:
     return [parse_push(p) for p in request.pushes]
 
 
-def check_balance(request: PlayRequest) -> None:
+def check_balance(request: PlayRequest, gait: defaults.Gait) -> None:
     """``--balance`` is on or off, and about the robot gait."""
     if request.balance is None:
         return
     if request.balance not in ("on", "off"):
         raise UsageError(f"{request.balance!r}; valid: on, off", key="--balance")
-    if request.balance == "on" and defaults.Gait(request.gait) is not defaults.Gait.ROBOT:
+    if request.balance == "on" and gait is not defaults.Gait.ROBOT:
         raise UsageError("corrects the robot gait's legs from the IMU; the paper's walk has "
                          "no balance to keep; valid: --balance on with --gait robot",
                          key="--balance")
 
 
-def attach_balance(request: PlayRequest, walk, config, bus) -> None:
+def attach_balance(robot: RobotPart, walk, config, bus) -> None:
     """With an IMU on the bus the walk watches for a fall, and (``--balance on``, the
     default) corrects its legs; ``--balance on`` without an IMU is refused."""
     from biped.play.balance import Balance, BalanceGains
 
     if getattr(bus, "imu", None) is None:
-        if request.balance == "on":
+        if robot.balance == "on":
             where = "" if config.path is None else f"{config.path}: "
             raise UsageError(f"needs the robot's IMU, and {where}the config has none (its key "
                              "imu:) or it does not answer; valid: --balance off",
@@ -475,8 +574,8 @@ def attach_balance(request: PlayRequest, walk, config, bus) -> None:
     # the emulated board of a dry run stands still whatever the walk does: correcting
     # against it would steer the rehearsal away from the plan (tired's 16 deg lean read as
     # a fall forward), so there the default is off
-    rehearsal = request.dry_run and not request.sim
-    on = request.balance == "on" or (request.balance is None and not rehearsal)
+    rehearsal = robot.dry_run and not robot.sim
+    on = robot.balance == "on" or (robot.balance is None and not rehearsal)
     walk.attach_balance(Balance.for_config(config, enabled=on,
                                            gains=BalanceGains(com_height_m=com_z)))
 
@@ -508,19 +607,19 @@ def balance_report(result: PlayResult, walk, sim) -> None:
     result.sim_report = dataclasses.replace(report, pushes=pushes)
 
 
-def open_sim(request: PlayRequest, config, clock: Clock):
+def open_sim(part: SimPart, outputs: OutputsPart, config, clock: Clock, *,
+             wire_timing: bool):
     """The simulated robot of ``config`` standing on its floor in the rest pose, on
     ``clock``, with the video attached if one is asked for."""
     from biped.sim.robot import SimRobot
 
-    sim = SimRobot.from_config(config, clock=clock, world=sim_world(request),
-                               wire_timing=request.wire_timing)
-    sim.pushes = sim_pushes(request)
-    if request.video is not None:
+    sim = SimRobot.from_config(config, clock=clock, world=part.world, wire_timing=wire_timing)
+    sim.pushes = list(part.pushes)
+    if outputs.video is not None:
         from biped.sim.video import video_settings
 
-        fps, width, height = video_settings(request.video)
-        sim.attach_video(request.video, fps, width=width, height=height)
+        fps, width, height = video_settings(outputs.video)
+        sim.attach_video(outputs.video, fps, width=width, height=height)
     return sim
 
 
@@ -545,14 +644,15 @@ def fell(result: PlayResult) -> None:
     result.exit_code = FallError.exit_code
 
 
-def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook | None:
+def sim_hook(sim, on_frame: FrameHook | None, asked: Play) -> FrameHook | None:
     """The per-frame hook: the caller's; with ``--video``, a recording that stopped said at
     once (as a warning above the status line); with ``--viewer`` the viewer brought up to
     date (at most 60 times a second of wall time)."""
-    if sim is None or not (request.viewer or request.video is not None or sim.pushes):
+    viewing = asked.sim is not None and asked.sim.viewer
+    if sim is None or not (viewing or asked.outputs.video is not None or sim.pushes):
         return on_frame
     viewer = None
-    if request.viewer:
+    if viewing:
         from biped.sim.video import open_viewer
 
         viewer = open_viewer(sim.world)
@@ -564,7 +664,7 @@ def sim_hook(sim, on_frame: FrameHook | None, request: PlayRequest) -> FrameHook
             sim.schedule_pushes(sim.pushes, player.stats.first_walk_due)
         if video is not None and video.failure is not None and not sim.video_said:
             sim.video_said = True
-            player._warn(video_stopped(request.video, video.failure, video.failed_at_s))
+            player._warn(video_stopped(asked.outputs.video, video.failure, video.failed_at_s))
         if viewer is not None:
             now = time.monotonic()
             if now - last[0] >= 1.0 / 60.0 and viewer.is_running():
@@ -677,12 +777,12 @@ def check_servos(bus, servos, *, ignore_missing: bool, warn: Warn, note: Warn | 
     return bus.subset(servos[i].id for i in active), active
 
 
-def play_options(request: PlayRequest, cycles: float | None) -> PlayOptions:
+def play_options(asked: Play) -> PlayOptions:
     return PlayOptions(
-        rate_hz=request.rate_hz,
-        cycles=cycles,
-        duration_s=request.duration_s,
-        hold=request.hold,
-        read_every=request.read_every,
-        telemetry=None if request.telemetry is None else Path(request.telemetry),
+        rate_hz=asked.walk.rate_hz,
+        cycles=asked.walk.cycles,
+        duration_s=asked.walk.duration_s,
+        hold=asked.robot.hold,
+        read_every=asked.robot.read_every,
+        telemetry=asked.outputs.telemetry,
     )
