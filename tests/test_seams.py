@@ -87,16 +87,17 @@ def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
     return found
 
 
-def test_the_finder_sees_a_circle_and_a_private_import():
+def test_the_finder_sees_a_circle_and_the_imports_inside_functions():
     # the checks below are only as good as what they can see: a made-up circle of three
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert _cycles({"a": {"b"}, "b": set()}) == []
-    # and the parse finds the imports of a real module, lazy ones included
-    taken = {(m, n) for m, n, _ in GRAPH["biped.gait.track"]}
-    assert ("biped.gait.moodgait", "gait_params") in taken
-    assert ("biped.servo.mapping", None) not in taken and \
-        ("biped.servo.mapping", "ServoMap") in {(m, n) for m, n, _ in
-                                               GRAPH["biped.gait.limits"]}
+    # and the parse finds the imports of a real module, those inside a function too
+    taken = {(m, n) for m, n, _ in GRAPH["biped.gait.limits"]}
+    assert ("biped.gait.body", "Body") in taken  # at the top
+    assert ("biped.servo.mapping", "ServoMap") in taken  # in config_limits
+    # a name is judged by what it is called where it is defined, not by its alias here
+    assert ("biped.protocol.packets", "MAX_ID") in {(m, n) for m, n, _ in
+                                                    GRAPH["biped.bus.ping"]}
 
 
 def test_no_module_imports_another_modules_private_names():
