@@ -18,6 +18,7 @@ import biped
 from biped import cli
 from biped.emulator import EmulatedChain, EmulatedServo
 from biped.play.clock import VirtualClock
+from biped.play.protocols import PlayableWalk, ServoBus
 from biped.play.session import PlayRequest, play
 from biped.servo.mapping import ServoMap
 
@@ -91,11 +92,13 @@ def test_a_signal_ends_the_walk_on_its_planned_stop_standing(config, tmp_path, s
         # frame 400: 3.2 s in, walking, past the start
         if stage == "walk" and "k" not in at and player.stats.walk_frames == 400:
             at["k"] = player.stats.walk_frames
+            at["kinds"] = (isinstance(player.walk, PlayableWalk),  # what the player asks of
+                           isinstance(player.bus, ServoBus))  # a walk and a bus (protocols)
             os.kill(os.getpid(), signum)
 
     result, emu, rows, _ = _play(config, tmp_path, cycles=None, duration_s=None,
                                  on_frame=hook)
-    assert result.exit_code == code and result.error is None
+    assert result.exit_code == code and result.error is None and at["kinds"] == (True, True)
     walk_rows = [r for r in rows if r["stage"] == "walk"]
     walk = _commands(config, walk_rows)
     # nothing sent before the signal differs from the walk that was never stopped

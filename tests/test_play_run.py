@@ -14,6 +14,7 @@ import pytest
 from biped.emulator import EmulatedChain, EmulatedServo, Faults
 from biped.errors import HardwareError, PortError, ServoMismatchError, ServoTimeoutError
 from biped.play.clock import VirtualClock
+from biped.play.protocols import PlayableWalk, ServoBus
 from biped.play.session import PlayRequest, play
 from biped.servo.config import load_config
 from biped.servo.mapping import ServoMap
@@ -165,10 +166,12 @@ def test_signal_walks_on_to_the_end_of_the_step_then_rests(config, tmp_path, sig
     def hook(player, stage, index):
         if stage == "walk" and "k" not in at and player.stats.walk_frames == 40:
             at["k"] = player.stats.walk_frames
+            at["kinds"] = (isinstance(player.walk, PlayableWalk),  # what the player asks of
+                           isinstance(player.bus, ServoBus))  # a walk and a bus (protocols)
             os.kill(os.getpid(), signum)
 
     result, emu, _, _ = _play(config, tmp_path, cycles=None, on_frame=hook)
-    assert result.exit_code == code and result.error is None
+    assert result.exit_code == code and result.error is None and at["kinds"] == (True, True)
     rows = _assert_telemetry_whole(tmp_path, result, config)
     walk = [r for r in rows if r["stage"] == "walk"]
     cycles_at_signal = float(walk[at["k"] - 1]["cycles"])

@@ -1,7 +1,7 @@
 """The package's seams: every module of biped/ imports, no module imports
 another's private names, and the imports between modules go one way (no circle, counting
 the imports inside functions and under TYPE_CHECKING: a circle is a circle however it is
-hidden).  From the source's syntax tree: a second or so."""
+hidden).  From the source's syntax tree, and one import of each module: a few seconds."""
 
 from __future__ import annotations
 

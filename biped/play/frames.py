@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from biped.play.schedule import ScheduledFrame, ScheduledWalk
+from biped.play.protocols import PlayableWalk
+from biped.play.schedule import ScheduledFrame
 from biped.servo.mapping import Mapped
 
 __all__ = ["LOOKAHEAD_S", "WalkFrames", "chunk_frames", "sampled_ahead_s"]
@@ -37,7 +38,7 @@ class WalkFrames:
     the skipped time passed too.
     """
 
-    def __init__(self, walk: ScheduledWalk, servomap, rate_hz: float, *,
+    def __init__(self, walk: PlayableWalk, servomap, rate_hz: float, *,
                  lookahead_s: float = LOOKAHEAD_S) -> None:
         self.walk = walk
         self.map = servomap

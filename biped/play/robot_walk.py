@@ -328,6 +328,12 @@ class RobotWalk:
         """Walk time of its steady part: from the end of the start to the stop."""
         return self.track.steady_s()
 
+    def end_pose_deg(self, end, entry: int, servomap) -> np.ndarray:
+        """(S,) the servo commands (degrees, config order) the walk stands still in at the
+        end of its plan (``end`` and ``entry``: the player's, the same for any end here)."""
+        track = self.track
+        return track.sample(np.array([track.duration_s])).command_deg[0, self.columns]
+
 
 class TrackEnd:
     """Where a robot walk ends, frame by frame (the player's :class:`~biped.play.stop.WalkEnd`

@@ -37,7 +37,7 @@ from biped.play.loop import FrameLoop, TemperatureWatch
 from biped.play.ramp import ramp_frames
 from biped.play.reads import PresentReader, ServoSilent
 from biped.play.recorder import Recorder, WalkInfo
-from biped.play.schedule import ScheduledWalk
+from biped.play.protocols import PlayableWalk, ServoBus
 from biped.play.servos import DrivenServos
 from biped.play.start import START_LIMIT_SLACK_DEG, StartGuard
 from biped.play.status import PlayStats, StatusLine, stopping_text, summary_text
@@ -85,15 +85,17 @@ FrameHook = Callable[["Player", str, int], None]
 
 
 class Player:
-    """Plays a scheduled walk on an open bus.  ``run()`` never raises a BipedError: it
+    """Plays a walk (the paper's schedule or the robot gait: anything that is a
+    :class:`~biped.play.protocols.PlayableWalk`) on an open bus (a
+    :class:`~biped.play.protocols.ServoBus`).  ``run()`` never raises a BipedError: it
     returns a :class:`PlayResult` whose ``error`` says what stopped it.  ``active``: the
     indexes (config order) of the servos the bus drives (default: all)."""
 
     def __init__(
         self,
-        bus,
+        bus: ServoBus,
         servomap,
-        walk: ScheduledWalk,
+        walk: PlayableWalk,
         options: PlayOptions,
         clock: Clock,
         *,
@@ -251,13 +253,7 @@ class Player:
         once; the walk's own sampling only goes forward, so the pose is sampled aside)."""
         if self._ramp_out_s is None:
             smap = self.servos.map
-            if self.walk.joint_space:  # the robot gait: its track, standing still at its end
-                track = self.walk.track
-                end = track.sample(np.array([track.duration_s])).command_deg[0, self.walk.columns]
-            else:  # the paper's walk of this entry at the end of the step
-                w = self.walk.walks[entry]
-                cycles = np.array([walk_end.end * self.walk.periods[entry]])
-                end = smap.joint_degrees(np.asarray(w.sample(cycles).angles, float)[0])
+            end = self.walk.end_pose_deg(walk_end, entry, smap)
             end = np.clip(np.asarray(end, float), smap.lower_deg, smap.upper_deg)
             frames = ramp_frames(end, self.servos.rest_deg_all,
                                  self.servos.speed_limit_dps_all, self.opts.rate_hz,

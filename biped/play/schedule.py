@@ -276,6 +276,12 @@ class ScheduledWalk:
 
         return WalkEnd(stop, rate_hz, cycles=cycles, duration_s=duration_s)
 
+    def end_pose_deg(self, end, entry: int, servomap) -> np.ndarray:
+        """(S,) the servo angles (degrees, config order) of entry ``entry``'s walk at the
+        end's cycle count (``end``: this walk's :class:`~biped.play.stop.WalkEnd`)."""
+        at = np.array([end.end * self.periods[entry]])
+        return servomap.joint_degrees(np.asarray(self.walks[entry].sample(at).angles, float)[0])
+
     def longest_walk_s(self, cycles: float | None, duration_s: float | None) -> float:
         """The walking time, at most: ``duration_s``, else ``cycles`` of the slowest walk."""
         if duration_s is not None:
