@@ -6,14 +6,18 @@ emulated servos on the MuJoCo OP3), measured on the simulation, not the plan:
 
 - turn: every shipped mood, ``--cycles 4 --turn 22.5`` (90 deg in all, the start and
   the stop counted): passes when it did not fall and its heading ends within 10 deg of 90;
+- turn30: the same at the most a cycle turns, ``--cycles 4 --turn 30`` (120 deg);
 - square: ``normal`` walks a 1 m square, four legs of 1 m (the stride's whole cycles
   nearest) each followed by a quarter turn left in 4 cycles: passes when it did not fall
   and ends within 10 cm of where it started, its heading within 10 deg of 360;
 - mark time: ``normal --stride 0 --cycles 10``: passes when it did not fall and the torso
   ended less than 3 cm from where it stood.
 
-    python3 tools/bench_steer.py [--goals 'turn;square;mark'] [--moods 'normal;tired']
-                                 [--json FILE]
+    python3 tools/bench_steer.py [--goals 'turn;turn30;square;mark'] [--moods 'normal;tired']
+                                 [--balance on|off] [--json FILE]
+
+(the balance feedback, the heading's with it, on by default as ``biped play`` has it on the
+simulated OP3)
 
 (also ``tools/bench_gait.py --steer``).  Exit status 1 if any goal fails.
 """
@@ -35,7 +39,7 @@ sys.path.insert(0, str(ROOT))
 from biped.play.session import PlayRequest, play  # noqa: E402
 
 MOODS = ("normal", "tired", "bored", "brisk", "sad")
-GOALS = ("turn", "square", "mark")
+GOALS = ("turn", "turn30", "square", "mark")
 
 
 @dataclass(frozen=True)
@@ -56,7 +60,7 @@ class SteerRun:
         out = []
         if self.fell:
             out.append("fell")
-        if self.goal in ("turn", "square") and abs(self.heading_deg - self.want_heading_deg) > 10:
+        if self.goal in ("turn", "turn30", "square") and abs(self.heading_deg - self.want_heading_deg) > 10:
             out.append(f"heading {self.heading_deg:+.1f} deg, not "
                        f"{self.want_heading_deg:+.0f} +- 10")
         if self.goal == "square" and self.distance_m > 0.10:
@@ -88,30 +92,36 @@ def square_schedule() -> str:
     return ",".join([f"normal={legs},normal=4@90"] * 4)
 
 
-def runs(goals: list[str], moods: list[str]):
-    if "turn" in goals:
-        for mood in moods:
-            yield _run("turn", mood, 90.0, PlayRequest(mood=mood, cycles=4, turn_deg=22.5,
-                                                       sim=True, fast=True))
+def runs(goals: list[str], moods: list[str], balance: str | None = None):
+    for goal, per_cycle in (("turn", 22.5), ("turn30", 30.0)):
+        if goal in goals:
+            for mood in moods:
+                yield _run(goal, mood, 4 * per_cycle,
+                           PlayRequest(mood=mood, cycles=4, turn_deg=per_cycle, sim=True,
+                                       fast=True, balance=balance))
     if "square" in goals:
         sched = square_schedule()
-        yield _run("square", sched, 360.0, PlayRequest(schedule=sched, sim=True, fast=True))
+        yield _run("square", sched, 360.0, PlayRequest(schedule=sched, sim=True, fast=True,
+                                                       balance=balance))
     if "mark" in goals:
         yield _run("mark", "normal --stride 0", 0.0,
-                   PlayRequest(mood="normal", cycles=10, stride=0.0, sim=True, fast=True))
+                   PlayRequest(mood="normal", cycles=10, stride=0.0, sim=True, fast=True,
+                               balance=balance))
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--goals", default=";".join(GOALS), help="turn;square;mark")
     ap.add_argument("--moods", default=";".join(MOODS), help="the moods the turn goal walks")
+    ap.add_argument("--balance", choices=("on", "off"), default=None,
+                    help="the IMU's balance and heading feedback (default: on, as biped play)")
     ap.add_argument("--json", metavar="FILE", help="also write every run as JSON")
     args = ap.parse_args(argv)
     from bench_gait import machine  # noqa: E402  (the same directory)
 
     print(f"machine: {machine()}")
     done: list[SteerRun] = []
-    for run in runs(args.goals.split(";"), args.moods.split(";")):
+    for run in runs(args.goals.split(";"), args.moods.split(";"), args.balance):
         done.append(run)
         verdict = "pass" if not run.failures else "FAIL: " + "; ".join(run.failures)
         print(f"{run.goal:6s} {run.walk[:40]:40s} heading {run.heading_deg:+7.1f} deg, ends at "

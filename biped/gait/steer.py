@@ -36,6 +36,7 @@ CLEARANCE_M = 0.005
 _SETTLE_S = 0.4  # the last double support's blend when the walk has no end yet
 _BODY_SPREAD = 0.25  # the body turns over the double support and a quarter of the single support
 _FD_S = 0.004
+_SAME_LIFT_S = 0.01  # two lift-offs this near are the same one found again (steps are longer)
 _LOOKAHEAD_S = 6.0  # footprints are found this far beyond the latest time asked  # the central differences of the legs' change (the servos' lag for it)
 
 
@@ -68,11 +69,14 @@ class Landing:
     cycles: float
     x: float
     turn: float = 0.0  # this step's turn (rad)
+    trim: float = 0.0  # the part of it the heading feedback added (rad)
+    trim_sum: float = 0.0  # the feedback's turn up to and with this footprint (rad)
     theta: float = 0.0
     gx: float = 0.0
     gy: float = 0.0
     y: float = 0.0  # the sole's straight y
     out: float = 0.0  # how far the footprint is set outward to clear the other sole (m)
+    took: tuple[float, float] = (0.0, 0.0)  # its share of the last step's turn and trim (rad)
 
 
 class StraightTrack(Protocol):
@@ -100,10 +104,13 @@ class StraightTrack(Protocol):
 class Steering:
     """The footprints of ``track`` and their frames; :meth:`apply` turns frames sampled
     from the straight track.  ``rates``: (from track time, turn deg per cycle) set live,
-    in force for steps lifting off at or after that time (else each entry's own)."""
+    in force for steps lifting off at or after that time (else each entry's own);
+    ``trims``: the same for a turn added on top of it (the heading feedback's,
+    :mod:`biped.play.heading`), kept apart so that :meth:`trim_deg` can tell it."""
 
     track: StraightTrack
     rates: list[tuple[float, float]] = field(default_factory=list)
+    trims: list[tuple[float, float]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         body = self.track.body
@@ -153,9 +160,20 @@ class Steering:
         self.rates.append((float(from_s), float(deg_per_cycle)))
         self.invalidate(from_s)
 
+    def set_trim(self, from_s: float, deg_per_cycle: float) -> None:
+        """Add ``deg_per_cycle`` to the turn of the steps lifting off at or after
+        ``from_s`` (until the next trim)."""
+        self.trims.append((float(from_s), float(deg_per_cycle)))
+        self.invalidate(from_s)
+
     def _rate(self, t_lift: float, entry: int) -> float:
         live = [r for t, r in self.rates if t <= t_lift + 1e-9]
-        return live[-1] if live else self.track.entries[entry].turn_deg
+        return (live[-1] if live else self.track.entries[entry].turn_deg) \
+            + self._trim(t_lift)
+
+    def _trim(self, t_lift: float) -> float:
+        live = [r for t, r in self.trims if t <= t_lift + 1e-9]
+        return live[-1] if live else 0.0
 
     def _contact(self, t: np.ndarray) -> np.ndarray:
         tr = self.track
@@ -233,6 +251,7 @@ class Steering:
                                      fr.foot_pos[:, :, 1]):
                 g.cycles, g.x, g.y = float(c), float(x[g.foot]), float(y[g.foot])
                 g.turn = math.radians(self._rate(g.t_lift, int(e)))  # a rate, for now
+                g.trim = math.radians(self._trim(g.t_lift))
         if self._x0 is None:
             self._x0 = float(tr.sample_straight(np.zeros(1)).foot_pos[0, :, 0].mean())
         self._landings = kept + found
@@ -240,6 +259,7 @@ class Steering:
         self._by_foot = [[(i, g) for i, g in enumerate(self._landings) if g.foot == k]
                          for k in range(2)]
         self._horizon = t1
+        self._tables.clear()  # the frames changed, though their count and horizon may not
         self._cut = math.inf if end is not None else max(t0, t1 - 2.0 * _LOOKAHEAD_S)
 
     def _frames(self, i0: int) -> None:
@@ -249,26 +269,36 @@ class Steering:
         prev_c = prev.cycles if prev is not None else 0.0
         for g in gs[i0:]:
             g.turn = g.turn * (g.cycles - prev_c)
+            g.trim = g.trim * (g.cycles - prev_c)
             prev_c = g.cycles
         if self.track.duration_s is not None and len(gs) >= 2:
             # the last step brings the feet together: its turn goes to the four before it
             # (those not lifted yet), a quarter each: the swing hip turns by its step's
             # turn, so no step turns more than 5/8 of a cycle's
+            # found again (a change of turn since), the last step's turn is given less
+            # what the steps kept took of it before
             last = gs[-1]
-            if last.t_lift >= self._frozen - 1e-9:
-                takers = [g for g in gs[-5:-1] if g.t_lift >= self._frozen - 1e-9]
+            if len(gs) - 1 >= i0 and last.t_lift >= self._frozen - 1e-9:
+                near = range(max(0, len(gs) - 5), len(gs) - 1)
+                kept = [gs[i] for i in near if i < i0]
+                takers = [gs[i] for i in near if i >= i0 and gs[i].t_lift >= self._frozen - 1e-9]
+                turn = last.turn - sum(g.took[0] for g in kept)
+                trim = last.trim - sum(g.took[1] for g in kept)
                 for g in takers:
-                    g.turn += last.turn / len(takers)
-                last.turn = 0.0
+                    g.took = (turn / len(takers), trim / len(takers))
+                    g.turn += g.took[0]
+                    g.trim += g.took[1]
+                last.turn = last.trim = 0.0
         if prev is None:
-            theta, gx, gy, x = 0.0, 0.0, 0.0, self._x0
+            theta, gx, gy, x, trim = 0.0, 0.0, 0.0, self._x0, 0.0
         else:
-            theta, gx, gy, x = prev.theta, prev.gx, prev.gy, prev.x
+            theta, gx, gy, x, trim = prev.theta, prev.gx, prev.gy, prev.x, prev.trim_sum
         for g in gs[i0:]:
             dx = g.x - x
             gx, gy = gx + dx * math.cos(theta), gy + dx * math.sin(theta)
             theta += g.turn
-            g.theta, g.gx, g.gy = theta, gx, gy
+            trim += g.trim
+            g.theta, g.gx, g.gy, g.trim_sum = theta, gx, gy, trim
             x = g.x
         self._clear(i0)
 
@@ -314,6 +344,42 @@ class Steering:
         if t_max > self._horizon:
             end = self.track.duration_s
             self._scan(t_max + _LOOKAHEAD_S if end is None else max(t_max, end) + _LOOKAHEAD_S)
+
+    def trim_deg(self, t: np.ndarray) -> np.ndarray:
+        """(N,) the part of the body's heading at track times ``t`` that the trims turned
+        (deg): the heading less it is the walk's as steered without them."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        self._ensure(float(np.max(t)) + 0.02)
+        if not self.trims:
+            return np.zeros(len(t))
+        a, b, w = self._body_weights(t)
+        sums = np.array([g.trim_sum for g in self._landings] + [0.0])  # the stance's last
+        return np.degrees((1.0 - w) * sums[a] + w * sums[b])
+
+    def trimmed_deg(self, before_s: float) -> float:
+        """The trims' turn of the steps lifting off before track time ``before_s`` (deg):
+        what they add to the heading once walked."""
+        self._ensure(before_s)
+        done = [g for g in self._landings if g.t_lift < before_s - 1e-9]
+        return math.degrees(done[-1].trim_sum) if done else 0.0
+
+    def _lifting(self, t_lift: float) -> tuple[Landing | None, float]:
+        """The footprint whose swing lifts off at ``t_lift`` (found again after a change, a
+        lift-off may move by a few microseconds), and the cycles its step walks."""
+        self._ensure(t_lift + 1.0)
+        for i, g in enumerate(self._landings):
+            if abs(g.t_lift - t_lift) < _SAME_LIFT_S:
+                return g, g.cycles - (self._landings[i - 1].cycles if i else 0.0)
+        return None, 0.0
+
+    def step_cycles(self, t_lift: float) -> float:
+        """The cycles walked by the step lifting off at ``t_lift`` (0: none does)."""
+        return self._lifting(t_lift)[1]
+
+    def planned_turn_deg(self, t_lift: float) -> float:
+        """That step's turn, the trims' part left out (deg)."""
+        g, _ = self._lifting(t_lift)
+        return 0.0 if g is None else math.degrees(g.turn - g.trim)
 
     # ---------------------------------------------------------------- the maps
 
@@ -423,11 +489,12 @@ class Steering:
             placed, d = self._turned(tr.sample_straight(wide))
             placed = {k: v[1:-1] for k, v in placed.items()}
             delta, d_lo, d_hi = d[1:-1], d[:-2], d[2:]
-        else:
-            h = _FD_S
-            placed, delta = self._turned(fr)
-            d_lo = self._turned(tr.sample_straight(t - h), warm=fr.angles_deg + delta)[1]
-            d_hi = self._turned(tr.sample_straight(t + h), warm=fr.angles_deg + delta)[1]
+        else:  # the times and either side of each in one solve (the player's, with
+            # balance: a frame at a time)
+            h, n = _FD_S, len(t)
+            placed, d = self._turned(tr.sample_straight(np.concatenate([t, t - h, t + h])))
+            placed = {k: v[:n] for k, v in placed.items()}
+            delta, d_lo, d_hi = d[:n], d[n:2 * n], d[2 * n:]
         angles = fr.angles_deg + delta
         # the legs' change moves: the servos' lag for it, as the plan's own commands have
         # theirs (u = q + b q' / k; the load's part is left as planned, and the rotor's

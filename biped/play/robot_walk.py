@@ -202,12 +202,34 @@ class RobotWalk:
         self._planned_rpy: list[np.ndarray] = []  # the last two frames' planned torso
         self._walking = False
         self._stopping = threading.Lock()  # a signal and a key may stop it at once
+        #: the heading feedback (None: the plan's turns open loop), see attach_balance
+        self.heading = None
+        # the last two frames': heading, the trims' part (deg), in a double support
+        self._planned_heading: list[tuple[float, float, bool]] = []
 
     def attach_balance(self, balance) -> None:
         """Feed the IMU's readings to ``balance`` (a :class:`~biped.play.balance.Balance`) and
         add its corrections to every frame from then on."""
         self.balance = balance
         self.lookahead_s = 0.0
+        if balance.enabled:  # --balance off stays open loop
+            from biped.gait.track import STOP_NOTICE_S
+            from biped.play.heading import HeadingHold
+
+            self.heading = HeadingHold(self.track.steering, notice_s=STOP_NOTICE_S)
+
+    @property
+    def telemetry_columns(self) -> tuple[str, ...]:
+        """The telemetry's columns of the feedback (the balance's, the heading's)."""
+        from biped.play.balance import BALANCE_COLUMNS
+        from biped.play.heading import HEADING_COLUMNS
+
+        return (() if self.balance is None else BALANCE_COLUMNS) + \
+            (() if self.heading is None else HEADING_COLUMNS)
+
+    def telemetry_row(self) -> list[str]:
+        return (self.balance.row() if self.balance is not None else []) + \
+            (self.heading.row() if self.heading is not None else [])
 
     def observe_imu(self, reading) -> None:
         """The player's hook: one IMU reading, the frame after the one it was read in was
@@ -219,6 +241,12 @@ class RobotWalk:
             bal.start_walk(reading.t)
         planned = self._planned_rpy[0] if self._planned_rpy else np.zeros(3)
         bal.observe(reading, planned)
+        if self.heading is not None:
+            # the bias is learnt while the robot stands still, before the walk's first frame
+            plan, trim, both = (self._planned_heading[0] if self._planned_heading
+                                else (0.0, 0.0, False))
+            self.heading.observe(reading, bal.filter.roll, bal.filter.pitch, plan, trim,
+                                 standing=not self._planned_heading, both_down=both)
 
     @property
     def period_s(self) -> float:
@@ -278,8 +306,15 @@ class RobotWalk:
 
     def at_many(self, times: Sequence[float]) -> list[ScheduledFrame]:
         t = np.asarray(list(times), dtype=float)
+        if self.heading is not None and len(t):
+            self.heading.before(float(t.min()))
         fr = self.track.sample(t)
         angles = fr.command_deg[:, self.columns]
+        if self.heading is not None and len(t):
+            plan = 0.0 if fr.heading_deg is None else float(fr.heading_deg[-1])
+            trim = float(self.heading.steering.trim_deg(t[-1:])[0])
+            both = bool(np.all(fr.contact[-1]))
+            self._planned_heading = (self._planned_heading + [(plan, trim, both)])[-2:]
         if self.balance is not None:
             # frame 1 is sampled while frame 0 is on the wire: from its reading on, walking
             self._walking = self._walking or bool(np.any(t > 0))

@@ -30,7 +30,6 @@ import numpy as np
 
 from biped import defaults
 from biped.errors import BipedError, HardwareError, PortError, ServoTimeoutError
-from biped.play.balance import BALANCE_COLUMNS
 from biped.play.clock import Clock
 from biped.play.frames import WalkFrames
 from biped.play.loop import FrameLoop, TemperatureWatch
@@ -158,12 +157,11 @@ class Player:
         ending, error = "done", None
         try:
             if self.opts.telemetry is not None:
-                balance = getattr(self.walk, "balance", None)
+                columns = tuple(getattr(self.walk, "telemetry_columns", ()))
                 self.recorder.telemetry = Telemetry(
                     self.opts.telemetry, self.servos.joints,
-                    imu=getattr(self.bus, "imu", None) is not None,
-                    extra=() if balance is None else BALANCE_COLUMNS)
-                self.recorder.extra = None if balance is None else balance.row
+                    imu=getattr(self.bus, "imu", None) is not None, extra=columns)
+                self.recorder.extra = self.walk.telemetry_row if columns else None
             ending = ENDINGS.get(reason := self._play(), reason)
         except Aborted:
             ending = "second Ctrl-C: torque off at once"
