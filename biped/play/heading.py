@@ -18,11 +18,11 @@ per-step turn (:meth:`biped.gait.steer.Steering.set_trim`).
   measured one, averaged over the last two double supports, a left and a right one (in a
   single support the torso twists about the stance hip, ahead of or behind the feet).  Before each step lifts off (``STOP_NOTICE_S`` ahead of it, so that nothing
   already sent changes) the step is given a turn of ``gain`` times the slip the trims of
-  the steps before it do not already make up, plus ``feed`` times the slip each degree the
-  plan turns has caused so far on this walk times the step's own planned turn (turning
-  slips in proportion, straight walking does not), bounded per step and in its change from
-  the step before: the soles' turn is blended over the step as every turn, so no joint
-  jumps.
+  the steps before it do not already make up (``turning_gain`` on a step the plan turns:
+  0 by default, see :class:`HeadingGains`), plus ``feed`` times the slip each degree the
+  plan turned has caused so far on this walk times the step's own planned turn (0 by
+  default), bounded per step and in its change from the step before: the soles' turn is
+  blended over the step as every turn, so no joint jumps.
 """
 
 from __future__ import annotations
@@ -53,7 +53,15 @@ class HeadingGains:
     a trim changes from one step to the next."""
 
     gain: float = 0.6
-    feed: float = 1.0
+    #: ... on a step the plan turns: measured on the simulated OP3, the torso's heading
+    #: leads the feet's through a turn (the hips twist, and the robot yaws back 3-8 deg as
+    #: it stops), so feedback within a turn took turn away that the stop then lost; a turn
+    #: is played as planned and what it missed is taken back on the straight steps after it
+    turning_gain: float = 0.0
+    #: (0 by default, for the same reason)
+    feed: float = 0.0
+    #: a step turning less than this (deg) is straight
+    straight_deg: float = 0.5
     max_step_deg: float = 6.0
     max_change_deg: float = 3.0
     #: the feed-forward's share is learnt only after the plan turned this much (deg)
@@ -169,7 +177,8 @@ class HeadingHold:
         owed = self.slip_deg - st.trimmed_deg(lift - _EARLY_S)
         share = self.slip_share
         planned = st.planned_turn_deg(lift)
-        want = g.gain * owed + g.feed * share * planned / max(1e-9, 1.0 - share)
+        gain = g.gain if abs(planned) < g.straight_deg else g.turning_gain
+        want = gain * owed + g.feed * share * planned / max(1e-9, 1.0 - share)
         prev = self.step_trim_deg
         step = float(np.clip(want, prev - g.max_change_deg, prev + g.max_change_deg))
         step = float(np.clip(step, -g.max_step_deg, g.max_step_deg))

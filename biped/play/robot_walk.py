@@ -242,11 +242,11 @@ class RobotWalk:
         planned = self._planned_rpy[0] if self._planned_rpy else np.zeros(3)
         bal.observe(reading, planned)
         if self.heading is not None:
-            # the bias is learnt while the robot stands still, before the walk's first frame
+            # the bias is learnt while the robot stands still, in the ramp to the first frame
             plan, trim, both = (self._planned_heading[0] if self._planned_heading
                                 else (0.0, 0.0, False))
             self.heading.observe(reading, bal.filter.roll, bal.filter.pitch, plan, trim,
-                                 standing=not self._planned_heading, both_down=both)
+                                 standing=not bal.filter.moving, both_down=both)
 
     @property
     def period_s(self) -> float:

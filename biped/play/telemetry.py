@@ -30,6 +30,9 @@ Columns (a name's last part is its unit where it has one):
   their rates (deg, deg/s), the capture point ahead of / left of the support (mm), and the
   ankle and hip strategies' corrections (deg), as they stand after this frame's reading
   (they reach the servos in the frame after next: the next one was prepared already);
+- with ``--balance on``, the columns of :data:`biped.play.heading.HEADING_COLUMNS`: the
+  torso's heading from the gyro, the plan's without the feedback, the feedback's turn in it
+  and the last step's trim (deg), and the gyro's yaw-rate bias learnt standing (deg/s);
 - ``read_errors``: failed reads of the positions in this frame (0 or 1); with an IMU,
   ``imu_errors``: failed reads of it (0 or 1); ``error``: what went wrong (empty: nothing).
 """
