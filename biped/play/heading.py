@@ -30,10 +30,14 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from biped.imu.reading import ImuReading
+
+if TYPE_CHECKING:
+    from biped.gait.steer import Steering
 
 __all__ = ["GyroHeading", "HeadingGains", "HeadingHold", "HEADING_COLUMNS"]
 
@@ -106,7 +110,7 @@ class HeadingHold:
     """The feedback over ``steering`` (a :class:`~biped.gait.steer.Steering`); see the
     module."""
 
-    steering: object
+    steering: "Steering"
     gains: HeadingGains = field(default_factory=HeadingGains)
     notice_s: float = 0.15
 
