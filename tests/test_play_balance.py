@@ -185,7 +185,9 @@ def test_the_telemetry_has_the_imu_and_the_corrections_as_columns(monkeypatch, t
     assert result.exit_code == 0 and not result.sim_report.fell
     rows = list(csv.reader(path.open()))
     joints = [s.joint for s in load_config(None).servos]
-    assert rows[0] == Telemetry.header(joints, imu=True, extra=BALANCE_COLUMNS)
+    from biped.play.heading import HEADING_COLUMNS  # the heading feedback's after them
+
+    assert rows[0] == Telemetry.header(joints, imu=True, extra=BALANCE_COLUMNS + HEADING_COLUMNS)
     head = rows[0]
     assert head.index(BALANCE_COLUMNS[0]) == head.index(IMU_COLUMNS[-1]) + 1
     walk = [dict(zip(head, r)) for r in rows[1:] if r[1] == "walk"]
