@@ -60,7 +60,8 @@ class SteerRun:
         out = []
         if self.fell:
             out.append("fell")
-        if self.goal in ("turn", "turn30", "square") and abs(self.heading_deg - self.want_heading_deg) > 10:
+        if self.goal in ("turn", "turn30", "square") \
+                and abs(self.heading_deg - self.want_heading_deg) > 10:
             out.append(f"heading {self.heading_deg:+.1f} deg, not "
                        f"{self.want_heading_deg:+.0f} +- 10")
         if self.goal == "square" and self.distance_m > 0.10:

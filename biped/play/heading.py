@@ -10,19 +10,20 @@ per-step turn (:meth:`biped.gait.steer.Steering.set_trim`).
   through the torso's roll and pitch, which the balance's tilt filter gives), less the
   gyro's bias about it; the bias is the mean rate read while the robot stands before the
   walk (the ramp to its first frame; the weight shift after it twists the torso), then
-  held; the heading is that rate integrated from the walk's first frame on.  The accelerometer tells nothing about the heading, so a
-  bias that changed after the start would drift it (the sensor's ``gyro_bias_dps`` is a
-  constant one).
+  held; the heading is that rate integrated from the walk's first frame on.  The
+  accelerometer tells nothing about the heading, so a bias that changed after the start
+  would drift it (the sensor's ``gyro_bias_dps`` is a constant one).
 - :class:`HeadingHold`: the feet slip round less (or more) than the plan turns them; the
   slip is the plan's heading (as steered, the feedback's own turn in it) less the
   measured one, averaged over the last two double supports, a left and a right one (in a
-  single support the torso twists about the stance hip, ahead of or behind the feet).  Before each step lifts off (``STOP_NOTICE_S`` ahead of it, so that nothing
-  already sent changes) the step is given a turn of ``gain`` times the slip the trims of
-  the steps before it do not already make up (``turning_gain`` on a step the plan turns:
-  0 by default, see :class:`HeadingGains`), plus ``feed`` times the slip each degree the
-  plan turned has caused so far on this walk times the step's own planned turn (0 by
-  default), bounded per step and in its change from the step before: the soles' turn is
-  blended over the step as every turn, so no joint jumps.
+  single support the torso twists about the stance hip, ahead of or behind the feet).
+  Before each step lifts off (``STOP_NOTICE_S`` ahead of it, so that nothing already sent
+  changes) the step is given a turn of ``gain`` times the slip the trims of the steps
+  before it do not already make up (``turning_gain`` on a step the plan turns: 0 by
+  default, see :class:`HeadingGains`), plus ``feed`` times the slip each degree the plan
+  turned has caused so far on this walk times the step's own planned turn (0 by default),
+  bounded per step and in its change from the step before: the soles' turn is blended over
+  the step as every turn, so no joint jumps.
 """
 
 from __future__ import annotations
