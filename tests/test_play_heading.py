@@ -61,29 +61,30 @@ def _walk(config, entries, gains: HeadingGains | None = None):
 
 
 def _toy_walk(walk, *, slip: float, drift_dps: float, bias_dps: float = 0.0,
-              ramp_frames: int = 60):
+              ramp_frames: int = 30, rate: float = 50.0):
     """Play ``walk``'s frames on a toy robot whose heading follows the plan's, losing
     ``slip`` of every degree it turns and veering ``drift_dps``; the gyro reads its rate
-    plus ``bias_dps``.  Returns the times, the plan's heading as sent, the feedback's
+    plus ``bias_dps``; ``rate`` frames a second (fewer than the player's: the feedback
+    acts once a step).  Returns the times, the plan's heading as sent, the feedback's
     trims of it and the robot's heading (deg)."""
-    end = walk.frame_count(RATE, cycles=None)
+    end = walk.frame_count(rate, cycles=None)
     t_clock, robot, last_plan = 0.0, 0.0, 0.0
     bias = math.radians(bias_dps)
     for _ in range(ramp_frames):  # standing: the ramp to the first frame
         walk.observe_imu(ImuReading((0.0, 0.0, bias), UP, t_clock))
-        t_clock += 1 / RATE
+        t_clock += 1 / rate
     out = []
     hold = walk.heading
     for k in range(end):
-        t = k / RATE
+        t = k / rate
         walk.at_many([t])
         # the plan's heading of the frame read in (the one before the frame just sampled)
         plan = hold.plan_deg + hold.trim_deg
-        new = robot + (1.0 - slip) * (plan - last_plan) + drift_dps / RATE
-        rate = math.radians(new - robot) * RATE
+        new = robot + (1.0 - slip) * (plan - last_plan) + drift_dps / rate
+        yaw_rate = math.radians(new - robot) * rate
         robot, last_plan = new, plan
-        walk.observe_imu(ImuReading((0.0, 0.0, rate + bias), UP, t_clock))
-        t_clock += 1 / RATE
+        walk.observe_imu(ImuReading((0.0, 0.0, yaw_rate + bias), UP, t_clock))
+        t_clock += 1 / rate
         out.append((t, hold.plan_deg + hold.trim_deg, hold.trim_deg, robot))
     return np.array(out)
 
@@ -94,7 +95,7 @@ def test_feedback_within_a_turn_makes_up_a_slip_and_nothing_jumps(config):
     g = HeadingGains(turning_gain=0.6, feed=1.0)
     walk = _walk(config, [("brisk", 6, 90.0)], g)
     base = walk.track.sample(np.arange(0.0, walk.track.duration_s, 1 / RATE))
-    run = _toy_walk(walk, slip=0.2, drift_dps=0.0, bias_dps=2.0)
+    run = _toy_walk(walk, slip=0.2, drift_dps=0.0, bias_dps=2.0, rate=62.5)
     t, plan, trim, robot = run.T
     # open loop the toy robot would end at 72 deg: the feedback turned the plan further,
     # making up more than half of that
@@ -124,7 +125,7 @@ def test_feedback_within_a_turn_makes_up_a_slip_and_nothing_jumps(config):
 
 
 def test_what_a_turn_missed_is_taken_back_on_the_straight_steps_after_it(config):
-    walk = _walk(config, [("normal", 3, 90.0), ("normal", 5)])
+    walk = _walk(config, [("normal", 3, 90.0), ("normal", 4)])
     assert walk.telemetry_columns[-len(HEADING_COLUMNS):] == HEADING_COLUMNS
     run = _toy_walk(walk, slip=0.2, drift_dps=0.0)
     t, plan, trim, robot = run.T
