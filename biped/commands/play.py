@@ -86,7 +86,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                           "uphill), kp_scale (servo stiffness), latency_ms (command to servo); "
                           "e.g. slope_deg=-3,latency_ms=8 (default: the nominal world)")
     parser.add_argument("--balance", choices=("on", "off"), default=None,
-                        help="correct the robot gait's legs from the IMU (default: on when "
+                        help="correct the robot gait's legs and heading from the IMU "
+                             "(default: on when "
                              "the config has an IMU, off with --dry-run, whose emulated IMU "
                              "stands still); a fall told by the IMU ends the walk limp either "
                              "way (exit 6)")
