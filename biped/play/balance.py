@@ -77,12 +77,23 @@ class BalanceGains:
     com_height_m: float = 0.23
     sole_half_m: tuple[float, float] = (0.06, 0.07)
     capture_gain: float = 20.0
-    step_gain: float = 0.0
-    step_max_m: float = 0.05
-    step_rate_m_s: float = 0.5
-    step_decay_m_s: float = 0.05
-    step_from_m: float = 0.015
-    leg_length_m: float = 0.2
+    # the capture step (biped.play.stepping): a swinging foot's landing moves to where the
+    # capture point's deviation will be when it lands, times step_gain, once the deviation
+    # is beyond step_from_m (x, y: what the ankles hold); at most step_max_m (x, y) from the
+    # walk's shift, moved at most step_rate_m_s; it lands within step_soonest_s, is not
+    # started within step_latest_s of the planned strike and is aimed while the first
+    # step_retarget of its swing lasts; step_gap_m: the least distance across between the
+    # soles' centres; step_body_s: the body's move onto a new footprint
+    step_gain: float = 0.5
+    step_from_m: tuple[float, float] = (0.03, 0.03)
+    step_max_m: tuple[float, float] = (0.10, 0.08)
+    step_rate_m_s: float = 2.0
+    step_soonest_s: float = 0.2
+    step_latest_s: float = 0.05
+    step_retarget: float = 0.6
+    step_gap_m: float = 0.09
+    step_body_s: float = 0.3
+    step_tilt: float = 1.0  # the share of the torso's tilt the swing leg is aimed against
 
 
 class TiltFilter:
@@ -220,13 +231,11 @@ class Balance:
         self._n = n
         self.strategy = np.zeros((2, 2))  # [ankle, hip] x [roll, pitch], degrees, as applied
         self.capture_m = np.zeros(2)
+        self.error_deg = np.zeros(2)  # the torso's roll and pitch beyond the plan's
         self.walk_start_t: float | None = None
         self._last_t: float | None = None
-        #: per leg (left, right), the landing moved (x forward, y left, m)
-        self.placement = np.zeros((2, 2))
-        self._place_t: float | None = None
-        self._dt = 0.0
-        self._placed = {j: i for i, j in enumerate(self.joints)}
+        #: the capture step over the walk's track (biped.play.stepping), once bound
+        self.stepping = None
 
     @classmethod
     def for_config(cls, config, *, enabled: bool = True,
@@ -248,6 +257,7 @@ class Balance:
         self.detector.check(reading.t, f.tilt_deg, f.tilt_rate_dps, self.walk_start_t)
         g = self.gains
         err = np.degrees([f.roll, f.pitch]) - np.asarray(planned_rpy_deg[:2], dtype=np.float64)
+        self.error_deg = err
         rate = np.degrees([f.roll_rate, f.pitch_rate])
         # the capture point's lead over the torso, from its tilt about the feet
         omega = math.sqrt(GRAVITY / g.com_height_m)
@@ -262,7 +272,6 @@ class Balance:
         target = np.clip(target, -g.max_deg, g.max_deg) if self.enabled else 0.0 * target
         dt = 0.0 if self._last_t is None else max(0.0, reading.t - self._last_t)
         self._last_t = reading.t
-        self._dt = dt
         step = g.max_rate_dps * dt
         self.strategy = self.strategy + np.clip(target - self.strategy, -step, step)
 
@@ -276,34 +285,19 @@ class Balance:
         amount = self.strategy[self._hip.astype(np.intp), self._axis]
         weight = np.where(self._hip, 1.0, s[self._leg])
         out[self._idx] = self._sign * amount * weight
-        self._place(s)
-        g = self.gains
-        for leg, side in enumerate("lr"):
-            dx, dy = self.placement[leg] / g.leg_length_m  # rad of the leg about y and x
-            for joint, about, rot in ((f"{side}_hip_pitch", 1, -dx), (f"{side}_ank_pitch", 1, dx),
-                                      (f"{side}_hip_roll", 0, dy), (f"{side}_ank_roll", 0, -dy)):
-                i = self._placed.get(joint)
-                if i is not None:
-                    out[i] += math.degrees(rot) * float(self.axes[joint][about])
         return out
 
-    def _place(self, stance: np.ndarray) -> None:
-        """Move the swinging feet's landings toward the capture point (see the module)."""
-        g = self.gains
-        if not self.enabled or not self.filter.moving:
-            return
-        dt = self._dt
-        cp = self.capture_m
-        big = np.abs(cp) > g.step_from_m
-        for leg in range(2):
-            if stance[leg] >= 0.5:
-                continue  # on the floor: its landing holds
-            target = np.where(big, np.clip(g.step_gain * cp, -g.step_max_m, g.step_max_m), 0.0)
-            out = 1.0 if leg == 0 else -1.0  # a foot steps outward only
-            target[1] = out * max(0.0, out * target[1])
-            rate = np.where(big, g.step_rate_m_s, g.step_decay_m_s) * dt
-            p = self.placement[leg]
-            self.placement[leg] = p + np.clip(target - p, -rate, rate)
+    def bind_track(self, track) -> None:
+        """The capture step over ``track`` (when its gain is on and the feedback is)."""
+        from biped.play.stepping import CaptureStep
+
+        self.stepping = CaptureStep(track, self.gains) if self.enabled and \
+            self.gains.step_gain > 0 else None
+
+    @property
+    def placement(self) -> np.ndarray:
+        """Each foot's shift of its footstep (left, right; x, y in m) by the capture step."""
+        return np.zeros((2, 2)) if self.stepping is None else self.stepping.shift
 
     def row(self) -> list[str]:
         """The telemetry's :data:`BALANCE_COLUMNS` now."""

@@ -217,6 +217,7 @@ class RobotWalk:
             from biped.play.heading import HeadingHold
 
             self.heading = HeadingHold(self.track.steering, notice_s=STOP_NOTICE_S)
+        balance.bind_track(self.track)
 
     @property
     def telemetry_columns(self) -> tuple[str, ...]:
@@ -321,6 +322,12 @@ class RobotWalk:
             self._planned_rpy = (self._planned_rpy + [fr.torso_rpy_deg[-1]])[-2:]
             if self.balance.filter.moving:
                 stance = np.asarray(fr.contact, dtype=np.float64)
+                step = self.balance.stepping
+                if step is not None:  # the capture step's legs, and its feet on the floor
+                    for i in range(len(t)):
+                        delta, stance[i] = step.frame(fr, i, self.balance.capture_m,
+                                                        self.balance.error_deg)
+                        angles[i] += delta[self.columns]
                 angles = angles + np.stack([self.balance.corrections(c) for c in stance])
         return [ScheduledFrame(time_s=float(t[i]), cycles=float(fr.cycles[i]),
                                entry=int(fr.entry[i]), weight=float(fr.weight[i]),
