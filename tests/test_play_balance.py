@@ -257,3 +257,81 @@ def test_a_push_moves_the_torso_its_way_and_the_board_lies_across_the_path():
     g = w.model.geom("board")
     assert w.model.geom_size[g.id][2] == pytest.approx(0.0025)
     assert w.model.geom_pos[g.id][0] - w.model.geom_size[g.id][0] == pytest.approx(BOARD_AHEAD_M)
+
+
+# --- the capture step -------------------------------------------------------------------
+
+
+def _stepped(config, capture_xy, t_from, t_to=4.6, rate_hz=125.0, lasts_s=0.1):
+    """The capture step over the normal walk's track, fed one frame at a time as the player
+    does, with the capture point's deviation ``capture_xy`` (m) from ``t_from`` for
+    ``lasts_s``: (the step, times, the changes (N, J) degrees, the shifts (N, 2, 2), the
+    contacts as walked (N, 2), the frames)."""
+    from biped.play.robot_walk import build_robot_walk
+    from biped.play.stepping import CaptureStep
+
+    walk = build_robot_walk(config, [("normal", 6)])
+    step = CaptureStep(walk.track, BalanceGains())
+    t = np.arange(int(1.0 * rate_hz), int(t_to * rate_hz)) / rate_hz
+    fr = walk.track.sample(t)
+    deltas, shifts, contact = [], [], []
+    for i, ti in enumerate(t):
+        cp = capture_xy if t_from <= ti < t_from + lasts_s else (0.0, 0.0)
+        d, c = step.frame(fr, i, cp, (0.0, 0.0))
+        deltas.append(d)
+        shifts.append(step.shift.copy())
+        contact.append(c)
+    return step, t, np.array(deltas), np.array(shifts), np.array(contact), fr
+
+
+def test_the_capture_step_moves_the_landing_lands_sooner_and_the_walk_follows_it(config):
+    """The capture point 0.12 m ahead while the left foot swings (3.3-3.8 s): that foot's
+    landing moves forward, within step_max_m, and it stands before the plan puts it down;
+    the right foot's next footprint is shifted as far (the walk goes on from where the left
+    landed); the legs' change is bounded frame to frame (no jump) and the commands stay
+    within the joints' limits.  With no deviation the legs are the plan's exactly."""
+    g = BalanceGains()
+    step, t, d, shift, contact, fr = _stepped(config, (0.12, 0.0), 3.40)
+    assert len(step.steps) == 1
+    t0, foot, dx, dy = step.steps[0]
+    assert foot == 0 and 3.40 <= t0 < 3.45
+    assert 0.03 < dx <= g.step_max_m[0] + 1e-9 and dy == pytest.approx(0.0, abs=1e-9)
+    sooner = (~fr.contact[:, 0]) & contact[:, 0]  # standing while the plan still swings it
+    assert sooner.any() and t[sooner][0] <= t0 + g.step_soonest_s + 0.01
+    after = t > 4.5  # the right foot has landed its next step
+    moved = step.walk_shift[0]  # with the move back for landing sooner
+    assert -0.05 < moved - dx < 0.0
+    assert shift[after, 1, 0] == pytest.approx(moved, abs=1e-9)
+    assert shift[after, 0, 0] == pytest.approx(moved, abs=1e-9)
+    assert step.body_shift == pytest.approx(step.walk_shift, abs=1e-6)
+    legs = np.abs(d).max(axis=1) > 0
+    # changed from the step until the body and both feet stand on the shifted footprints;
+    # from then on the walk is the plan's again, moved as a whole
+    assert legs[(t > t0) & (t < 4.2)].all() and not legs[t < t0].any() and not legs[after].any()
+    # continuous (a solve out of reach once froze the leg and then jumped it 22 deg): the
+    # faster swing moves at most 8 deg a frame, which the servo map slews to the servos' speed
+    assert np.abs(np.diff(fr.angles_deg + d, axis=0)).max() <= 8.0
+    lo = np.array([step.track.limits_deg.get(n, (-np.inf, np.inf))[0] for n in fr.joint_names])
+    hi = np.array([step.track.limits_deg.get(n, (-np.inf, np.inf))[1] for n in fr.joint_names])
+    cmd = fr.angles_deg + d
+    assert np.all(cmd >= lo - 1e-6) and np.all(cmd <= hi + 1e-6)
+    none = _stepped(config, (0.0, 0.0), 3.40, t_to=3.9)
+    assert not none[0].steps and not np.any(none[2])
+
+
+def test_the_capture_step_never_crosses_the_other_foot(config):
+    """Pushed to the right (the capture point 0.1 m right until the right foot swings)
+    while the left foot swings: the left foot would have to land across the right one; it
+    lands no nearer to it than step_gap_m, and the right foot's next step, outward, takes
+    the rest."""
+    g = BalanceGains()
+    step, t, d, shift, contact, fr = _stepped(config, (0.0, -0.10), 3.40, t_to=4.4,
+                                              lasts_s=0.7)
+    left = [s for s in step.steps if s[1] == 0]
+    assert left, step.steps
+    land = fr.foot_pos[:, :, 1] + shift[:, :, 1]
+    down = contact.all(axis=1) & (t > 3.5)
+    assert down.any()
+    assert np.all(land[down, 0] - land[down, 1] >= g.step_gap_m - 1e-9)
+    right = [s for s in step.steps if s[1] == 1]
+    assert right and right[0][3] < left[0][3] - 0.02  # outward, to the right

@@ -79,16 +79,19 @@ class BalanceGains:
     capture_gain: float = 20.0
     # the capture step (biped.play.stepping): a swinging foot's landing moves to where the
     # capture point's deviation will be when it lands, times step_gain, once the deviation
-    # is beyond step_from_m (x, y: what the ankles hold); at most step_max_m (x, y) from the
+    # is beyond step_from_m (x, y: what the ankles were measured to catch; the IMU's
+    # estimate overshoots the centre of mass's own), growing beyond step_hold_m; at most step_max_m (x, y) from the
     # walk's shift, moved at most step_rate_m_s; it lands within step_soonest_s, is not
     # started within step_latest_s of the planned strike and is aimed while the first
     # step_retarget of its swing lasts; step_gap_m: the least distance across between the
     # soles' centres; step_body_s: the body's move onto a new footprint
     step_gain: float = 0.5
-    step_from_m: tuple[float, float] = (0.03, 0.03)
+    step_from_m: tuple[float, float] = (0.09, 0.04)
+    step_hold_m: tuple[float, float] = (0.03, 0.03)
     step_max_m: tuple[float, float] = (0.10, 0.08)
     step_rate_m_s: float = 2.0
     step_soonest_s: float = 0.2
+    step_speedup: float = 2.0  # the rest of the swing walked at most this much faster
     step_latest_s: float = 0.05
     step_retarget: float = 0.6
     step_gap_m: float = 0.09

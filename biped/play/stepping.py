@@ -47,6 +47,7 @@ __all__ = ["CaptureStep"]
 _SCAN_S = 0.005  # the grid the planned landing is found on
 _SCAN_AHEAD_S = 2.0
 _MAX_DELTA_DEG = 45.0  # beyond this change of a leg's joint the solve is not trusted
+_REACH_M = 0.02  # ... nor a sole this far from its place
 
 
 @dataclass
@@ -66,6 +67,8 @@ class _Swing:
     base: np.ndarray | None = None
     #: the planned footprint's y (m), once asked
     land_y: float | None = None
+    #: the landing's move for landing sooner (m, x and y)
+    early: np.ndarray | None = None
 
     def shift(self, t: float) -> np.ndarray:
         end = self.t_land if self.t_c is None else self.t_c
@@ -102,7 +105,8 @@ class CaptureStep:
         self._down = np.ones(2, dtype=bool)
         self._t: float | None = None
         self._last = np.zeros(len(names))
-        #: the capture steps taken: (time, foot, shift x, y)
+        #: the capture steps taken: (time, foot, x, y: the landing moved toward the capture
+        #: point, beside its move for landing sooner)
         self.steps: list[tuple[float, int, float, float]] = []
 
     # ------------------------------------------------------------------ the plan
@@ -114,8 +118,6 @@ class CaptureStep:
         k = int(np.argmax(con))
         return float(ts[k]) if con[k] else float(ts[-1])
 
-    def _hold_m(self) -> np.ndarray:
-        return np.asarray(self.gains.step_from_m, dtype=float) * np.ones(2)
 
     # ------------------------------------------------------------------ a frame
 
@@ -143,9 +145,8 @@ class CaptureStep:
                 self._capture(foot, sw, t, dt, cp, fr, i)
             if sw is not None:
                 self.shift[foot] = sw.shift(t)
-                landed = planned[foot] or (sw.t_c is not None and t >= sw.t_c)
-                if landed and not sw.captured or planned[foot]:
-                    self._body_to(t, sw.b)
+                if planned[foot] or (sw.t_c is not None and t >= sw.t_c):
+                    self._body_to(t, sw.b)  # landed: the body moves onto it
                 if planned[foot]:
                     self.shift[foot] = sw.b
                     self._swing[foot] = None
@@ -163,14 +164,21 @@ class CaptureStep:
         g = self.gains
         if g.step_gain <= 0:
             return
-        hold = self._hold_m()
+        hold = np.asarray(g.step_hold_m, dtype=float)
         beyond = np.abs(cp) > hold
         if not sw.captured:
-            if not beyond.any() or sw.t_land - t < g.step_latest_s:
+            if not np.any(np.abs(cp) > np.asarray(g.step_from_m)) \
+                    or sw.t_land - t < g.step_latest_s:
                 return
             sw.captured, sw.t_trig = True, t
-            if sw.t_land - t > g.step_soonest_s:
-                sw.t_c = t + g.step_soonest_s
+            soonest = max(g.step_soonest_s, (sw.t_land - t) / g.step_speedup)
+            sw.early = np.zeros(2)
+            if sw.t_land - t > soonest + 1e-9:
+                sw.t_c = t + soonest
+                # landing before the plan does, the foot lands where the plan has it relative
+                # to the body then: back by the body's planned advance until the strike
+                x = self.track.sample(np.array([sw.t_c, sw.t_land])).torso_pos[:, 0]
+                sw.early[0] = float(x[0] - x[1])
             sw.a, sw.t_a = sw.shift(t), t
             self.steps.append((t, foot, 0.0, 0.0))
         end = sw.t_land if sw.t_c is None else sw.t_c
@@ -183,12 +191,12 @@ class CaptureStep:
         want = np.clip(g.step_gain * dev, -np.asarray(g.step_max_m), np.asarray(g.step_max_m))
         if sw.base is None:
             sw.base = sw.b.copy()
-        want = sw.base + want
+        want = sw.base + sw.early + want
         want[1] = self._not_across(foot, want[1], fr, i)
         rate = g.step_rate_m_s * max(dt, 1e-3)
         sw.b = sw.b + np.clip(want - sw.b, -rate, rate)
         self.walk_shift = sw.b.copy()
-        self.steps[-1] = (sw.t_trig, foot, *sw.b)
+        self.steps[-1] = (sw.t_trig, foot, *(sw.b - sw.base - sw.early))
 
     def _not_across(self, foot: int, y: float, fr, i: int) -> float:
         """The swinging foot's landing shift across, kept ``step_gap_m`` from the other sole
@@ -265,7 +273,8 @@ class CaptureStep:
             rel = rot.T @ (sole - torso)
             res = ik.solve(rel[None], (rot.T @ sole_rot)[None], q0=q[None])
             d = np.degrees(res.q[0] - q)
-            if res.converged[0] and np.all(np.abs(d) <= _MAX_DELTA_DEG):
+            # out of reach the solve stretches the leg as far as it goes toward the sole
+            if res.position_error_m[0] < _REACH_M and np.all(np.abs(d) <= _MAX_DELTA_DEG):
                 out[cols] = d
             else:  # out of reach: the last change that was reached
                 out[cols] = self._last[cols]
