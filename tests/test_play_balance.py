@@ -335,3 +335,34 @@ def test_the_capture_step_never_crosses_the_other_foot(config):
     assert np.all(land[down, 0] - land[down, 1] >= g.step_gap_m - 1e-9)
     right = [s for s in step.steps if s[1] == 1]
     assert right and right[0][3] < left[0][3] - 0.02  # outward, to the right
+
+
+def test_a_push_beyond_the_ankles_is_caught_by_the_capture_step(monkeypatch, tmp_path):
+    """15 N from behind for 0.1 s as the right foot is about to lift (3.77 s): the ankles
+    alone (step_gain 0) and the open-loop walk fall; with the capture step (the default) the
+    robot steps, its commands within the joints' limits, and stays up to the walk's end."""
+    import biped.play.balance as balance_module
+    from biped.servo.config import load_config
+
+    push = ("3.77:15:0",)
+    path = tmp_path / "t.csv"
+    on, _, _ = _sim_play(monkeypatch, cycles=4, pushes=push, telemetry=path)
+    assert on.exit_code == 0 and on.error is None
+    assert on.sim_report.pushes[0]["survived"] and not on.sim_report.fell
+    rows = list(csv.reader(path.open()))
+    head = rows[0]
+    walk = [dict(zip(head, r)) for r in rows[1:] if r[1] == "walk"]
+    shifts = np.array([[float(r[c]) for c in BALANCE_COLUMNS[-4:]] for r in walk])
+    assert np.abs(shifts).max() > 10.0  # mm: a footstep moved
+    for s in load_config(None).servos:
+        cmd = np.array([int(r[f"{s.joint}.cmd.steps"]) for r in walk])
+        assert cmd.min() >= min(s.min_position, s.max_position), s.joint
+        assert cmd.max() <= max(s.min_position, s.max_position), s.joint
+
+    ankles = balance_module.BalanceGains
+    monkeypatch.setattr(balance_module, "BalanceGains",
+                        lambda **k: ankles(**{**k, "step_gain": 0.0}))
+    alone, _, _ = _sim_play(monkeypatch, cycles=4, pushes=push, balance="on")
+    assert alone.exit_code == 6 and not alone.sim_report.pushes[0]["survived"]
+    off, _, _ = _sim_play(monkeypatch, cycles=4, pushes=push, balance="off")
+    assert off.exit_code == 6 and not off.sim_report.pushes[0]["survived"]
