@@ -4,6 +4,7 @@ legs' joints on top of the track's commands, and a fall told from the IMU.
     bal = Balance.for_joints(joint_names, axes)        # the config's servo joints, in order
     bal.observe(reading, planned_rpy_deg)              # each IMU reading (one frame late)
     deg = commands + bal.corrections(stance)           # stance: (2,) weights, left, right
+    bal.bind_track(track)                              # the capture step over a walk's track
 
 - :class:`TiltFilter`: a complementary filter, the gyro integrated for the short term and
   the accelerometer's gravity for the long term (``tau_s``), gives roll and pitch (rad);
@@ -15,10 +16,9 @@ legs' joints on top of the track's commands, and a fall told from the IMU.
   on the same error into the hips' pitch and roll, keeping the torso (most of the mass
   above the hips) upright against a push, and growing with the capture point's distance
   (x + v / omega, omega = sqrt(g / z_com)) once it leaves the sole.
-- the stepping strategy (gain 0 by default, as the hips'): while a foot swings, its landing
-  moves toward the capture point (hip pitch and roll of the swing leg, its ankle keeping the sole level; sideways only
-  outward, never across the other leg), held through its stance, eased back while it next
-  swings once the capture point is back;
+- the capture step (on by default, :mod:`biped.play.stepping`): once the capture point's
+  deviation leaves what the ankles were measured to catch, the swinging foot lands sooner
+  and further toward it, and the walk's later footsteps and the body follow that landing;
 - :class:`FallDetector`: a fall is a tilt beyond :data:`FALL_TILT_DEG`, or a tilt beyond
   :data:`FALL_EARLY_DEG` that grows fast enough to get there within
   :data:`FALL_HORIZON_S`.
@@ -77,26 +77,28 @@ class BalanceGains:
     com_height_m: float = 0.23
     sole_half_m: tuple[float, float] = (0.06, 0.07)
     capture_gain: float = 20.0
-    # the capture step (biped.play.stepping): a swinging foot's landing moves to where the
-    # capture point's deviation will be when it lands, times step_gain, once the deviation
-    # is beyond step_from_m (x, y: what the ankles were measured to catch; the IMU's
-    # estimate overshoots the centre of mass's own), growing beyond step_hold_m; at most step_max_m (x, y) from the
-    # walk's shift, moved at most step_rate_m_s; it lands within step_soonest_s, is not
-    # started within step_latest_s of the planned strike and is aimed while the first
-    # step_retarget of its swing lasts; step_gap_m: the least distance across between the
-    # soles' centres; step_body_s: the body's move onto a new footprint
+    # the capture step (biped.play.stepping): a swinging foot's landing moves toward where
+    # the capture point's deviation will be when it lands (growing beyond step_hold_m),
+    # times step_gain (the IMU's estimate, from the torso's tilt, overshoots the centre of
+    # mass's own), once the deviation is beyond step_from_m (x, y: what the ankles were
+    # measured to catch); at most step_max_m (x, y) from the walk's shift, moved at most
+    # step_rate_m_s; it lands within step_soonest_s (the rest of its swing at most
+    # step_speedup times faster), is not started within step_latest_s of the planned strike
+    # and is aimed while the first step_retarget of its swing lasts; step_gap_m: the least
+    # distance across between the soles' centres; step_body_s: the body's move onto a new
+    # footprint; step_tilt: the share of the torso's tilt the swing leg is aimed from
     step_gain: float = 0.5
     step_from_m: tuple[float, float] = (0.09, 0.04)
     step_hold_m: tuple[float, float] = (0.03, 0.03)
     step_max_m: tuple[float, float] = (0.10, 0.08)
     step_rate_m_s: float = 2.0
     step_soonest_s: float = 0.2
-    step_speedup: float = 2.0  # the rest of the swing walked at most this much faster
+    step_speedup: float = 2.0
     step_latest_s: float = 0.05
     step_retarget: float = 0.6
     step_gap_m: float = 0.09
     step_body_s: float = 0.3
-    step_tilt: float = 1.0  # the share of the torso's tilt the swing leg is aimed against
+    step_tilt: float = 1.0
 
 
 class TiltFilter:

@@ -1,7 +1,7 @@
 """The capture step: a push the ankles cannot hold is caught by moving the next footstep.
 
     step = CaptureStep(track, gains)                   # a RobotWalk's track
-    delta_deg, contact = step.frame(frames_i, capture_xy)   # each frame, in time order
+    delta_deg, contact = step.frame(frames, i, capture_xy, tilt_deg)  # each frame, in order
 
 The planned walk (the track) stays as it is; on top of it each foot and the body get a
 horizontal *shift* in the track's floor frame:
@@ -17,8 +17,13 @@ horizontal *shift* in the track's floor frame:
   / Englsberger's DCM), bounded, and a foot never steps across the other one; the walk's
   shift becomes that landing's, so every later footprint follows it;
 - and the foot lands sooner: the rest of its planned swing (its path, height and sole
-  pitch) is walked faster, in at most ``step_soonest_s``, after which it stands on its new
-  footprint until the plan puts it down (the body keeps the plan's motion meanwhile);
+  pitch) is walked faster (at most ``step_speedup`` times, within ``step_soonest_s`` if
+  that allows), after which it stands on its footprint until the plan puts it down; its
+  footprint moves back by the body's planned advance until the plan's strike, so that it
+  lands where the plan has it relative to the body at the time it lands;
+- while it swings, the swing leg is aimed from where the torso's tilt (beyond the plan's,
+  about the stance sole) has carried its hip: a robot tipping over its stance foot lifts
+  and pulls back a swing foot aimed from the upright torso;
 - the body follows the support: its shift blends to the shift of each foot that lands
   (over ``step_body_s``), so it stands over the new footprints as the plan stands it over
   its own.
@@ -92,7 +97,6 @@ class CaptureStep:
         self.gains = gains
         body = track.body
         self._ik = [LegIK(body, body.legs[s]) for s in SIDES]
-        names = list(track.joint_names)  # the body's joints, in its order
         self._cols = [np.array(body.legs[s].joints, dtype=np.intp) for s in SIDES]
         self.omega = math.sqrt(GRAVITY / gains.com_height_m)
         #: each foot's shift now (left, right; x, y in the track's floor frame, m)
@@ -104,7 +108,7 @@ class CaptureStep:
         self._swing: list[_Swing | None] = [None, None]
         self._down = np.ones(2, dtype=bool)
         self._t: float | None = None
-        self._last = np.zeros(len(names))
+        self._last = np.zeros(len(track.joint_names))
         #: the capture steps taken: (time, foot, x, y: the landing moved toward the capture
         #: point, beside its move for landing sooner)
         self.steps: list[tuple[float, int, float, float]] = []
