@@ -99,6 +99,10 @@ class CaptureStep:
         self._ik = [LegIK(body, body.legs[s]) for s in SIDES]
         self._cols = [np.array(body.legs[s].joints, dtype=np.intp) for s in SIDES]
         self.omega = math.sqrt(GRAVITY / gains.com_height_m)
+        self._reset()
+
+    def _reset(self) -> None:
+        """Nothing shifted, no swing known: the start of a walk."""
         #: each foot's shift now (left, right; x, y in the track's floor frame, m)
         self.shift = np.zeros((2, 2))
         #: the walk's shift: where the next footprint lands relative to the plan's
@@ -108,7 +112,7 @@ class CaptureStep:
         self._swing: list[_Swing | None] = [None, None]
         self._down = np.ones(2, dtype=bool)
         self._t: float | None = None
-        self._last = np.zeros(len(track.joint_names))
+        self._last = np.zeros(len(self.track.joint_names))
         #: the capture steps taken: (time, foot, x, y: the landing moved toward the capture
         #: point, beside its move for landing sooner)
         self.steps: list[tuple[float, int, float, float]] = []
@@ -133,7 +137,7 @@ class CaptureStep:
         before the plan puts it down)."""
         t = float(fr.time_s[i])
         if self._t is not None and t < self._t - 1e-9:
-            self.__init__(self.track, self.gains)  # another walk
+            self._reset()  # sampled from the start again: another walk
         dt = 0.0 if self._t is None else t - self._t
         self._t = t
         planned = np.asarray(fr.contact[i], dtype=bool)
