@@ -88,7 +88,7 @@ class BalanceGains:
     # distance across between the soles' centres; step_body_s: the body's move onto a new
     # footprint; step_tilt: the share of the torso's tilt the swing leg is aimed from
     step_gain: float = 0.5
-    step_from_m: tuple[float, float] = (0.09, 0.04)
+    step_from_m: tuple[float, float] = (0.09, 0.07)
     step_hold_m: tuple[float, float] = (0.03, 0.03)
     step_max_m: tuple[float, float] = (0.10, 0.08)
     step_rate_m_s: float = 2.0
