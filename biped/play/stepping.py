@@ -122,7 +122,11 @@ class CaptureStep:
     def _landing(self, t: float, foot: int) -> float:
         """The planned strike of ``foot``'s swing in progress at ``t``."""
         ts = t + np.arange(1, int(_SCAN_AHEAD_S / _SCAN_S)) * _SCAN_S
-        con = self.track.sample(ts).contact[:, foot]
+        # the straight walk's contacts: a turn moves the footprints, not when they land,
+        # and the straight frames are read off tables where the turned ones solve the legs
+        # (a steered scan cost a frame's budget at every lift-off)
+        sample = getattr(self.track, "sample_straight", self.track.sample)
+        con = sample(ts).contact[:, foot]
         k = int(np.argmax(con))
         return float(ts[k]) if con[k] else float(ts[-1])
 
