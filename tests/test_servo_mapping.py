@@ -149,6 +149,26 @@ def test_slew_limit_and_report():
     assert "slowed to its speed limit (240 deg/s) in 8 frame(s), up to 17.60 deg behind" in str(rep)
 
 
+def test_the_robot_gaits_commands_are_slewed_at_the_lead_allowance_not_the_servo_speed():
+    """A robot-gait command leads its servo (biped.gait.servo): map_joints cuts it at
+    COMMAND_LEAD times the speed limit; the paper's skeleton angles keep the limit itself."""
+    from biped.servo.mapping import COMMAND_LEAD
+
+    m = ServoMap(OP3)
+    rate = 100.0
+    i = col(m, "r_hip_pitch")
+    want = np.tile(m.rest_deg, (6, 1))
+    want[1:, i] += 30.0
+    got = m.map_joints(want, rate_hz=rate)
+    lead = COMMAND_LEAD * 240.0 / rate
+    assert COMMAND_LEAD > 1.0
+    np.testing.assert_allclose(np.diff(got.deg[:, i]), [lead, lead, lead, lead, 30 - 4 * lead])
+    assert got.slewed[:, i].tolist() == [False, True, True, True, True, False]
+    traj = np.zeros((3, NDOF))
+    traj[1:, D["right_thigh.x"]] = 20.0
+    assert np.diff(m.map(traj, rate_hz=rate).deg[:, i])[0] == pytest.approx(240.0 / rate)
+
+
 def test_previous_deg_slews_the_first_frame_and_is_clipped_into_limits():
     m = ServoMap(OP3)
     i = col(m, "r_hip_pitch")

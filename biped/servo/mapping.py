@@ -16,7 +16,12 @@ sign and offset); they bound skeleton angles (:meth:`ServoMap.map`, the paper's 
 human joint's range keeps a human walk human.  The same code runs on a whole
 trajectory ``(N, 55)`` and on one frame ``(55,)``; ``previous_deg`` carries the slew limiter
 across calls, so mapping frame by frame, chunk by chunk or all at once gives identical
-results.  Each :class:`Mapped` frame carries its own clamps and slow-downs; a
+results.  The robot gait's commands (:meth:`ServoMap.map_joints`) lead the servo by what
+its load, back-EMF and inertia need (:mod:`biped.gait.servo`), so they move faster than the
+servo turns; they are slew-limited at ``COMMAND_LEAD`` times the speed limit instead
+(capped at 240 deg/s the OP3's brisk knee command, planned up to 640 deg/s at 165 steps a
+minute, lagged its plan and the robot fell; ROBOTIS's own engine commands up to 736).
+Each :class:`Mapped` frame carries its own clamps and slow-downs; a
 :class:`LimitTally` adds up those of the frames a caller actually uses (``biped play`` maps
 ahead and tallies only the frames it sends).
 """
@@ -27,6 +32,10 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
+
+#: the robot gait's commands may change this many times faster than the speed limit (see
+#: the module); a jump is still cut (at the OP3's 240 deg/s limit: 5.8 deg in an 8 ms frame)
+COMMAND_LEAD = 3.0
 
 from biped.synthesis import skeleton
 from biped.errors import ConfigError, InputError
@@ -257,11 +266,13 @@ class ServoMap:
         """:meth:`map` for angles already in servo space: ``(N, S)`` or ``(S,)`` joint
         degrees in config order (what the robot gait plans), within the robot's own
         limits :attr:`lower_deg` .. :attr:`upper_deg` (no skeleton range: these are the
-        robot's angles, not a human's)."""
-        return self._map(joint_deg, rate_hz, previous_deg, self.lower_deg, self.upper_deg)
+        robot's angles, not a human's), slew-limited at ``COMMAND_LEAD`` times the speed
+        limit (a command leads its servo: see the module)."""
+        return self._map(joint_deg, rate_hz, previous_deg, self.lower_deg, self.upper_deg,
+                         COMMAND_LEAD)
 
     def _map(self, joint_deg, rate_hz: float, previous_deg, lower: np.ndarray,
-             upper: np.ndarray) -> Mapped:
+             upper: np.ndarray, lead: float = 1.0) -> Mapped:
         rate = float(rate_hz)
         if not np.isfinite(rate) or rate <= 0:
             raise InputError(f"{rate_hz!r} is not a frame rate; valid: a number > 0 (Hz)",
@@ -280,7 +291,7 @@ class ServoMap:
         excess = np.maximum(want - upper, lower - want)
         clamped = excess > 0
 
-        step = self.speed_limit_dps / rate
+        step = lead * self.speed_limit_dps / rate
         out = target.copy()
         slewed = np.zeros_like(clamped)
         cut = np.zeros_like(target)
