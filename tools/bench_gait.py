@@ -35,6 +35,7 @@ import os
 import platform
 import sys
 import time
+import dataclasses
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -104,9 +105,14 @@ def run_walk(walk: str, world: str, cycles: float, balance: str = "off") -> Run:
     t0 = time.perf_counter()
     result = play(request, out=io.StringIO(), err=io.StringIO())
     wall = time.perf_counter() - t0
-    if result.error is not None:
-        raise SystemExit(f"{walk} on {world}: {result.error}")
+    from biped.errors import FallError
+
     r = result.sim_report
+    # a fall the IMU told ends the walk (torque off): a failed walk, not a failed bench
+    if result.error is not None and not (isinstance(result.error, FallError) and r is not None):
+        raise SystemExit(f"{walk} on {world}: {result.error}")
+    if r.fall_detected_s is not None and not r.fell:
+        r = dataclasses.replace(r, fell=True, fell_at_s=r.fall_detected_s)
     knee = max((r.torque[k]["rms_nm"] for k in ("r_knee", "l_knee") if k in r.torque),
                default=math.nan)
     return Run(walk, world, r.fell, r.fell_at_s, r.forward_m, r.planned_m, r.lateral_m,
