@@ -117,6 +117,22 @@ def test_the_swing_sole_lifts_and_lands_flat_and_softly(gaits, name):
             assert abs(vx) < 1e-6
 
 
+@pytest.mark.parametrize("ramp", [0.1, 0.2, 0.4])
+def test_a_ramped_swing_starts_and_ends_at_rest_and_cruises_below_minimum_jerks_top_speed(ramp):
+    from biped.gait.footsteps import minimum_jerk, swing_advance
+
+    s = np.linspace(0.0, 1.0, 20001)
+    x = swing_advance(s, ramp)
+    v = np.gradient(x, s)
+    a = np.gradient(v, s)
+    assert x[0] == 0.0 and x[-1] == pytest.approx(1.0) and np.all(np.diff(x) >= 0)
+    assert abs(v[0]) < 1e-3 and abs(v[-1]) < 1e-3 and abs(a[1]) < 0.1 and abs(a[-2]) < 0.1
+    assert v.max() == pytest.approx(1.0 / (1.0 - ramp), rel=1e-3)
+    assert v.max() < 1.875  # minimum jerk's top speed: 30 s^2 (1 - s)^2 at s = 1/2
+    np.testing.assert_allclose(x + x[::-1], 1.0, atol=1e-12)  # as fast off as on
+    np.testing.assert_array_equal(swing_advance(s, 0.0), minimum_jerk(s))
+
+
 @pytest.mark.parametrize("name", list(PARAMS))
 def test_both_feet_are_down_for_the_double_support_share(gaits, name):
     g = gaits[name]

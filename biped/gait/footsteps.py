@@ -1,10 +1,11 @@
 """Footsteps: where each sole is, when it swings, and the ZMP reference that goes with it.
 
 A sole is flat on the ground (z = 0, level, facing forward) except while it swings; a
-swing moves it from one footprint to the next with a minimum-jerk horizontal profile and a
-height profile (:class:`~biped.gait.params.SwingShape`), both with zero velocity and
-acceleration at lift-off and at the strike: the sole lifts and lands flat and softly, and
-a support sole never slips.
+swing moves it from one footprint to the next with a horizontal profile
+(:func:`swing_advance`: minimum jerk, or a cruise between two smooth ramps) and a height
+profile (:class:`~biped.gait.params.SwingShape`), both with zero velocity and acceleration
+at lift-off and at the strike: the sole lifts and lands flat and softly, and a support sole
+never slips.
 """
 
 from __future__ import annotations
@@ -16,12 +17,34 @@ import numpy as np
 from biped.gait.body import Side
 from biped.gait.params import SwingShape
 
-__all__ = ["Swing", "FootTrack", "minimum_jerk", "swing_height", "ZmpKnots"]
+__all__ = ["Swing", "FootTrack", "minimum_jerk", "swing_advance", "swing_height", "ZmpKnots"]
 
 
 def minimum_jerk(s: np.ndarray) -> np.ndarray:
     """10 s^3 - 15 s^4 + 6 s^5: 0 -> 1 with zero velocity and acceleration at both ends."""
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def swing_advance(s: np.ndarray, ramp: float = 0.0) -> np.ndarray:
+    """How far (0 .. 1) the swing foot has gone at s in [0, 1]: ``ramp`` 0 minimum jerk;
+    else its speed rises smoothly (3x^2 - 2x^3) over the first ``ramp`` of the swing, holds
+    and falls over the last ``ramp``: zero speed and acceleration at both ends still, but a
+    lower top speed than minimum jerk's 1.875 times the mean (1 / (1 - ramp)).  The hip
+    reverses from pushing the body over the stance foot to swinging the leg forward, so a
+    swing at its servos' top speed for longer asks less of them than a bell of speed: on
+    the OP3 at 165 steps a minute with servos 30 % softer, ramp 0.2 walks where minimum
+    jerk falls (docs/gait.md)."""
+    s = np.asarray(s, dtype=float)
+    if ramp <= 0.0:
+        return minimum_jerk(s)
+    top = 1.0 / (1.0 - ramp)
+
+    def rise(u: np.ndarray) -> np.ndarray:  # the distance gone while the speed ramps up
+        x = np.clip(u / ramp, 0.0, 1.0)
+        return top * ramp * x ** 3 * (1.0 - 0.5 * x)
+
+    cruise = top * (np.clip(s, ramp, 1.0 - ramp) - 0.5 * ramp)
+    return np.where(s <= ramp, rise(s), np.where(s >= 1.0 - ramp, 1.0 - rise(1.0 - s), cruise))
 
 
 def swing_height(s: np.ndarray, shape: SwingShape) -> np.ndarray:
@@ -56,14 +79,15 @@ class FootTrack:
     swings: tuple[Swing, ...]
 
     def at(self, t: np.ndarray, height_m: float, shape: SwingShape, pitch_rad: float = 0.0,
-           toe_m: float = 0.0, heel_m: float = 0.0
+           toe_m: float = 0.0, heel_m: float = 0.0, ramp: float = 0.0
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sole centre (N, 3), sole pitch (N,) radians (toe down positive) and contact flag
         (N,) at times ``t``.  The pitch follows the height profile, so the sole lifts and
         lands level; a toe-down sole turns about its front edge (``toe_m`` ahead of the
         centre), a toe-up one about its back edge (``heel_m`` behind it), so the lowest
         point of the sole is the one that follows the height profile and never goes
-        lower.  At the lift-off and strike instants the foot counts as down."""
+        lower.  ``ramp``: the horizontal profile's (:func:`swing_advance`).  At the lift-off
+        and strike instants the foot counts as down."""
         t = np.asarray(t, dtype=float)
         pos = np.zeros((len(t), 3))
         pos[:, :2] = self.start
@@ -81,7 +105,7 @@ class FootTrack:
         on = k >= 0
         kk = np.maximum(k, 0)
         s = np.clip((t - lift[kk]) / (land[kk] - lift[kk]), 0.0, 1.0)
-        xy = a[kk] + (b[kk] - a[kk]) * minimum_jerk(s)[:, None]
+        xy = a[kk] + (b[kk] - a[kk]) * swing_advance(s, ramp)[:, None]
         rise = swing_height(s[on], shape)
         sp = ps[kk[on]]
         th = sp * rise

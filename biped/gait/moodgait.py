@@ -35,7 +35,7 @@ __all__ = ["gait_params", "robot_factors", "derive_factors", "factors_key", "shi
            "leg_length_m", "STRIDE_LEGS", "DUTY_SHARE", "LIMIT_MARGIN_DEG"]
 
 STRIDE_LEGS = 0.8  # ROBOTIS's engine on the model: 0.05 m steps walk, 0.06 fall (a cycle)
-DUTY_SHARE = 0.10  # the share of a cycle a servo's drive may saturate (see the module)
+DUTY_SHARE = 0.16  # the share of a cycle a servo's drive may saturate (see the module)
 ARM_SPEED_SHARE = 0.6  # of the servo's no-load speed, for the arm and head swings
 LIMIT_MARGIN_DEG = 1.0
 CROUCH_LEGS = 0.12  # 30 mm on the OP3: a deeper crouch loads the stance knee more
@@ -43,6 +43,8 @@ SUPPORT_SHARE = 0.5  # the robot's double support: this share of the mood's
 LIFT_FLOOR = 0.6  # the swing clearance's least share of Froude's (softer servos scuff below it)
 MARGIN_SOLE = 0.08
 INSET_SOLE = 0.30
+SWING_RAMP = 0.0  # minimum jerk: 0.2 walked brisk at 165 steps/min on servos 30 % softer, but
+# fell it from 146 steps/min on the nominal ones (docs/gait.md)
 SWING_PITCH_DEG = 0.0  # level: a toe-down sole turns about its toe and lifts the ankle higher
 _SAMPLES = 256  # phases a paper walk's arm and head curves are fitted on
 _MAX_STEPS = 12
@@ -198,7 +200,7 @@ def params_from(fig: MoodFigures, body: Body, factors: RobotFactors) -> GaitPara
                       torso_roll_deg=fig.list_deg * factors.spatial,
                       torso_yaw_deg=fig.turn_deg * factors.spatial,
                       zmp_margin_m=MARGIN_SOLE * length, zmp_inset_m=INSET_SOLE * width,
-                      swing_pitch_deg=SWING_PITCH_DEG,
+                      swing_pitch_deg=SWING_PITCH_DEG, swing_ramp=SWING_RAMP,
                       upper=fig.upper.moved(np.zeros(len(fig.upper.joints)),
                                             np.full(len(fig.upper.joints), factors.arms)))
 

@@ -60,6 +60,9 @@ class GaitParams:
     - ``zmp_roll_m``: how far the ZMP travels forward under the support sole during single
       support (heel to toe, centred on the sole centre); ``zmp_inset_m``: the single
       support ZMP this much inward of the sole centre (less sideways sway, less margin).
+    - ``swing_ramp``: the swing foot's horizontal profile (0: minimum jerk; else the share
+      of the swing its speed takes to rise to a cruise, and to fall from it:
+      :func:`~biped.gait.footsteps.swing_advance`).
     - ``swing_shape``: the swing foot's height profile; ``swing_pitch_deg``: the swing
       sole's toe-down pitch at its highest, turning about the sole's front edge so the toe
       keeps the step height's clearance (0: level all the way; it lifts and lands level
@@ -90,6 +93,7 @@ class GaitParams:
     zmp_margin_m: float = 0.01
     zmp_roll_m: float = 0.0
     zmp_inset_m: float = 0.01
+    swing_ramp: float = 0.0
     swing_shape: SwingShape = SwingShape.BUMP
     swing_pitch_deg: float = 6.0
     start_s: float | None = None
@@ -128,6 +132,7 @@ class GaitParams:
              "must be > 0"),
             ("zmp_margin_m", self.zmp_margin_m >= 0, "must be >= 0"),
             ("zmp_roll_m", self.zmp_roll_m >= 0, "must be >= 0"),
+            ("swing_ramp", 0 <= self.swing_ramp <= 0.5, "valid: 0 .. 0.5"),
             ("arm_abduction_deg", -30 <= self.arm_abduction_deg <= 180, "valid: -30 .. 180"),
             ("start_s", self.start_s is None or self.start_s > 0, "must be > 0"),
             ("stop_s", self.stop_s is None or self.stop_s > 0, "must be > 0"),

@@ -82,7 +82,7 @@ def tracks_at(tracks: tuple[FootTrack, FootTrack], t: np.ndarray, rig: Rig
         poly = rig.body.legs[tr.side].sole.polygon
         feet[:, k], pitch[:, k], contact[:, k] = tr.at(
             t, p.step_height_m, p.swing_shape, np.radians(p.swing_pitch_deg),
-            toe_m=float(poly[:, 0].max()), heel_m=float(-poly[:, 0].min()))
+            toe_m=float(poly[:, 0].max()), heel_m=float(-poly[:, 0].min()), ramp=p.swing_ramp)
     return feet, pitch, contact
 
 
