@@ -35,7 +35,7 @@ __all__ = ["gait_params", "robot_factors", "derive_factors", "factors_key", "shi
            "leg_length_m", "STRIDE_LEGS", "DUTY_SHARE", "LIMIT_MARGIN_DEG"]
 
 STRIDE_LEGS = 0.8  # ROBOTIS's engine on the model: 0.05 m steps walk, 0.06 fall (a cycle)
-DUTY_SHARE = 0.16  # the share of a cycle a servo's drive may saturate (see the module)
+DUTY_SHARE = 0.10  # the share of a cycle a servo's drive may saturate (see the module)
 ARM_SPEED_SHARE = 0.6  # of the servo's no-load speed, for the arm and head swings
 LIMIT_MARGIN_DEG = 1.0
 CROUCH_LEGS = 0.12  # 30 mm on the OP3: a deeper crouch loads the stance knee more
