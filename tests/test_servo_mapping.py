@@ -164,6 +164,10 @@ def test_the_robot_gaits_commands_are_slewed_at_the_lead_allowance_not_the_servo
     assert COMMAND_LEAD > 1.0
     np.testing.assert_allclose(np.diff(got.deg[:, i]), [lead, lead, lead, lead, 30 - 4 * lead])
     assert got.slewed[:, i].tolist() == [False, True, True, True, True, False]
+    # the report names the limit that cut them
+    assert str(m.report["r_hip_pitch"]).startswith(
+        f"r_hip_pitch: slowed to its commands' slew limit ({COMMAND_LEAD * 240:g} deg/s: "
+        f"{COMMAND_LEAD:g} x its speed limit) in 4 frame(s)")
     traj = np.zeros((3, NDOF))
     traj[1:, D["right_thigh.x"]] = 20.0
     assert np.diff(m.map(traj, rate_hz=rate).deg[:, i])[0] == pytest.approx(240.0 / rate)

@@ -51,7 +51,9 @@ class Mapped:
     ``deg``: joint angles after clamping and slew limiting (degrees, before rounding);
     ``position``: the whole steps sent to the servos; ``clamped``: the joint's wanted angle
     was outside its limits, by ``excess_deg``; ``slewed``: the change was cut to the speed
-    limit, leaving the joint ``lag_deg`` behind the wanted angle (both 0 elsewhere)."""
+    limit, leaving the joint ``lag_deg`` behind the wanted angle (both 0 elsewhere);
+    ``lead``: the slew limit's multiple of the speed limit (``COMMAND_LEAD`` for the robot
+    gait's commands, else 1)."""
 
     deg: np.ndarray
     position: np.ndarray
@@ -59,6 +61,7 @@ class Mapped:
     slewed: np.ndarray
     excess_deg: np.ndarray
     lag_deg: np.ndarray
+    lead: float = 1.0
 
     @property
     def last_deg(self) -> np.ndarray:
@@ -76,7 +79,7 @@ class Mapped:
     def frame(self, i: int) -> "Mapped":
         """Frame ``i`` of a trajectory, as a one-frame :class:`Mapped` (arrays ``(S,)``)."""
         return Mapped(self.deg[i], self.position[i], self.clamped[i], self.slewed[i],
-                      self.excess_deg[i], self.lag_deg[i])
+                      self.excess_deg[i], self.lag_deg[i], self.lead)
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,13 @@ class LimitReport:
     slewed_frames: int = 0
     largest_lag_deg: float = 0.0
     speed_limit_dps: float = 0.0
+    lead: float = 1.0  # the slew limit's multiple of the speed limit (see Mapped)
+
+    def _limit_text(self) -> str:
+        if self.lead == 1.0:
+            return f"its speed limit ({self.speed_limit_dps:g} deg/s)"
+        return (f"its commands' slew limit ({self.lead * self.speed_limit_dps:g} deg/s: "
+                f"{self.lead:g} x its speed limit)")
 
     def __str__(self) -> str:
         parts = []
@@ -98,7 +108,7 @@ class LimitReport:
             parts.append(f"clamped in {self.clamped_frames} frame(s), up to "
                          f"{self.largest_excess_deg:.2f} deg beyond its limit")
         if self.slewed_frames:
-            parts.append(f"slowed to its speed limit ({self.speed_limit_dps:g} deg/s) in "
+            parts.append(f"slowed to {self._limit_text()} in "
                          f"{self.slewed_frames} frame(s), up to {self.largest_lag_deg:.2f} deg behind")
         return f"{self.joint}: " + ("; ".join(parts) if parts else "within its limits")
 
@@ -114,6 +124,7 @@ class LimitTally:
         self.largest_excess_deg = np.zeros(n)
         self.slewed_frames = np.zeros(n, dtype=np.int64)
         self.largest_lag_deg = np.zeros(n)
+        self.lead = 1.0  # the slew limit's multiple of the speed limit, of the frames added
 
     def add(self, mapped: Mapped) -> None:
         """Count one frame (arrays ``(S,)``) or every frame of a trajectory (``(N, S)``)."""
@@ -123,6 +134,7 @@ class LimitTally:
         slewed = np.asarray(mapped.slewed, bool).reshape(clamped.shape)
         self.clamped_frames += clamped.sum(axis=0)
         self.slewed_frames += slewed.sum(axis=0)
+        self.lead = max(self.lead, mapped.lead)
         excess = np.asarray(mapped.excess_deg, float).reshape(clamped.shape)
         lag = np.asarray(mapped.lag_deg, float).reshape(clamped.shape)
         np.maximum(self.largest_excess_deg, excess.max(axis=0), out=self.largest_excess_deg)
@@ -133,7 +145,7 @@ class LimitTally:
         """Per joint (config order), everything tallied since construction or reset."""
         return {j: LimitReport(j, int(self.clamped_frames[i]), float(self.largest_excess_deg[i]),
                                int(self.slewed_frames[i]), float(self.largest_lag_deg[i]),
-                               float(self.speed_limit_dps[i]))
+                               float(self.speed_limit_dps[i]), self.lead)
                 for i, j in enumerate(self.joints)}
 
     def lines(self) -> list[str]:
@@ -323,7 +335,8 @@ class ServoMap:
                     p = out[i]
 
         position = self.degrees_to_positions(out)
-        result = Mapped(out, position, clamped, slewed, np.where(clamped, excess, 0.0), cut)
+        result = Mapped(out, position, clamped, slewed, np.where(clamped, excess, 0.0), cut,
+                        lead)
         self.mapped_tally.add(result)
         return result.frame(0) if single else result
 
