@@ -140,6 +140,7 @@ def test_a_changed_config_derives_its_own_factors(tmp_path, monkeypatch):
     robot_factors(body, config, on_derive=derive)  # the shipped config's are shipped
 
 
+@pytest.mark.slow  # the refusal bisects a posture over five plans, twice
 def test_a_posture_the_robot_gait_refuses_names_its_key_and_how_far_it_may_go(tmp_path,
                                                                               capsys):
     path = tmp_path / "bent.yaml"

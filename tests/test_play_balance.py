@@ -337,6 +337,7 @@ def test_the_capture_step_never_crosses_the_other_foot(config):
     assert right and right[0][3] < left[0][3] - 0.02  # outward, to the right
 
 
+@pytest.mark.slow  # three simulated walks of the same push: ankles, open loop, the step
 def test_a_push_beyond_the_ankles_is_caught_by_the_capture_step(monkeypatch, tmp_path):
     """15 N from behind for 0.1 s as the right foot is about to lift (3.77 s): the ankles
     alone (step_gain 0) and the open-loop walk fall; with the capture step (the default) the

@@ -176,6 +176,7 @@ def test_the_simulated_op3_turns_brisk_a_quarter(tmp_path):
     assert float(last["heading.plan.deg"]) == pytest.approx(90.0, abs=1e-3)
 
 
+@pytest.mark.slow  # a simulated walk long enough for a bias to show
 def test_the_simulated_op3_walks_straight_with_a_biased_gyro(tmp_path):
     # a bias of 2 deg/s not learnt would steer it 14 deg off over the walk
     r, last = _sim(tmp_path, mood="normal", cycles=6, world="gyro_bias_dps=2")

@@ -357,6 +357,9 @@ def _read_until(fd, proc, want: bytes, timeout: float) -> bytes:
     return out
 
 
+@pytest.mark.slow  # biped drive in real time over a terminal, to its stop
+@pytest.mark.realtime
+@pytest.mark.pty
 def test_biped_drive_over_a_pty_steers_the_emulated_robot_and_q_stops_it(tmp_path):
     master, slave = pty.openpty()
     env = dict(os.environ, PYTHONPATH=str(ROOT))
