@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import importlib.util
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,11 +116,18 @@ def test_the_imports_between_modules_go_one_way():
 
 
 def test_every_module_imports():
-    # optional dependencies (MuJoCo, matplotlib) are imported where used, never at the top;
-    # biped/__main__ runs the command line
+    # optional dependencies are imported where used, but for the simulated robot's modules,
+    # which need MuJoCo (the sim extra) and say so where it is absent; biped/__main__ runs
+    # the command line
+    from biped.sim import SimUnavailable
+
     for name in MODULES:
-        if not name.endswith("__main__"):
+        if name.endswith("__main__"):
+            continue
+        try:
             importlib.import_module(name)
+        except SimUnavailable:
+            assert name.startswith("biped.sim.") and importlib.util.find_spec("mujoco") is None, name
 
 
 def test_the_gait_package_reads_in_its_order():
