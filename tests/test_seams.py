@@ -127,7 +127,8 @@ def test_every_module_imports():
         try:
             importlib.import_module(name)
         except SimUnavailable:
-            assert name.startswith("biped.sim.") and importlib.util.find_spec("mujoco") is None, name
+            absent = importlib.util.find_spec("mujoco") is None
+            assert name.startswith("biped.sim.") and absent, name
 
 
 def test_the_gait_package_reads_in_its_order():
