@@ -417,6 +417,26 @@ def test_the_simulated_op3_turns_as_asked_without_falling():
     assert len(r.path) >= 6 and r.path[-1][1] < -0.02 and r.path[-1][0] > 0.05
 
 
+@pytest.mark.slow  # ten simulated walks
+@pytest.mark.parametrize("mood", ["normal", "tired", "bored", "brisk", "sad"])
+def test_every_shipped_mood_turns_a_quarter_in_four_cycles_and_turns_at_30_a_cycle(mood):
+    """Issue 22's goal on the simulated OP3, with the feedback a config with an IMU has by
+    default: 90 deg in 4 cycles ends within 10 deg of it; at the most a walk may be asked,
+    30 deg a cycle, it turns (at least 80 % of the 120 deg; the stop gives some back) and
+    stays up."""
+    pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
+    import io
+
+    from biped.play.session import PlayRequest, play
+
+    for turn, want, within in ((22.5, 90.0, 10.0), (30.0, 120.0, 24.0)):
+        result = play(PlayRequest(mood=mood, sim=True, fast=True, cycles=4, turn_deg=turn),
+                      out=io.StringIO(), err=io.StringIO())
+        r = result.sim_report
+        assert result.exit_code == 0 and not r.fell, (mood, turn, result.error)
+        assert abs(r.heading_deg - want) <= within, (mood, turn, r.heading_deg)
+
+
 def test_the_simulated_op3_marks_time_on_the_spot():
     r = _sim(cycles=4, stride=0.0)
     assert not r.fell
