@@ -152,6 +152,21 @@ def test_balance_off_keeps_the_walk_open_loop(config):
     assert "heading.deg" not in walk.telemetry_columns
 
 
+def test_a_stopped_walk_is_the_one_the_feedback_steers_and_steps(config):
+    walk = build_robot_walk(config, [("normal", None)])
+    walk.attach_balance(Balance.for_config(config))
+    before = walk.track
+    walk.heading.steering.set_trim(1.0, 2.0)
+    walk.stop_at(1.5)
+    assert walk.track is not before
+    assert walk.heading.steering is walk.track.steering
+    assert walk.balance.stepping is not None and walk.balance.stepping.track is walk.track
+    # the stop keeps the trims given so far, and a trim after it is the stop's alone
+    assert walk.track.steering.trims == [(1.0, 2.0)]
+    walk.heading.steering.set_trim(2.0, 1.0)
+    assert before.steering.trims == [(1.0, 2.0)]
+
+
 def _sim(tmp_path, **kw):
     pytest.importorskip("mujoco", reason="the simulation needs the sim extra (mujoco)")
     import csv

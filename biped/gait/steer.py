@@ -148,6 +148,7 @@ class Steering:
         new = copy.copy(self)
         new.track = track
         new.rates = list(self.rates)
+        new.trims = list(self.trims)
         new._landings = [dataclasses.replace(g) for g in self._landings]
         new._by_foot = [[(i, g) for i, g in enumerate(new._landings) if g.foot == k]
                         for k in range(2)]

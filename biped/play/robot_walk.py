@@ -360,6 +360,11 @@ class RobotWalk:
         ``t_s``); asked again, the first stop holds.  Returns when it stands still."""
         with self._stopping:
             self.track = self.track.with_stop(t_s)
+            # the feedback steers and steps the plan that is walked from now on
+            if self.heading is not None:
+                self.heading.steering = self.track.steering
+            if self.balance is not None and self.balance.stepping is not None:
+                self.balance.stepping.track = self.track
             return float(self.track.duration_s)
 
     def planned_advance_m(self, *, cycles: float, walking_s: float) -> float:
