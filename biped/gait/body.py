@@ -234,12 +234,6 @@ class Body:
                 - c1[:, :, 0] * (k2.reshape(-1, 3) @ a).reshape(n, 3)
         return o, rot
 
-    def joint_rotation(self, j: int, angle: np.ndarray) -> np.ndarray:
-        """(N, 3, 3) rotations of joint ``j`` by ``angle`` (N,) radians about its axis."""
-        s = np.sin(angle)[:, None, None]
-        c = np.cos(angle)[:, None, None]
-        return np.eye(3) + s * self._k1[j] + (1.0 - c) * self._k2[j]
-
     def chain_forward(self, links: tuple[int, ...], q_chain: np.ndarray,
                       base_pos: np.ndarray | None = None,
                       base_rot: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
